@@ -1,0 +1,267 @@
+"""The ``clayflow`` command line: a thin layer over the Python API.
+
+Exit codes: 0 done; 2 bad input or an unusable run folder (nothing run, one-line error);
+3 LAMMPS or the simulation failed (what was measured is kept); 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+from .errors import ClayflowError, ParameterError, SimulationError
+
+
+def _floats(text: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def _param(text: str) -> tuple[str, float]:
+    name, _, value = text.partition("=")
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected NAME=NUMBER, got {text!r}") from None
+
+
+def _add_platelet_args(p, prefix="", diameter=2.0, seed=1):
+    dest = prefix.replace("-", "_")
+    p.add_argument(f"--{prefix}diameter", dest=f"{dest}diameter", type=float, default=diameter,
+                   help=f"maximum (vertex-to-vertex) diameter, um (default {diameter})")
+    p.add_argument(f"--{prefix}seed", dest=f"{dest}seed", type=int, default=seed,
+                   help=f"jitter seed (default {seed})")
+
+
+def _add_geometry_args(p):
+    p.add_argument("--thickness", type=float, default=0.04, help="thickness = sphere diameter, um")
+    p.add_argument("--spacing", type=float, default=0.025, help="lattice spacing l, um")
+    p.add_argument("--jitter", type=float, default=0.4,
+                   help="jitter as a fraction of the spacing, in [0, 1] (paper 0.4)")
+    p.add_argument("--lattice", action="store_true", help="regular lattice (same as --jitter 0)")
+
+
+def _add_law_args(p):
+    p.add_argument("--law", default="barrier-well",
+                   help="law family (barrier-well, linear-spring) or a CSV file with columns "
+                        "r_um, force_nN")
+    p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
+                   help="law parameter, e.g. --param well_depth_nN=0.012 (repeatable)")
+
+
+def _law(args):
+    from .laws import TabulatedLaw, make_law
+
+    if args.law.lower().endswith(".csv"):
+        if not Path(args.law).is_file():
+            raise ParameterError("--law", args.law, "a law family name or an existing CSV file")
+        return TabulatedLaw.from_csv(args.law)
+    return make_law(args.law, **dict(args.param))
+
+
+def _add_approach_args(p):
+    _add_geometry_args(p)
+    _add_platelet_args(p, "big-", 2.0, 1)
+    _add_platelet_args(p, "small-", 1.0, 2)
+    _add_law_args(p)
+    p.add_argument("--rotations", type=_floats, default=None,
+                   help="rotations about the normal, deg, comma-separated (default 0,15,...,165)")
+    p.add_argument("--control", choices=("strain", "load"), default="strain")
+    p.add_argument("--steps", type=int, default=20000, help="steps per rotation")
+    p.add_argument("--timestep", type=float, default=1e-4, help="timestep, us")
+    p.add_argument("--end-separation", type=float, default=0.0,
+                   help="strain control: separation h where the drive stops, um")
+    p.add_argument("--load", type=_floats, default=(-5.0, 40.0), metavar="START,END",
+                   help="load control: load ramp, nN, positive pushes the platelets together")
+
+
+def _approach(args):
+    from .geometry import PlateletSpec
+    from .protocols.approach import PAPER_ROTATIONS_DEG, ApproachProtocol
+
+    jitter = 0.0 if args.lattice else args.jitter
+    common = dict(thickness_um=args.thickness, spacing_um=args.spacing, jitter=jitter)
+    if len(args.load) != 2:
+        raise ParameterError("--load", args.load, "two numbers START,END in nN")
+    return ApproachProtocol(
+        big=PlateletSpec(diameter_um=args.big_diameter, seed=args.big_seed, **common),
+        small=PlateletSpec(diameter_um=args.small_diameter, seed=args.small_seed, **common),
+        law=_law(args), rotations_deg=args.rotations or PAPER_ROTATIONS_DEG,
+        control=args.control, n_steps=args.steps, timestep_us=args.timestep,
+        end_separation_um=args.end_separation, load_start_nN=args.load[0],
+        load_end_nN=args.load[1])
+
+
+# ---------------------------------------------------------------- commands
+
+def cmd_platelet(args):
+    from .geometry import PlateletSpec, build_platelet
+    from .scene import write_single_platelet
+
+    spec = PlateletSpec(diameter_um=args.diameter, thickness_um=args.thickness,
+                        spacing_um=args.spacing, jitter=0.0 if args.lattice else args.jitter,
+                        seed=args.seed, rotation_deg=args.rotation)
+    platelet = build_platelet(spec)
+    path = write_single_platelet(platelet, args.out)
+    print(f"{path}: {platelet.n_spheres} spheres ({platelet.n_edge} edge, type 2), "
+          f"mass {spec.mass_pg:.6g} pg ({platelet.sphere_mass_pg:.4g} pg each), "
+          f"area {spec.area_um2:.6g} um^2")
+
+
+def cmd_law(args):
+    from . import engine
+    from .laws import check_table, tabulate, write_table
+    from .plots import law_figure
+
+    law = _law(args)
+    r_min = args.r_min if args.r_min is not None else 0.5 * 0.04
+    table = tabulate(law, r_min, args.points)
+    check = check_table(law, table)
+    out = Path(args.out)
+    write_table(table, out, header=f"law: {law.to_dict() if law.name != 'tabulated' else law.source}")
+    print(f"{out}: {law.name}, r {table.r_min_um:g}..{table.cutoff_um:g} um, {table.n_points} points")
+    print(f"  energy/force consistency {check.consistency_error:.2e}, "
+          f"interpolation error (numpy, bin midpoints) {check.interpolation_error:.2e} of max |F| "
+          f"= {check.max_force_nN:.4g} nN")
+    if not args.no_lammps:
+        import numpy as np
+
+        r = np.linspace(table.r_min_um, table.cutoff_um, 4 * table.n_points + 1)[1:-1]
+        f_lammps = engine.pair_write_forces(out.resolve(), table.keyword, table.cutoff_um, r,
+                                            out.resolve().parent)
+        err = float(np.abs(f_lammps - law.force(r)).max() / check.max_force_nN)
+        print(f"  LAMMPS pair_write vs analytic law: max error {err:.2e} of max |F|")
+        (out.parent / "pair_write.txt").unlink(missing_ok=True)
+        if args.figure:
+            law_figure(law, r_min, args.figure, pair_write=(r[::8], f_lammps[::8]))
+            print(f"  figure: {args.figure}")
+
+
+def cmd_approach(args):
+    protocol = _approach(args)
+    run_dir = Path(args.runs_dir) / args.name
+    result = protocol.run(run_dir, overwrite=args.overwrite)
+    _print_summary(run_dir, {"run": result.analysis})
+
+
+def cmd_deck(args):
+    protocol = _approach(args)
+    protocol.check()
+    out = Path(args.out)
+    from .runfolder import RunFolder
+    from .protocols.approach import versions
+
+    folder = RunFolder.open(out, inputs={"protocol": "approach", **protocol.to_dict()},
+                            versions=versions(), overwrite=args.overwrite)
+    protocol.write_deck(folder.deck)
+    print(f"deck written to {folder.deck}: run it there with  lmp -in in.approach.lmp  "
+          f"(outputs go to {folder.raw}); then  clayflow analyze {out}")
+
+
+def cmd_analyze(args):
+    from .analysis import analyse_approach
+
+    analysis = analyse_approach(Path(args.run_dir))
+    _print_summary(Path(args.run_dir), {"run": analysis})
+
+
+def cmd_reproduce(args):
+    from .study import quick_protocol, reproduce_fig5
+
+    import time
+
+    started = time.perf_counter()
+    base = quick_protocol() if args.quick else None
+    summary = reproduce_fig5(Path(args.out), base=base, overwrite=args.overwrite)
+    for name, across in summary["arrangements"].items():
+        z, a = across["zero_force_separation_um"], across["peak_attraction_nN"]
+        print(f"{name:9s} zero-force h {z['mean']:.5f} um (spread {z['spread']:.2e}), "
+              f"peak attraction {a['mean']:.4g} nN (spread {a['spread']:.3g}, CV {a['cv']:.3f})")
+    print(summary["verdict"]["text"])
+    print(f"report: {Path(args.out) / 'report.md'}  ({time.perf_counter() - started:.0f} s)")
+
+
+def _print_summary(run_dir, analyses):
+    for analysis in analyses.values():
+        z = analysis.across["zero_force_separation_um"]
+        a = analysis.across["peak_attraction_nN"]
+        if z["mean"] is not None:
+            print(f"zero-force separation {z['mean']:.5f} um (spread {z['spread']:.2e} um)")
+        if a["mean"] is not None:
+            print(f"peak attraction {a['mean']:.4g} nN (CV {a['cv']:.3f})")
+    print(f"run folder: {run_dir} (curves.csv, summary.json, figures/, report.md)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="clayflow", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("platelet", help="write one platelet as a LAMMPS data file")
+    _add_geometry_args(p)
+    p.add_argument("--diameter", type=float, default=2.0, help="maximum diameter, um")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--rotation", type=float, default=0.0, help="rotation about the normal, deg")
+    p.add_argument("--out", default="platelet.data")
+    p.set_defaults(func=cmd_platelet)
+
+    p = sub.add_parser("law", aliases=["potential"], help="tabulate and check a sphere law")
+    _add_law_args(p)
+    p.add_argument("--r-min", type=float, default=None, help="table start, um (default 0.02)")
+    p.add_argument("--points", type=int, default=4000)
+    p.add_argument("--out", default="law.table")
+    p.add_argument("--figure", default=None, help="also plot the law (PNG path)")
+    p.add_argument("--no-lammps", action="store_true", help="skip the pair_write check")
+    p.set_defaults(func=cmd_law)
+
+    p = sub.add_parser("approach", help="run the approach protocol at several rotations")
+    _add_approach_args(p)
+    p.add_argument("--name", default="approach", help="run folder name under --runs-dir")
+    p.add_argument("--runs-dir", default="runs")
+    p.add_argument("--overwrite", action="store_true")
+    p.set_defaults(func=cmd_approach)
+
+    p = sub.add_parser("deck", help="write a standalone deck without running it")
+    deck_sub = p.add_subparsers(dest="protocol", required=True)
+    q = deck_sub.add_parser("approach", help="the approach protocol deck")
+    _add_approach_args(q)
+    q.add_argument("--out", default="runs/approach-deck", help="run folder to write")
+    q.add_argument("--overwrite", action="store_true")
+    q.set_defaults(func=cmd_deck)
+
+    p = sub.add_parser("analyze", aliases=["analyse"],
+                       help="recompute curves, metrics, figures from a run's raw outputs")
+    p.add_argument("run_dir")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("reproduce", help="the paper study: lattice vs jittered (Fig. 5)")
+    p.add_argument("--out", default="runs/reproduce")
+    p.add_argument("--quick", action="store_true", help="small platelets, 6 rotations (~1 min)")
+    p.add_argument("--overwrite", action="store_true")
+    p.set_defaults(func=cmd_reproduce)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        args.func(args)
+    except SimulationError as exc:
+        print(f"clayflow: simulation failed: {exc}", file=sys.stderr)
+        return 3
+    except ClayflowError as exc:
+        print(f"clayflow: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("clayflow: interrupted; what was measured is kept, rerun the same command to resume",
+              file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

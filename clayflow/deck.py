@@ -1,0 +1,105 @@
+"""Render LAMMPS decks from ``templates/`` into a run folder's ``deck/``.
+
+Templates are plain LAMMPS input with two kinds of placeholder:
+``{{ name }}`` is replaced by a value, and a line ``{{> blocks/file.lmp }}`` is replaced by
+that block (rendered with the same values). Inside an include path, ``[name]`` picks a
+block by value (``drive_[control].lmp``). Rendering fails loudly on a missing value. LAMMPS
+variables (``${deck}``, ``$(step)``) pass through untouched.
+
+A rendered deck is standalone: its paths are relative to ``${deck}`` (default ``.``) and its
+outputs go to ``${out}`` (default ``../raw``), so ``lmp -in`` from the deck folder runs it,
+and the in-process engine runs the very same files with ``-var deck ... -var out ...``.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from .errors import ClayflowError
+from .laws import TABLE_KEYWORD, SphereLaw, Table, write_table
+from .resources import templates_dir
+from .scene import TwoPlateletScene, write_data_file
+
+_VALUE = re.compile(r"\{\{\s*([A-Za-z_][A-Za-z0-9_]*)\s*\}\}")
+_INCLUDE = re.compile(r"^[ \t]*\{\{>\s*([^}\s]+)\s*\}\}[ \t]*$", re.MULTILINE)
+_PICK = re.compile(r"\[([A-Za-z_][A-Za-z0-9_]*)\]")
+
+#: LAMMPS atom-type pairs and the name of the law that acts between them
+TYPE_PAIRS = {"face-face": (1, 1), "edge-face": (1, 2), "edge-edge": (2, 2)}
+
+
+class TemplateError(ClayflowError, KeyError):
+    """A template names a value or block that was not given."""
+
+    def __str__(self):
+        return self.args[0]
+
+
+def render(template: str, values: dict, folder: Path | None = None, _depth: int = 0) -> str:
+    """Render a template file (name relative to ``folder``, default the shipped templates)."""
+    folder = templates_dir() if folder is None else Path(folder)
+    path = folder / template
+    if not path.is_file():
+        raise TemplateError(f"template {template} not found in {folder}")
+    if _depth > 8:
+        raise TemplateError(f"includes nested too deeply at {template}")
+    text = path.read_text()
+
+    def include(match):
+        name = _PICK.sub(lambda m: str(_value(values, m.group(1), template)), match.group(1))
+        return render(name, values, folder, _depth + 1).rstrip("\n")
+
+    text = _INCLUDE.sub(include, text)
+    return _VALUE.sub(lambda m: str(_value(values, m.group(1), template)), text)
+
+
+def _value(values: dict, key: str, template: str):
+    if key not in values:
+        raise TemplateError(f"template {template} needs a value for '{key}'")
+    value = values[key]
+    if isinstance(value, float):
+        return f"{value:.12g}"
+    return value
+
+
+def write_tables(laws: dict[str, SphereLaw], tables: dict[str, Table], tables_dir: Path) -> dict:
+    """Write one table file per distinct law; return {pair name: file name}."""
+    files: dict[int, str] = {}
+    names = {}
+    for pair, law in laws.items():
+        key = id(law)
+        if key not in files:
+            files[key] = f"{law.name}-{len(files) + 1}.table"
+            write_table(tables[pair], tables_dir / files[key],
+                        header=f"law: {law.to_dict() if law.name != 'tabulated' else law.source}")
+        names[pair] = files[key]
+    return names
+
+
+def pair_coeff_lines(table_files: dict[str, str], cutoffs: dict[str, float]) -> str:
+    """``pair_coeff`` commands for each type pair, pointing at ``${deck}/tables``."""
+    lines = []
+    for pair, (ti, tj) in TYPE_PAIRS.items():
+        lines.append(f"pair_coeff      {ti} {tj} ${{deck}}/tables/{table_files[pair]} "
+                     f"{TABLE_KEYWORD} {cutoffs[pair]:.12g}")
+    return "\n".join(lines)
+
+
+def write_rotation_deck(deck_dir: Path, tag: str, scene: TwoPlateletScene, values: dict) -> Path:
+    """Write ``data/<tag>.data`` and ``<tag>.lmp`` for one rotation; return the deck path."""
+    write_data_file(scene, deck_dir / "data" / f"{tag}.data", title=f"clayflow {tag}")
+    text = render("approach_rotation.lmp", {**values, "tag": tag})
+    path = deck_dir / f"{tag}.lmp"
+    path.write_text(text)
+    return path
+
+
+def write_loop_deck(deck_dir: Path, tags: list[str], values: dict) -> Path:
+    """Write ``in.approach.lmp``, which runs every rotation deck in turn."""
+    includes = "\n".join(f"include         ${{deck}}/{tag}.lmp\nclear" for tag in tags)
+    text = render("approach_all.lmp", {**values, "n_rotations": len(tags),
+                                       "rotation_includes": includes})
+    path = deck_dir / "in.approach.lmp"
+    path.write_text(text)
+    return path

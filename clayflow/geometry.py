@@ -1,0 +1,189 @@
+"""Platelets made of spheres: hexagonal lattice, jitter, edge/face typing, rotation.
+
+A platelet is a regular hexagon of maximum (vertex-to-vertex) diameter D, filled with one
+layer of spheres of diameter d = thickness on a hexagonal lattice of spacing l. Lattice rows
+run parallel to the hexagon's edges. A sphere is kept when its lattice site lies inside the
+hexagon of circumradius D/2 + rim_offset; with the default rim_offset = l this is exactly
+the centred hexagonal number 3m(m+1)+1 of sites, m = D/(2l) + 1 rings.
+
+Paper counts (de Bono & McDowell 2022): 5219 and 1409 spheres for D = 2 and 1 um. Those two
+counts fit N = 3m(m+1)+1 with l = 0.025 um and m = D/(2l) + 1.2 (so the paper's sphere-centre
+hexagon reaches about 1.2 l beyond D/2). Whole rings give 5167 (-1.0 %) and 1387 (-1.6 %),
+the closest a single spacing with straight rims allows; see ``docs/geometry.md``.
+
+Jitter j moves each sphere by a uniform random offset inside a square of side j*l in the
+platelet plane (paper j = 0.4), from a seeded generator: the same spec gives the same
+platelet. All lengths are in um, masses in pg, densities in pg/um^3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .errors import ParameterError
+
+KAOLINITE_DENSITY_PG_PER_UM3 = 2.6
+PAPER_SPHERE_COUNTS = {2.0: 5219, 1.0: 1409}
+MAX_SPHERES = 2_000_000
+
+FACE_TYPE = 1  # LAMMPS atom type of face spheres
+EDGE_TYPE = 2  # LAMMPS atom type of rim spheres
+
+
+@dataclass(frozen=True)
+class PlateletSpec:
+    """Everything that defines one platelet (lengths in um, density in pg/um^3).
+
+    >>> spec = PlateletSpec(diameter_um=0.5, jitter=0.0)
+    >>> build_platelet(spec).n_spheres
+    127
+    """
+
+    diameter_um: float = 2.0
+    thickness_um: float = 0.04
+    spacing_um: float = 0.025
+    jitter: float = 0.4
+    seed: int = 1
+    rotation_deg: float = 0.0
+    rim_offset_um: float | None = None  # None: one lattice spacing
+    density_pg_per_um3: float = KAOLINITE_DENSITY_PG_PER_UM3
+
+    def __post_init__(self):
+        _positive("diameter_um", self.diameter_um)
+        _positive("thickness_um", self.thickness_um)
+        _positive("spacing_um", self.spacing_um)
+        _positive("density_pg_per_um3", self.density_pg_per_um3)
+        if not self.spacing_um < self.diameter_um:
+            raise ParameterError("spacing_um", self.spacing_um,
+                                 f"0 < spacing_um < diameter_um ({self.diameter_um})")
+        if not (isinstance(self.jitter, (int, float)) and 0.0 <= self.jitter <= 1.0):
+            raise ParameterError("jitter", self.jitter, "a fraction of the spacing in [0, 1]")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise ParameterError("seed", self.seed, "an integer >= 0")
+        if not math.isfinite(self.rotation_deg):
+            raise ParameterError("rotation_deg", self.rotation_deg, "a finite angle in degrees")
+        if self.rim_offset_um is not None and not (0.0 <= self.rim_offset_um < self.diameter_um / 2):
+            raise ParameterError("rim_offset_um", self.rim_offset_um,
+                                 f"0 <= rim_offset_um < diameter_um/2 ({self.diameter_um / 2})")
+        estimate = 3.5 * (self.diameter_um / 2 / self.spacing_um + 2) ** 2
+        if estimate > MAX_SPHERES:
+            raise ParameterError("spacing_um", self.spacing_um,
+                                 f"a spacing giving fewer than {MAX_SPHERES} spheres per platelet")
+
+    @property
+    def rim_offset(self) -> float:
+        """Rim offset in um (the default is one lattice spacing)."""
+        return self.spacing_um if self.rim_offset_um is None else self.rim_offset_um
+
+    @property
+    def area_um2(self) -> float:
+        """Area of the nominal hexagon of diameter D, in um^2."""
+        return 3.0 * math.sqrt(3.0) / 2.0 * (self.diameter_um / 2.0) ** 2
+
+    @property
+    def mass_pg(self) -> float:
+        """Platelet mass rho * area * thickness, in pg (overlaps do not inflate it)."""
+        return self.density_pg_per_um3 * self.area_um2 * self.thickness_um
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _positive(name, value):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ParameterError(name, value, "a finite number > 0")
+
+
+@dataclass(frozen=True)
+class Platelet:
+    """A built platelet: in-plane sphere centres (um) and their types.
+
+    ``uv`` holds (u, v) coordinates in the platelet plane relative to its centre, after
+    jitter and rotation. ``site_uv`` holds the lattice sites before jitter (rotated too).
+    """
+
+    spec: PlateletSpec
+    uv: np.ndarray = field(repr=False)
+    site_uv: np.ndarray = field(repr=False)
+    is_edge: np.ndarray = field(repr=False)
+
+    @property
+    def n_spheres(self) -> int:
+        return int(self.uv.shape[0])
+
+    @property
+    def n_edge(self) -> int:
+        return int(self.is_edge.sum())
+
+    @property
+    def sphere_mass_pg(self) -> float:
+        """Mass of each sphere, pg: the platelet mass shared equally."""
+        return self.spec.mass_pg / self.n_spheres
+
+    @property
+    def types(self) -> np.ndarray:
+        """LAMMPS atom types: FACE_TYPE or EDGE_TYPE per sphere."""
+        return np.where(self.is_edge, EDGE_TYPE, FACE_TYPE)
+
+    def positions(self, x_um: float, centre_yz_um=(0.0, 0.0)) -> np.ndarray:
+        """Sphere centres in 3D (um) for the platelet lying in the plane x = x_um."""
+        xyz = np.empty((self.n_spheres, 3))
+        xyz[:, 0] = x_um
+        xyz[:, 1] = self.uv[:, 0] + centre_yz_um[0]
+        xyz[:, 2] = self.uv[:, 1] + centre_yz_um[1]
+        return xyz
+
+
+def hexagon_distance_inside(uv: np.ndarray, circumradius: float, rotation_rad: float) -> np.ndarray:
+    """Distance (um) from each point to the hexagon boundary; negative outside.
+
+    The hexagon has vertices at angles rotation + k*60 deg, so its edge normals lie at
+    rotation + 30 + k*60 deg.
+    """
+    angles = rotation_rad + np.deg2rad(30.0 + 60.0 * np.arange(6))
+    normals = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    apothem = circumradius * math.sqrt(3.0) / 2.0
+    return apothem - (uv @ normals.T).max(axis=1)
+
+
+def lattice_sites(spacing: float, reach: float) -> np.ndarray:
+    """Hexagonal lattice sites (um) within a square of half-side ``reach`` around 0."""
+    n = int(math.ceil(reach / spacing / (math.sqrt(3.0) / 2.0))) + 2
+    i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1), indexing="ij")
+    i, j = i.ravel().astype(float), j.ravel().astype(float)
+    u = (i + 0.5 * j) * spacing
+    v = (math.sqrt(3.0) / 2.0) * j * spacing
+    return np.stack([u, v], axis=1)
+
+
+def build_platelet(spec: PlateletSpec) -> Platelet:
+    """Build the spheres of a platelet from its spec (deterministic for a given seed)."""
+    circumradius = spec.diameter_um / 2.0 + spec.rim_offset
+    sites = lattice_sites(spec.spacing_um, circumradius)
+    tol = 1e-9 * spec.spacing_um
+    depth = hexagon_distance_inside(sites, circumradius, 0.0)
+    keep = depth >= -tol
+    sites, depth = sites[keep], depth[keep]
+    # rim spheres: the outermost row, within half a row spacing of the boundary
+    is_edge = depth < spec.spacing_um * math.sqrt(3.0) / 4.0
+
+    rng = np.random.default_rng(spec.seed)
+    half_width = 0.5 * spec.jitter * spec.spacing_um
+    offsets = rng.uniform(-half_width, half_width, size=sites.shape)
+    theta = math.radians(spec.rotation_deg)
+    rot = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
+    return Platelet(spec=spec, uv=(sites + offsets) @ rot.T, site_uv=sites @ rot.T,
+                    is_edge=is_edge)
+
+
+def count_report() -> list[dict]:
+    """Sphere counts of the default platelets against the paper's counts."""
+    rows = []
+    for diameter, paper in PAPER_SPHERE_COUNTS.items():
+        n = build_platelet(PlateletSpec(diameter_um=diameter, jitter=0.0)).n_spheres
+        rows.append({"diameter_um": diameter, "spheres": n, "paper_spheres": paper,
+                     "relative_difference": (n - paper) / paper})
+    return rows

@@ -1,0 +1,80 @@
+"""Figures (matplotlib, Agg backend; every axis carries its unit)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .units import axis_label  # noqa: E402
+
+
+def approach_figure(panels: dict[str, dict[str, list[dict]]], path, zoom: bool = True) -> Path:
+    """Paper Fig. 5 style: one panel per arrangement, one curve per rotation.
+
+    ``panels`` maps a panel title to {rotation tag: curve rows}. With ``zoom`` the force axis
+    is clipped to show the attraction and the barrier (the contact repulsion rises far above).
+    """
+    path = Path(path)
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.2), sharey=True,
+                             squeeze=False)
+    lows, highs = [], []
+    for ax, (title, curves) in zip(axes[0], panels.items()):
+        cmap = plt.get_cmap("viridis", max(len(curves), 2))
+        for i, rows in enumerate(curves.values()):
+            h = np.array([r["separation_um"] for r in rows])
+            f = np.array([r["normal_force_nN"] for r in rows])
+            ax.plot(h, f, color=cmap(i), lw=1.0, label=f"{rows[0]['rotation_deg']:g}")
+            lows.append(f.min())
+            highs.append(np.max(f[h > h.min() + 0.25 * (h.max() - h.min())], initial=0.0))
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        ax.set_title(title)
+        ax.set_xlabel(axis_label("separation_um"))
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel(axis_label("normal_force_nN") + ", + repulsive")
+    if zoom and lows:
+        low = min(lows)
+        ax.set_ylim(1.3 * low if low < 0 else -1.0, max(3.0 * max(highs), -1.5 * low, 1.0))
+    axes[0][-1].legend(title="rotation (deg)", fontsize=7, ncol=2, loc="upper right")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def law_figure(law, r_min_um: float, path, pair_write=None) -> Path:
+    """Sphere law F(r): full range, and zoomed beyond the contact repulsion.
+
+    ``pair_write``: optional (r, F) samples from LAMMPS's ``pair_write``, drawn on top.
+    """
+    path = Path(path)
+    r = np.linspace(r_min_um, law.cutoff_um * 1.05, 3000)
+    f = law.force(r)
+    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.8))
+    for ax in axes:
+        ax.plot(r, f, lw=1.2, label=f"{law.name} (analytic)")
+        if pair_write is not None:
+            ax.plot(pair_write[0], pair_write[1], ".", ms=2, label="LAMMPS pair_write")
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        ax.set_xlabel("Centre distance r (um)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("Sphere normal force (nN), + repulsive")
+    axes[0].set_title("full table range")
+    beyond = np.flatnonzero(f <= 0.0)
+    if beyond.size:
+        far = f[beyond[0]:]
+        span = max(abs(far.min()), far.max(), 1e-12)
+        axes[1].set_xlim(r[beyond[0]] - 0.1 * (r[-1] - r[beyond[0]]), r[-1])
+        axes[1].set_ylim(-1.3 * span, 1.3 * span)
+    axes[1].set_title("zoom: beyond contact")
+    axes[1].legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

@@ -1,0 +1,291 @@
+"""Face-to-face approach of two parallel platelets (paper Fig. 4a, 5).
+
+The large platelet is fixed; the small one lies parallel to it, starts beyond the law's
+range and is driven along the normal x, by a fixed velocity (strain control) or by a load
+ramp (load control). It stays parallel: free to translate in y and z and to twist about x,
+nothing else, with a drag on its free motion so the approach is quasi-static. The approach
+is repeated at a list of rotations of the small platelet about the normal.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..deck import TYPE_PAIRS, pair_coeff_lines, write_loop_deck, write_rotation_deck, write_tables
+from ..errors import ParameterError, SimulationError
+from ..geometry import PlateletSpec, build_platelet
+from ..laws import BarrierWellLaw, SphereLaw, check_table, law_from_dict, tabulate
+from ..runfolder import RunFolder, rotation_tag
+from ..scene import TwoPlateletScene
+
+PAPER_ROTATIONS_DEG = tuple(15.0 * k for k in range(12))
+CONTROLS = ("strain", "load")
+
+
+@dataclass(frozen=True)
+class ApproachProtocol:
+    """Parameters of the approach protocol (lengths um, time us, forces nN).
+
+    Loop order of ``run``: write every rotation's deck first (so ``deck/`` is complete and
+    standalone even if a run fails), then for each rotation not yet done: run it in-process
+    in chunks, streaming LAMMPS's own ``forces.dat`` and dump; then analyse all rotations
+    from the raw files into ``curves.csv``, ``summary.json``, figures and ``report.md``.
+    """
+
+    big: PlateletSpec = field(default_factory=lambda: PlateletSpec(diameter_um=2.0, seed=1))
+    small: PlateletSpec = field(default_factory=lambda: PlateletSpec(diameter_um=1.0, seed=2))
+    law: SphereLaw = field(default_factory=BarrierWellLaw)
+    edge_face_law: SphereLaw | None = None  # None: same as law
+    edge_edge_law: SphereLaw | None = None
+    rotations_deg: tuple = PAPER_ROTATIONS_DEG
+    control: str = "strain"
+    start_separation_um: float | None = None  # None: just beyond the law's range
+    end_separation_um: float = 0.0  # strain control: where the drive stops
+    load_start_nN: float = -5.0  # load control: compressive load ramp, positive pushes in
+    load_end_nN: float = 40.0
+    n_steps: int = 20000
+    timestep_us: float = 1.0e-4
+    damping_time_us: float = 0.01
+    sample_every: int = 100
+    dump_every: int = 400
+    table_points: int = 4000
+    table_r_min_um: float | None = None  # None: half the sphere diameter
+    skin_um: float = 0.005
+    seed: int = 12345
+
+    def __post_init__(self):
+        if self.control not in CONTROLS:
+            raise ParameterError("control", self.control, "'strain' or 'load'")
+        if not self.rotations_deg or not all(math.isfinite(float(a)) for a in self.rotations_deg):
+            raise ParameterError("rotations_deg", self.rotations_deg, "a non-empty list of finite angles")
+        if len({rotation_tag(float(a)) for a in self.rotations_deg}) != len(self.rotations_deg):
+            raise ParameterError("rotations_deg", self.rotations_deg, "distinct angles (0.1 deg apart)")
+        for name in ("n_steps", "sample_every", "dump_every"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value > 0):
+                raise ParameterError(name, value, "an integer > 0")
+        for name in ("timestep_us", "damping_time_us", "skin_um"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ParameterError(name, value, "a finite number > 0")
+        if self.big.thickness_um != self.small.thickness_um:
+            raise ParameterError("small.thickness_um", self.small.thickness_um,
+                                 f"the large platelet's thickness ({self.big.thickness_um} um)")
+        reach = self.max_cutoff_um - self.thickness_um
+        if self.start_separation_um is not None and self.start_separation_um < reach:
+            raise ParameterError("start_separation_um", self.start_separation_um,
+                                 f">= {reach:.6g} um (the law's cutoff minus the thickness), so the "
+                                 "platelets start out of range")
+        if self.control == "strain":
+            if not self.end_separation_um < self.start_separation:
+                raise ParameterError("end_separation_um", self.end_separation_um,
+                                     f"< start separation {self.start_separation:.6g} um")
+            if self.end_separation_um < -0.5 * self.thickness_um:
+                raise ParameterError("end_separation_um", self.end_separation_um,
+                                     f">= -thickness/2 ({-0.5 * self.thickness_um} um)")
+        elif not self.load_end_nN > self.load_start_nN:
+            raise ParameterError("load_end_nN", self.load_end_nN,
+                                 f"> load_start_nN ({self.load_start_nN} nN)")
+
+    # ---------------------------------------------------------------- derived values
+    @property
+    def thickness_um(self) -> float:
+        return self.big.thickness_um
+
+    @property
+    def laws(self) -> dict[str, SphereLaw]:
+        """Law per type pair: face-face, edge-face, edge-edge."""
+        return {"face-face": self.law, "edge-face": self.edge_face_law or self.law,
+                "edge-edge": self.edge_edge_law or self.law}
+
+    @property
+    def max_cutoff_um(self) -> float:
+        return max(law.cutoff_um for law in self.laws.values())
+
+    @property
+    def start_separation(self) -> float:
+        """Start separation h (um): given, or 2 nm beyond the law's range."""
+        if self.start_separation_um is not None:
+            return self.start_separation_um
+        return self.max_cutoff_um - self.thickness_um + 0.002
+
+    @property
+    def normal_velocity_um_per_us(self) -> float:
+        """Strain control: drive velocity along x (negative: towards the fixed platelet)."""
+        travel = self.start_separation - self.end_separation_um
+        return -travel / (self.n_steps * self.timestep_us)
+
+    @property
+    def closest_centre_distance_um(self) -> float | None:
+        """Closest sphere-centre distance the drive can impose (strain control), um."""
+        if self.control == "strain":
+            return self.end_separation_um + self.thickness_um
+        return None
+
+    @property
+    def table_r_min(self) -> float:
+        return self.table_r_min_um if self.table_r_min_um is not None else 0.5 * self.thickness_um
+
+    def to_dict(self) -> dict:
+        data = {k: v for k, v in asdict(self).items()
+                if k not in ("law", "edge_face_law", "edge_edge_law", "big", "small")}
+        data["rotations_deg"] = [float(a) for a in self.rotations_deg]
+        data["big"] = self.big.to_dict()
+        data["small"] = self.small.to_dict()
+        data["laws"] = {pair: law.to_dict() for pair, law in self.laws.items()}
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "ApproachProtocol":
+        data = dict(data)
+        laws = {pair: law_from_dict(d) for pair, d in data.pop("laws").items()}
+        data["big"] = PlateletSpec(**data["big"])
+        data["small"] = PlateletSpec(**data["small"])
+        data["rotations_deg"] = tuple(data["rotations_deg"])
+        return cls(law=laws["face-face"], edge_face_law=laws["edge-face"],
+                   edge_edge_law=laws["edge-edge"], **data)
+
+    # ---------------------------------------------------------------- checks
+    def check(self) -> dict:
+        """Every check that can be made before LAMMPS starts; returns what it measured."""
+        tables = {pair: tabulate(law, self.table_r_min, self.table_points)
+                  for pair, law in self.laws.items()}
+        checks = {pair: check_table(self.laws[pair], tables[pair], self.closest_centre_distance_um)
+                  .to_dict() for pair in tables}
+        small = build_platelet(self.small)
+        # a sphere pair is the stiffest oscillator: dt * sqrt(k/m) must stay well below 2
+        stiffness = max(float(np.abs(np.diff(t.force_nN) / np.diff(t.r_um)).max())
+                        for t in tables.values())
+        omega = math.sqrt(stiffness / small.sphere_mass_pg)
+        if self.timestep_us * omega > 0.3:
+            raise ParameterError("timestep_us", self.timestep_us,
+                                 f"<= {0.3 / omega:.3g} us for this law's stiffness "
+                                 f"({stiffness:.3g} nN/um) and sphere mass "
+                                 f"({small.sphere_mass_pg:.3g} pg)")
+        return {"tables": checks, "stiffness_nN_per_um": stiffness,
+                "timestep_stability": self.timestep_us * omega}
+
+    def with_(self, **changes) -> "ApproachProtocol":
+        return replace(self, **changes)
+
+    # ---------------------------------------------------------------- deck
+    def write_deck(self, deck_dir: Path) -> list[Path]:
+        """Write the standalone deck: data files, tables, one deck per rotation, the loop."""
+        tables = {pair: tabulate(law, self.table_r_min, self.table_points)
+                  for pair, law in self.laws.items()}
+        table_files = write_tables(self.laws, tables, deck_dir / "tables")
+        cutoffs = {pair: law.cutoff_um for pair, law in self.laws.items()}
+        big = build_platelet(self.big)
+        values = {
+            "control": self.control, "table_points": self.table_points,
+            "pair_coeffs": pair_coeff_lines(table_files, cutoffs), "skin_um": self.skin_um,
+            "thickness_um": self.thickness_um,
+            "timestep_us": self.timestep_us, "damping_time_us": self.damping_time_us,
+            "seed": self.seed, "sample_every": self.sample_every, "dump_every": self.dump_every,
+            "thermo_every": max(self.n_steps // 10, 1), "n_steps": self.n_steps,
+            "normal_velocity_um_per_us": self.normal_velocity_um_per_us,
+            "load_start_nN": float(self.load_start_nN), "load_end_nN": float(self.load_end_nN),
+        }
+        paths = []
+        for angle in self.rotations_deg:
+            small = build_platelet(replace(self.small, rotation_deg=float(angle)))
+            scene = TwoPlateletScene(big=big, small=small, separation_um=self.start_separation)
+            paths.append(write_rotation_deck(
+                deck_dir, rotation_tag(float(angle)), scene,
+                {**values, "rotation_deg": float(angle), "small_spheres": small.n_spheres,
+                 "small_y0_um": float(small.uv[:, 0].mean()),
+                 "small_z0_um": float(small.uv[:, 1].mean())}))
+        write_loop_deck(deck_dir, [rotation_tag(float(a)) for a in self.rotations_deg], values)
+        return paths
+
+    # ---------------------------------------------------------------- run
+    def run(self, run_dir, overwrite: bool = False, progress=None, chunk_steps: int = 2000,
+            analyse: bool = True) -> "ApproachResult":
+        """Write the deck, run each rotation in-process, then analyse (see class docstring).
+
+        ``progress`` is a callable taking one line of text (default: print to stderr).
+        Rotations already complete in this folder (same statepoint) are not rerun.
+        """
+        from .. import engine  # the only route to LAMMPS
+        from ..analysis import analyse_approach
+
+        say = progress or (lambda text: print(text, file=sys.stderr, flush=True))
+        checks = self.check()
+        folder = RunFolder.open(run_dir, inputs={"protocol": "approach", **self.to_dict()},
+                                versions=versions(), overwrite=overwrite)
+        done = list(folder.status.get("completed", [])) if not overwrite else []
+        if not (folder.deck / "in.approach.lmp").exists() or overwrite:
+            self.write_deck(folder.deck)
+        tags = [rotation_tag(float(a)) for a in self.rotations_deg]
+        folder.set_status("running", done)
+        try:
+            for index, tag in enumerate(tags, start=1):
+                if tag in done:
+                    say(f"[{index}/{len(tags)}] {tag}: already complete, kept")
+                    continue
+                self._run_rotation(engine, folder, tag, f"[{index}/{len(tags)}] {tag}", say,
+                                   chunk_steps)
+                done.append(tag)
+                folder.set_status("running", done)
+        except KeyboardInterrupt:
+            folder.set_status("interrupted", done, "interrupted by the user; rerun to resume")
+            raise
+        except SimulationError as exc:
+            folder.set_status("failed", done, str(exc))
+            raise
+        result = ApproachResult(folder=folder, checks=checks)
+        if analyse:
+            result.analysis = analyse_approach(folder.path)
+        folder.set_status("complete", done)
+        return result
+
+    def _run_rotation(self, engine, folder: RunFolder, tag: str, label: str, say, chunk_steps):
+        raw = folder.raw / tag
+        raw.mkdir(parents=True, exist_ok=True)
+        for stale in raw.glob("*"):
+            stale.unlink()  # an unfinished earlier attempt at this rotation
+        started = time.perf_counter()
+
+        def on_chunk(p):
+            sep, fn = p.watched["sep"], p.watched["fn"]
+            if not (math.isfinite(sep) and math.isfinite(fn)):
+                raise SimulationError(f"{tag}: the platelet force became NaN at step {p.step}",
+                                      run_dir=folder.path,
+                                      fix="reduce timestep_us or raise damping_time_us")
+            if p.step == p.total_steps or p.step % (5 * chunk_steps) == 0:
+                say(f"{label}: step {p.step}/{p.total_steps}  h = {sep:.5f} um  "
+                    f"F = {fn:.4g} nN  ({time.perf_counter() - started:.1f} s)")
+
+        engine.run_deck(folder.deck / f"{tag}.lmp",
+                        variables={"deck": folder.deck.resolve(), "out": folder.raw.resolve()},
+                        log_file=raw / "log.lammps", chunk_steps=chunk_steps,
+                        watch=("sep", "fn"), on_chunk=on_chunk, run_dir=folder.path)
+
+
+@dataclass
+class ApproachResult:
+    """What ``ApproachProtocol.run`` returns: the folder, pre-run checks, the analysis."""
+
+    folder: RunFolder
+    checks: dict
+    analysis: object = None
+
+
+def versions() -> dict:
+    """Versions of clayflow and what it runs on (recorded in every statepoint)."""
+    import importlib.metadata as md
+
+    out = {"clayflow": __version__, "python": sys.version.split()[0]}
+    for package in ("lammps", "numpy", "MDAnalysis", "matplotlib"):
+        try:
+            out[package] = md.version(package)
+        except md.PackageNotFoundError:
+            out[package] = "not installed"
+    return out
