@@ -39,7 +39,7 @@ class PlateletSpec:
 
     >>> spec = PlateletSpec(diameter_um=0.5, jitter=0.0)
     >>> build_platelet(spec).n_spheres
-    127
+    397
     """
 
     diameter_um: float = 2.0

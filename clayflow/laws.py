@@ -358,13 +358,13 @@ def check_table(law: SphereLaw, table: Table, closest_r_um: float | None = None,
                         interpolation_error=interpolation,
                         cutoff_force_nN=float(table.force_nN[-1]),
                         cutoff_energy_fJ=float(table.energy_fJ[-1]))
-    if consistency > consistency_tol:
-        raise LawError(f"energy and force disagree: max |F + dE/dr| = {consistency:.2e} of the "
-                       f"largest force (accepted <= {consistency_tol:g}); check the law's energy")
     if interpolation > interpolation_tol:
         raise LawError(f"table too coarse: linear interpolation error {interpolation:.2e} of the "
                        f"largest force (accepted <= {interpolation_tol:g}); raise n_points "
                        f"(now {table.n_points})")
+    if consistency > consistency_tol:
+        raise LawError(f"energy and force disagree: max |F + dE/dr| = {consistency:.2e} of the "
+                       f"largest force (accepted <= {consistency_tol:g}); check the law's energy")
     if abs(result.cutoff_force_nN) > 1e-9 * scale or abs(result.cutoff_energy_fJ) > 1e-9 * scale:
         raise LawError(f"the law does not vanish at its cutoff {table.cutoff_um} um "
                        f"(F = {result.cutoff_force_nN:.3g} nN, E = {result.cutoff_energy_fJ:.3g} fJ)")

@@ -90,9 +90,9 @@ class ApproachProtocol:
             if self.end_separation_um < -0.5 * self.thickness_um:
                 raise ParameterError("end_separation_um", self.end_separation_um,
                                      f">= -thickness/2 ({-0.5 * self.thickness_um} um)")
-        elif not self.load_end_nN > self.load_start_nN:
+        elif not self.load_end_nN >= self.load_start_nN:
             raise ParameterError("load_end_nN", self.load_end_nN,
-                                 f"> load_start_nN ({self.load_start_nN} nN)")
+                                 f">= load_start_nN ({self.load_start_nN} nN)")
 
     # ---------------------------------------------------------------- derived values
     @property

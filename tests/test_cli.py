@@ -1,0 +1,82 @@
+"""The command line: exit codes, one-line errors, no traceback, no half-made run folders."""
+
+import subprocess
+import sys
+
+import pytest
+
+from clayflow.cli import main
+
+
+def run_cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "clayflow.cli", *args], capture_output=True,
+                          text=True, cwd=cwd)
+
+
+@pytest.mark.parametrize("args,names", [
+    (["platelet", "--diameter", "-1"], "diameter_um"),
+    (["platelet", "--diameter", "0"], "diameter_um"),
+    (["platelet", "--jitter", "1.5"], "jitter"),
+    (["platelet", "--spacing", "0"], "spacing_um"),
+    (["law", "--law", "no-such-law", "--no-lammps"], "law"),
+    (["law", "--param", "well_depth_nN=-1", "--no-lammps"], "well_depth_nN"),
+    (["approach", "--rotations", "0", "--small-diameter", "-0.5"], "diameter_um"),
+    (["approach", "--rotations", "0", "--jitter", "-0.1"], "jitter"),
+    (["approach", "--rotations", "0", "--timestep", "0.01"], "timestep_us"),
+    (["approach", "--rotations", "0", "--end-separation", "0.05"], "end_separation_um"),
+])
+def test_bad_input_is_one_line_exit_2_and_names_the_parameter(tmp_path, args, names):
+    result = run_cli(*args, "--runs-dir", str(tmp_path / "runs")) if args[0] == "approach" \
+        else run_cli(*args, cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and names in lines[0] and "accepted" in lines[0]
+    assert not (tmp_path / "runs").exists()
+
+
+def test_table_that_does_not_cover_the_approach_is_refused(tmp_path):
+    csv = tmp_path / "law.csv"
+    csv.write_text("r_um,force_nN\n0.045,0.1\n0.05,-0.01\n0.055,0.002\n0.06,0\n")
+    result = run_cli("approach", "--rotations", "0", "--law", str(csv),
+                     "--runs-dir", str(tmp_path / "runs"))
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "NaN" in result.stderr or "r_min" in result.stderr
+    assert not (tmp_path / "runs").exists()
+
+
+def test_unwritable_output_folder_is_exit_2(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    result = run_cli("approach", "--rotations", "0", "--big-diameter", "0.4",
+                     "--small-diameter", "0.2", "--runs-dir", str(blocker))
+    assert result.returncode == 2
+    assert "not writable" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_platelet_command_writes_a_data_file(tmp_path):
+    out = tmp_path / "p.data"
+    assert main(["platelet", "--diameter", "1", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "1387 atoms" in text and "Atoms # hybrid sphere molecular" in text
+
+
+@pytest.mark.lammps
+def test_law_command_checks_against_lammps(tmp_path, capsys):
+    out = tmp_path / "law.table"
+    assert main(["law", "--out", str(out), "--figure", str(tmp_path / "law.png")]) == 0
+    printed = capsys.readouterr().out
+    assert "pair_write" in printed and out.is_file() and (tmp_path / "law.png").is_file()
+
+
+@pytest.mark.lammps
+def test_deck_then_analyze_without_running_in_process(tmp_path):
+    """clayflow deck approach + plain lmp + clayflow analyze: the cluster path."""
+    from clayflow import engine
+
+    folder = tmp_path / "deckrun"
+    assert main(["deck", "approach", "--rotations", "0,60", "--big-diameter", "0.4",
+                 "--small-diameter", "0.2", "--steps", "2000", "--out", str(folder)]) == 0
+    engine.run_lmp(folder / "deck" / "in.approach.lmp", cwd=folder / "deck")
+    assert main(["analyze", str(folder)]) == 0
+    assert (folder / "curves.csv").is_file() and (folder / "figures" / "approach.png").is_file()

@@ -1,0 +1,105 @@
+import math
+
+import numpy as np
+import pytest
+
+from clayflow import engine
+from clayflow.errors import LawError, ParameterError
+from clayflow.geometry import PlateletSpec
+from clayflow.laws import (BarrierWellLaw, LinearSpringLaw, TabulatedLaw, check_table,
+                           continuum_pressure, make_law, read_table, tabulate, write_table)
+from clayflow.resources import potentials_dir
+
+LAWS = [BarrierWellLaw(), LinearSpringLaw(),
+        TabulatedLaw.from_callable(lambda r: 0.3 * (0.05 - r) * (r < 0.05), 0.02, 0.06)]
+
+
+@pytest.mark.parametrize("law", LAWS, ids=lambda law: law.name)
+def test_force_is_minus_the_energy_gradient_and_both_vanish_at_cutoff(law):
+    r = np.linspace(0.021, law.cutoff_um - 1e-4, 3001)
+    h = 1e-7
+    numeric = -(law.energy(r + h) - law.energy(r - h)) / (2 * h)
+    scale = np.abs(law.force(r)).max()
+    kink = np.zeros_like(r, bool)  # the contact kink: one-sided derivatives differ there
+    if hasattr(law, "contact_distance_um"):
+        kink = np.abs(r - law.contact_distance_um) < 2 * h
+    assert np.abs(numeric - law.force(r))[~kink].max() < 1e-5 * scale
+    assert law.energy(law.cutoff_um) == pytest.approx(0.0, abs=1e-15)
+    assert law.force(law.cutoff_um + 1e-3) == 0.0
+
+
+def test_default_law_has_the_paper_shape_and_continuum_zero_at_2nm():
+    law = BarrierWellLaw()
+    assert law.force(0.041) > 0  # stiff repulsion
+    assert law.force(law.well_centre_um) < 0  # attraction at medium range
+    assert law.force(law.barrier_centre_um) > 0  # repulsion at large range
+    assert law.force(law.cutoff_um + 1e-6) == 0
+    # continuum inverse: platelet pressure ~ D*E(D) vanishes at D = t + 0.002
+    n = 1.0 / (0.025 ** 2 * math.sqrt(3) / 2)
+    d = np.array([0.0419, 0.0420, 0.0421])
+    p = continuum_pressure(law, d, n)
+    assert p[0] > 0 and abs(p[1]) < 1e-9 and p[2] < 0
+
+
+def test_table_round_trip_and_checks(tmp_path):
+    law = BarrierWellLaw()
+    table = tabulate(law, 0.02, 4000)
+    check = check_table(law, table, closest_r_um=0.04)
+    assert check.consistency_error < 1e-3 and check.interpolation_error < 1e-4
+    back = read_table(write_table(table, tmp_path / "t.table"))
+    np.testing.assert_allclose(back.force_nN, table.force_nN, rtol=1e-11, atol=1e-15)
+    np.testing.assert_allclose(back.r_um, table.r_um, rtol=1e-11)
+
+
+def test_check_table_refuses_what_a_run_would_regret():
+    law = BarrierWellLaw()
+    with pytest.raises(LawError, match="r_min_um"):
+        check_table(law, tabulate(law, 0.045), closest_r_um=0.04)
+    with pytest.raises(LawError, match="too coarse"):
+        check_table(law, tabulate(law, 0.02, 40))
+    csv_law = TabulatedLaw(r_um=(0.03, 0.04, 0.05, 0.06), force_nN=(1.0, 0.5, -0.1, 0.0))
+    with pytest.raises(LawError, match="NaN"):
+        check_table(csv_law, tabulate(csv_law, 0.02, 400))
+
+
+def test_bad_laws_name_the_parameter(tmp_path):
+    with pytest.raises(ParameterError, match="law"):
+        make_law("no-such-law")
+    with pytest.raises(ParameterError, match="contact_stiffness_nN_per_um"):
+        BarrierWellLaw(contact_stiffness_nN_per_um=-1.0)
+    with pytest.raises(ParameterError, match="colour"):
+        make_law("barrier-well", colour=1.0)
+    with pytest.raises(LawError, match="cutoff"):
+        TabulatedLaw(r_um=(0.03, 0.04, 0.05, 0.06), force_nN=(1.0, 0.5, -0.1, 0.2))
+    bad = tmp_path / "bad.csv"
+    bad.write_text("r,f\n0.03,1\n")
+    with pytest.raises(LawError, match="r_um and force_nN"):
+        TabulatedLaw.from_csv(bad)
+
+
+def test_csv_law_matches_the_law_it_was_sampled_from(tmp_path):
+    law = BarrierWellLaw()
+    r = np.linspace(0.02, law.cutoff_um, 2001)
+    path = tmp_path / "law.csv"
+    path.write_text("r_um,force_nN\n" + "\n".join(f"{a:.15g},{b:.15g}" for a, b in zip(r, law.force(r))))
+    csv_law = TabulatedLaw.from_csv(path)
+    rr = np.linspace(0.021, 0.063, 97)
+    np.testing.assert_allclose(csv_law.force(rr), law.force(rr), atol=2e-4 * 0.56)
+    np.testing.assert_allclose(csv_law.energy(rr), law.energy(rr), atol=1e-7)
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize("law", LAWS[:2], ids=lambda law: law.name)
+def test_lammps_pair_write_reproduces_the_analytic_law(tmp_path, law):
+    table = tabulate(law, 0.02, 4000)
+    path = write_table(table, tmp_path / "law.table")
+    r = np.linspace(table.r_min_um, table.cutoff_um, 16001)[1:-1]
+    f = engine.pair_write_forces(path, table.keyword, table.cutoff_um, r, tmp_path)
+    err = np.abs(f - law.force(r)).max() / np.abs(table.force_nN).max()
+    assert err < 2e-4, f"pair_write deviates by {err:.2e} of max |F|"
+
+
+def test_shipped_default_table_is_the_default_law():
+    shipped = read_table(potentials_dir() / "barrier-well-default.table")
+    fresh = tabulate(BarrierWellLaw(), 0.5 * PlateletSpec().thickness_um, 4000)
+    np.testing.assert_allclose(shipped.force_nN, fresh.force_nN, rtol=1e-10, atol=1e-14)
