@@ -178,6 +178,7 @@ class ApproachProtocol:
     # ---------------------------------------------------------------- deck
     def write_deck(self, deck_dir: Path) -> list[Path]:
         """Write the standalone deck: data files, tables, one deck per rotation, the loop."""
+        deck_dir = Path(deck_dir)
         tables = {pair: tabulate(law, self.table_r_min, self.table_points)
                   for pair, law in self.laws.items()}
         table_files = write_tables(self.laws, tables, deck_dir / "tables")
