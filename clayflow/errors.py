@@ -6,6 +6,8 @@ know clayflow. Setup errors are raised before LAMMPS starts; simulation errors c
 LAMMPS message and the run folder; read errors come after a run.
 """
 
+import math
+
 
 class ClayflowError(Exception):
     """Root of all clayflow errors."""
@@ -22,6 +24,18 @@ class ParameterError(ClayflowError, ValueError):
         self.value = value
         self.accepted = accepted
         super().__init__(f"{name} = {value!r} is invalid: accepted {accepted}")
+
+
+def require_positive(name: str, value) -> None:
+    """Raise :class:`ParameterError` unless value is a finite number > 0."""
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ParameterError(name, value, "a finite number > 0")
+
+
+def require_non_negative(name: str, value) -> None:
+    """Raise :class:`ParameterError` unless value is a finite number >= 0."""
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise ParameterError(name, value, "a finite number >= 0")
 
 
 class LawError(ClayflowError, ValueError):

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, require_positive
 
 KAOLINITE_DENSITY_PG_PER_UM3 = 2.6
 PAPER_SPHERE_COUNTS = {2.0: 5219, 1.0: 1409}
@@ -52,10 +52,10 @@ class PlateletSpec:
     density_pg_per_um3: float = KAOLINITE_DENSITY_PG_PER_UM3
 
     def __post_init__(self):
-        _positive("diameter_um", self.diameter_um)
-        _positive("thickness_um", self.thickness_um)
-        _positive("spacing_um", self.spacing_um)
-        _positive("density_pg_per_um3", self.density_pg_per_um3)
+        require_positive("diameter_um", self.diameter_um)
+        require_positive("thickness_um", self.thickness_um)
+        require_positive("spacing_um", self.spacing_um)
+        require_positive("density_pg_per_um3", self.density_pg_per_um3)
         if not self.spacing_um < self.diameter_um:
             raise ParameterError("spacing_um", self.spacing_um,
                                  f"0 < spacing_um < diameter_um ({self.diameter_um})")
@@ -90,11 +90,6 @@ class PlateletSpec:
 
     def to_dict(self) -> dict:
         return asdict(self)
-
-
-def _positive(name, value):
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ParameterError(name, value, "a finite number > 0")
 
 
 @dataclass(frozen=True)

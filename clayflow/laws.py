@@ -22,7 +22,7 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import LawError, ParameterError
+from .errors import LawError, ParameterError, require_non_negative, require_positive
 
 TABLE_KEYWORD = "CLAYFLOW"
 
@@ -37,11 +37,6 @@ def _bump_energy(r, centre, halfwidth, amplitude):
 def _bump_force(r, centre, halfwidth, amplitude):
     u = (np.asarray(r, float) - centre) / halfwidth
     return np.where(np.abs(u) < 1.0, amplitude * (1.0 - u ** 2) ** 2, 0.0)
-
-
-def _check_finite_positive(name, value):
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ParameterError(name, value, "a finite number > 0")
 
 
 class SphereLaw:
@@ -86,11 +81,9 @@ class BarrierWellLaw(SphereLaw):
     def __post_init__(self):
         for key in ("contact_distance_um", "contact_stiffness_nN_per_um", "well_centre_um",
                     "well_halfwidth_um", "barrier_centre_um", "barrier_halfwidth_um"):
-            _check_finite_positive(key, getattr(self, key))
+            require_positive(key, getattr(self, key))
         for key in ("well_depth_nN", "barrier_height_nN"):
-            value = getattr(self, key)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ParameterError(key, value, "a finite number >= 0")
+            require_non_negative(key, getattr(self, key))
         if not self.well_centre_um - self.well_halfwidth_um > 0:
             raise ParameterError("well_halfwidth_um", self.well_halfwidth_um,
                                  f"< well_centre_um ({self.well_centre_um})")
@@ -131,8 +124,8 @@ class LinearSpringLaw(SphereLaw):
     name = "linear-spring"
 
     def __post_init__(self):
-        _check_finite_positive("contact_distance_um", self.contact_distance_um)
-        _check_finite_positive("stiffness_nN_per_um", self.stiffness_nN_per_um)
+        require_positive("contact_distance_um", self.contact_distance_um)
+        require_positive("stiffness_nN_per_um", self.stiffness_nN_per_um)
 
     @property
     def cutoff_um(self) -> float:

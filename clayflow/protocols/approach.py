@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import __version__
 from ..deck import TYPE_PAIRS, pair_coeff_lines, write_loop_deck, write_rotation_deck, write_tables
-from ..errors import ParameterError, SimulationError
+from ..errors import ParameterError, SimulationError, require_positive
 from ..geometry import PlateletSpec, build_platelet
 from ..laws import BarrierWellLaw, SphereLaw, check_table, law_from_dict, tabulate
 from ..runfolder import RunFolder, rotation_tag
@@ -72,9 +72,7 @@ class ApproachProtocol:
             if not (isinstance(value, int) and value > 0):
                 raise ParameterError(name, value, "an integer > 0")
         for name in ("timestep_us", "damping_time_us", "skin_um"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ParameterError(name, value, "a finite number > 0")
+            require_positive(name, getattr(self, name))
         if self.big.thickness_um != self.small.thickness_um:
             raise ParameterError("small.thickness_um", self.small.thickness_um,
                                  f"the large platelet's thickness ({self.big.thickness_um} um)")
