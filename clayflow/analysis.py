@@ -151,6 +151,16 @@ def spread_metrics(per_rotation: list[dict]) -> dict:
     return out
 
 
+def outliers(per_rotation: dict, metric: str = "zero_force_separation_um",
+             relative: float = 0.05) -> list[str]:
+    """Rotations whose metric differs from the median over rotations by more than ``relative``."""
+    values = {tag: m[metric] for tag, m in per_rotation.items() if math.isfinite(m[metric])}
+    if not values:
+        return []
+    median = float(np.median(list(values.values())))
+    return [tag for tag, v in values.items() if abs(v - median) > relative * abs(median)]
+
+
 # ---------------------------------------------------------------- whole runs
 
 @dataclass
@@ -205,15 +215,18 @@ def analyse_approach(run_dir, figures: bool = True) -> ApproachAnalysis:
         raise AnalysisError(f"{folder.path} has no raw outputs to analyse (raw/ is empty)")
     result.across = spread_metrics(list(result.per_rotation.values()))
     result.across["missing_rotations"] = missing
+    completed = set(folder.status.get("completed", []))
+    result.across["incomplete_rotations"] = [t for t in result.curves if t not in completed]
+    result.across["outlier_rotations"] = outliers(result.per_rotation)
     write_csv(folder.path / "curves.csv", CURVE_COLUMNS, rows_all)
     if figures:
         from .plots import approach_figure
         from .report import write_approach_report
 
-        result.figures = [approach_figure({inputs.get("label", "run"): result.curves},
+        result.figures = [approach_figure({folder.path.name: result.curves},
                                           folder.figures / "approach.png")]
         write_json(folder.path / "summary.json", result.summary())
-        write_approach_report(folder.path, inputs, {inputs.get("label", "run"): result})
+        write_approach_report(folder.path, inputs, {folder.path.name: result})
     else:
         write_json(folder.path / "summary.json", result.summary())
     return result

@@ -43,9 +43,14 @@ def write_approach_report(folder: Path, inputs: dict, analyses: dict, figures=No
     for label, analysis in analyses.items():
         flagged = analysis.across.get("interpenetrating_rotations", 0)
         missing = analysis.across.get("missing_rotations", [])
+        partial = analysis.across.get("incomplete_rotations", [])
+        odd = analysis.across.get("outlier_rotations", [])
         worst = max(analysis.cross_check.values(), default=0.0)
         lines.append(f"- {label}: {len(analysis.per_rotation)} rotations analysed"
-                     f"{', missing ' + ', '.join(missing) if missing else ''}; "
+                     f"{', missing ' + ', '.join(missing) if missing else ''}"
+                     f"{', INCOMPLETE (run stopped) ' + ', '.join(partial) if partial else ''}; "
+                     f"zero-force separation more than 5 % from the median: "
+                     f"{', '.join(odd) if odd else 'none'}; "
                      f"{flagged} reached negative separation (interpenetration); "
                      f"dump vs LAMMPS reduction: max relative difference {worst:.1e}.")
     if extra:
