@@ -179,9 +179,10 @@ def cmd_reproduce(args):
     summary = reproduce_fig5(Path(args.out), base=base, overwrite=args.overwrite)
     for name, across in summary["arrangements"].items():
         z, a = across["zero_force_separation_um"], across["peak_attraction_nN"]
-        print(f"{name:9s} zero-force h {z['mean']:.5f} um (spread {z['spread']:.2e}), "
+        print(f"{name:10s} zero-force h {z['mean']:.5f} um (spread {z['spread']:.2e}), "
               f"peak attraction {a['mean']:.4g} nN (spread {a['spread']:.3g}, CV {a['cv']:.3f})")
-    print(summary["verdict"]["text"])
+    for name, verdict in summary["verdicts"].items():
+        print(f"{name}: {verdict['text']}")
     print(f"report: {Path(args.out) / 'report.md'}  ({time.perf_counter() - started:.0f} s)")
 
 
@@ -237,7 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run_dir")
     p.set_defaults(func=cmd_analyze)
 
-    p = sub.add_parser("reproduce", help="the paper study: lattice vs jittered (Fig. 5)")
+    p = sub.add_parser("reproduce", help="the paper study: lattice vs jitter 0.4 and 0.8 (Fig. 5)")
     p.add_argument("--out", default="runs/reproduce")
     p.add_argument("--quick", action="store_true", help="small platelets, 6 rotations (~1 min)")
     p.add_argument("--overwrite", action="store_true")

@@ -1,10 +1,12 @@
 """The paper study: regular lattice vs jittered platelets, approached at 12 rotations (Fig. 5).
 
-``reproduce_fig5`` runs the approach protocol twice on the same scene, once with the regular
-lattice (jitter 0) and once jittered (paper: 0.4), each in its own run folder, then writes a
-study-level figure, ``summary.json`` and ``report.md`` comparing the spread of the curves
-across rotations. The paper's finding is reproduced when the jittered curves collapse (small
-spread of zero-force separation and peak attraction) while the lattice curves scatter.
+``reproduce_fig5`` runs the approach protocol on the same scene with the regular lattice
+(jitter 0), the paper's jitter (0.4) and, as an extension, a stronger jitter (0.8), each in
+its own run folder, then writes a study-level figure, ``summary.json`` and ``report.md``. The
+paper's finding is reproduced when the jittered curves collapse (spread of zero-force
+separation and peak attraction across rotations at least 2x smaller than the lattice's).
+Why 0.8: the residual lattice order after uniform jitter j is sinc(G_u j l/2) sinc(G_v j l/2)
+per platelet (about 0.7 at 0.4, 0.13 at 0.8); see benchmarks/results/jitter_sweep.md.
 """
 
 from __future__ import annotations
@@ -19,34 +21,39 @@ from .protocols.approach import ApproachProtocol
 from .report import write_approach_report
 from .runfolder import write_json
 
-ARRANGEMENTS = ("lattice", "jittered")
+PAPER_JITTER = 0.4
+STRONG_JITTER = 0.8
 
 
-def arrangement_protocols(base: ApproachProtocol, jitter: float = 0.4) -> dict[str, ApproachProtocol]:
-    """The lattice (jitter 0) and jittered versions of one protocol."""
-    return {
-        "lattice": replace(base, big=replace(base.big, jitter=0.0), small=replace(base.small, jitter=0.0)),
-        "jittered": replace(base, big=replace(base.big, jitter=jitter),
-                            small=replace(base.small, jitter=jitter)),
-    }
+def arrangement_protocols(base: ApproachProtocol,
+                          jitters=(0.0, PAPER_JITTER, STRONG_JITTER)) -> dict[str, ApproachProtocol]:
+    """One protocol per jitter, named 'lattice' (jitter 0) or 'jitter-<j>'."""
+    out = {}
+    for j in jitters:
+        name = "lattice" if j == 0 else f"jitter-{j:g}"
+        out[name] = replace(base, big=replace(base.big, jitter=j), small=replace(base.small, jitter=j))
+    return out
 
 
 def quick_protocol() -> ApproachProtocol:
-    """A small scene (0.6 and 0.3 um platelets, 6 rotations) for trying things in a minute."""
+    """A small scene (0.6 and 0.3 um platelets, 6 rotations) for trying things in a minute.
+
+    Its small platelets have few spheres: curves are noisier than the default scene's.
+    """
     base = ApproachProtocol()
     return replace(base, big=replace(base.big, diameter_um=0.6), small=replace(base.small, diameter_um=0.3),
                    rotations_deg=tuple(15.0 * k for k in range(0, 12, 2)), n_steps=8000,
                    dump_every=200, sample_every=50)
 
 
-def reproduce_fig5(out_dir, base: ApproachProtocol | None = None, jitter: float = 0.4,
-                   overwrite: bool = False, progress=None) -> dict:
-    """Run both arrangements into ``out_dir/<arrangement>/`` and compare them."""
+def reproduce_fig5(out_dir, base: ApproachProtocol | None = None,
+                   jitters=(0.0, PAPER_JITTER, STRONG_JITTER), overwrite: bool = False,
+                   progress=None) -> dict:
+    """Run every arrangement into ``out_dir/<name>/`` and compare each jitter with the lattice."""
     out_dir = Path(out_dir)
-    base = base or ApproachProtocol()
-    protocols = arrangement_protocols(base, jitter)
+    protocols = arrangement_protocols(base or ApproachProtocol(), jitters)
     for protocol in protocols.values():
-        protocol.check()  # both validated before either starts
+        protocol.check()  # all validated before any starts
     analyses: dict[str, ApproachAnalysis] = {}
     timings = {}
     for name, protocol in protocols.items():
@@ -54,30 +61,37 @@ def reproduce_fig5(out_dir, base: ApproachProtocol | None = None, jitter: float 
         result = protocol.run(out_dir / name, overwrite=overwrite, progress=progress)
         timings[name] = time.perf_counter() - started
         analyses[name] = result.analysis
-    figure = approach_figure({f"{n} (jitter {protocols[n].small.jitter:g})": a.curves
-                              for n, a in analyses.items()}, out_dir / "figures" / "fig5.png")
-    verdict = compare(analyses)
+    figure = approach_figure({_title(protocols[n].small.jitter): a.curves for n, a in analyses.items()},
+                             out_dir / "figures" / "fig5.png")
+    verdicts = {name: compare(analyses["lattice"], analyses[name])
+                for name in analyses if name != "lattice"}
     summary = {"arrangements": {n: a.across for n, a in analyses.items()},
-               "verdict": verdict, "wall_time_s": timings,
+               "verdicts": verdicts, "wall_time_s": timings,
                "runs": {n: str(out_dir / n) for n in protocols}}
     write_json(out_dir / "summary.json", summary)
     for a in analyses.values():
         a.figures = [figure]
-    write_approach_report(out_dir, protocols["jittered"].to_dict(), analyses, [figure],
-                          extra=verdict["text"])
+    write_approach_report(out_dir, next(iter(protocols.values())).to_dict(), analyses, [figure],
+                          extra="\n".join(f"- {n}: {v['text']}" for n, v in verdicts.items()))
     return summary
 
 
-def compare(analyses: dict[str, ApproachAnalysis]) -> dict:
-    """Is the paper's finding reproduced? Spread ratios lattice / jittered."""
-    lat, jit = analyses["lattice"].across, analyses["jittered"].across
+def _title(jitter: float) -> str:
+    if jitter == 0:
+        return "regular lattice (jitter 0)"
+    return f"jitter {jitter:g}" + (" (paper)" if jitter == PAPER_JITTER else "")
+
+
+def compare(lattice: ApproachAnalysis, jittered: ApproachAnalysis) -> dict:
+    """Is the paper's finding reproduced? Spread ratios lattice / jittered across rotations."""
     ratios = {}
     for key in ("zero_force_separation_um", "peak_attraction_nN"):
-        lj, jj = lat[key]["spread"], jit[key]["spread"]
+        lj, jj = lattice.across[key]["spread"], jittered.across[key]["spread"]
         ratios[key] = (lj / jj) if (lj is not None and jj) else None
     reproduced = all(r is not None and r > 2.0 for r in ratios.values())
-    text = ("Paper finding (jittered curves collapse, lattice curves scatter): "
+    text = ("jittered curves collapse while lattice curves scatter: "
             + ("REPRODUCED" if reproduced else "NOT reproduced")
-            + "; spread across rotations, lattice / jittered: "
-            + ", ".join(f"{k} x{v:.1f}" if v is not None else f"{k} n/a" for k, v in ratios.items()))
+            + " (spread across rotations, lattice / jittered: "
+            + ", ".join(f"{k} x{v:.1f}" if v is not None else f"{k} n/a" for k, v in ratios.items())
+            + ")")
     return {"reproduced": reproduced, "spread_ratio_lattice_over_jittered": ratios, "text": text}
