@@ -16,8 +16,9 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from .errors import ClayflowError
-from .laws import TABLE_KEYWORD, SphereLaw, Table, write_table
+from .errors import ClayflowError, LawError
+from .laws import (TABLE_KEYWORD, SphereLaw, TangentialLaw, WithoutContactSpring,
+                   contact_spring, tabulate, write_table)
 from .resources import templates_dir
 from .scene import TwoPlateletScene, write_data_file
 
@@ -63,27 +64,46 @@ def _value(values: dict, key: str, template: str):
     return value
 
 
-def write_tables(laws: dict[str, SphereLaw], tables: dict[str, Table], tables_dir: Path) -> dict:
-    """Write one table file per distinct law; return {pair name: file name}."""
+def pair_values(laws: dict[str, SphereLaw], tangential: TangentialLaw, tables_dir: Path,
+                r_min_um: float, table_points: int, masses: dict[str, float] | None = None) -> dict:
+    """Write the tables and return the template values of the pair block.
+
+    Without a tangential law: ``pair_style table``, one table per distinct law. With one:
+    ``hybrid/overlay table granular``; each table holds its law minus the linear contact
+    spring, and granular ``hooke`` carries that spring, so the summed normal law is unchanged
+    and granular's Coulomb limit acts on the law's contact force. ``masses`` (group -> pg per
+    sphere) are re-set after the diameters change (LAMMPS ties mass to diameter and density).
+    """
+    table_laws = laws
+    if tangential.active:
+        springs = {pair: contact_spring(law) for pair, law in laws.items()}
+        distances = {round(rc, 12) for _, rc in springs.values()}
+        if len(distances) != 1:
+            raise LawError("with a tangential law every type pair needs the same contact distance "
+                           f"(granular contact is set by sphere diameters); got {sorted(distances)} um")
+        table_laws = {pair: WithoutContactSpring(law) for pair, law in laws.items()}
     files: dict[int, str] = {}
     names = {}
-    for pair, law in laws.items():
-        key = id(law)
+    for pair, law in table_laws.items():
+        key = id(laws[pair])
         if key not in files:
-            files[key] = f"{law.name}-{len(files) + 1}.table"
-            write_table(tables[pair], tables_dir / files[key],
+            files[key] = f"{laws[pair].name}-{len(files) + 1}.table"
+            write_table(tabulate(law, r_min_um, table_points), tables_dir / files[key],
                         header=f"law: {law.to_dict() if law.name != 'tabulated' else law.source}")
         names[pair] = files[key]
-    return names
-
-
-def pair_coeff_lines(table_files: dict[str, str], cutoffs: dict[str, float]) -> str:
-    """``pair_coeff`` commands for each type pair, pointing at ``${deck}/tables``."""
-    lines = []
-    for pair, (ti, tj) in TYPE_PAIRS.items():
-        lines.append(f"pair_coeff      {ti} {tj} ${{deck}}/tables/{table_files[pair]} "
-                     f"{TABLE_KEYWORD} {cutoffs[pair]:.12g}")
-    return "\n".join(lines)
+    substyle = "table " if tangential.active else ""
+    coeffs = [f"pair_coeff      {ti} {tj} {substyle}${{deck}}/tables/{names[pair]} "
+              f"{TABLE_KEYWORD} {laws[pair].cutoff_um:.12g}" for pair, (ti, tj) in TYPE_PAIRS.items()]
+    values = {"pair_mode": "table", "table_points": table_points, "pair_coeffs": "\n".join(coeffs)}
+    if tangential.active:
+        granular = [f"pair_coeff      {ti} {tj} granular hooke {springs[pair][0]:.12g} 0.0 "
+                    f"tangential linear_history {tangential.stiffness_nN_per_um:.12g} 0.0 "
+                    f"{tangential.granular_mu:.12g}" for pair, (ti, tj) in TYPE_PAIRS.items()]
+        values.update(pair_mode="granular", granular_coeffs="\n".join(granular),
+                      contact_distance_um=distances.pop(),
+                      mass_commands="\n".join(f"set             group {group} mass {mass:.12g}"
+                                               for group, mass in (masses or {}).items()))
+    return values
 
 
 def write_rotation_deck(deck_dir: Path, tag: str, scene: TwoPlateletScene, values: dict) -> Path:

@@ -13,8 +13,8 @@ GOLDEN = Path(__file__).parent / "golden"
 
 
 def test_render_fails_loudly_on_a_missing_value():
-    with pytest.raises(TemplateError, match="needs a value for 'tag'"):
-        render("blocks/two_platelets.lmp", {"table_points": 10})
+    with pytest.raises(TemplateError, match="needs a value for 'thickness_um'"):
+        render("blocks/measure.lmp", {"small_y0_um": 0.0})
 
 
 def test_render_substitutes_values_and_includes_blocks(tmp_path):

@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..deck import TYPE_PAIRS, pair_coeff_lines, write_loop_deck, write_rotation_deck, write_tables
+from ..deck import pair_values, write_loop_deck, write_rotation_deck
 from ..errors import ParameterError, SimulationError, require_positive
 from ..geometry import PlateletSpec, build_platelet
-from ..laws import BarrierWellLaw, SphereLaw, check_table, law_from_dict, tabulate
+from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_table, law_from_dict, tabulate
 from ..runfolder import RunFolder, rotation_tag
 from ..scene import TwoPlateletScene
 
@@ -177,14 +177,11 @@ class ApproachProtocol:
     def write_deck(self, deck_dir: Path) -> list[Path]:
         """Write the standalone deck: data files, tables, one deck per rotation, the loop."""
         deck_dir = Path(deck_dir)
-        tables = {pair: tabulate(law, self.table_r_min, self.table_points)
-                  for pair, law in self.laws.items()}
-        table_files = write_tables(self.laws, tables, deck_dir / "tables")
-        cutoffs = {pair: law.cutoff_um for pair, law in self.laws.items()}
         big = build_platelet(self.big)
         values = {
-            "control": self.control, "table_points": self.table_points,
-            "pair_coeffs": pair_coeff_lines(table_files, cutoffs), "skin_um": self.skin_um,
+            **pair_values(self.laws, TangentialLaw(), deck_dir / "tables", self.table_r_min,
+                          self.table_points),
+            "control": self.control, "skin_um": self.skin_um,
             "thickness_um": self.thickness_um,
             "timestep_us": self.timestep_us, "damping_time_us": self.damping_time_us,
             "seed": self.seed, "sample_every": self.sample_every, "dump_every": self.dump_every,
