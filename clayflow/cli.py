@@ -96,6 +96,51 @@ def _approach(args):
         load_end_nN=args.load[1])
 
 
+def _add_tangential_args(p):
+    p.add_argument("--tangential", choices=("none", "spring", "coulomb"), default="none",
+                   help="sphere tangential law: none, spring (no limit) or coulomb (mu_s limit)")
+    p.add_argument("--kt", type=float, default=20.0, help="tangential stiffness, nN/um")
+    p.add_argument("--mu-s", type=float, default=0.18, help="sphere friction coefficient (coulomb)")
+
+
+def _tangential(args):
+    from .laws import TangentialLaw
+
+    if args.tangential == "none":
+        return TangentialLaw()
+    return TangentialLaw(args.tangential, args.kt, args.mu_s if args.tangential == "coulomb" else 0.0)
+
+
+def _add_shear_args(p):
+    _add_geometry_args(p)
+    _add_platelet_args(p, "big-", 2.0, 1)
+    _add_platelet_args(p, "small-", 1.0, 2)
+    _add_law_args(p)
+    _add_tangential_args(p)
+    p.add_argument("--loads", type=_floats, default=(-10.0, 0.0, 10.0, 20.0, 40.0),
+                   help="normal loads, nN, comma-separated (positive pushes the platelets together)")
+    p.add_argument("--direction", type=float, default=0.0,
+                   help="shear direction to the platelets' lattice axes, deg")
+    p.add_argument("--rotation", type=float, default=0.0,
+                   help="rotation of the small platelet about the normal, deg")
+    p.add_argument("--travel", type=float, default=0.1, help="shear travel, um")
+    p.add_argument("--steps", type=int, default=20000, help="shear steps per load")
+
+
+def _shear(args):
+    from .geometry import PlateletSpec
+    from .protocols.shear import ShearProtocol
+
+    jitter = 0.0 if args.lattice else args.jitter
+    common = dict(thickness_um=args.thickness, spacing_um=args.spacing, jitter=jitter)
+    return ShearProtocol(
+        big=PlateletSpec(diameter_um=args.big_diameter, seed=args.big_seed, **common),
+        small=PlateletSpec(diameter_um=args.small_diameter, seed=args.small_seed, **common),
+        law=_law(args), tangential=_tangential(args), loads_nN=args.loads,
+        direction_deg=args.direction, rotation_deg=args.rotation, shear_travel_um=args.travel,
+        shear_steps=args.steps)
+
+
 # ---------------------------------------------------------------- commands
 
 def cmd_platelet(args):
@@ -149,24 +194,71 @@ def cmd_approach(args):
 
 
 def cmd_deck(args):
-    protocol = _approach(args)
+    from .runfolder import RunFolder, software_versions
+
+    protocol = _approach(args) if args.protocol == "approach" else _shear(args)
     protocol.check()
     out = Path(args.out)
-    from .runfolder import RunFolder
-    from .protocols.approach import versions
-
-    folder = RunFolder.open(out, inputs={"protocol": "approach", **protocol.to_dict()},
-                            versions=versions(), overwrite=args.overwrite)
+    folder = RunFolder.open(out, inputs={"protocol": args.protocol, **protocol.to_dict()},
+                            versions=software_versions(), overwrite=args.overwrite)
     protocol.write_deck(folder.deck)
-    print(f"deck written to {folder.deck}: run it there with  lmp -in in.approach.lmp  "
+    print(f"deck written to {folder.deck}: run it there with  lmp -in in.{args.protocol}.lmp  "
           f"(outputs go to {folder.raw}); then  clayflow analyze {out}")
+
+
+def cmd_shear(args):
+    protocol = _shear(args)
+    run_dir = Path(args.runs_dir) / args.name
+    result = protocol.run(run_dir, overwrite=args.overwrite)
+    _print_envelope(run_dir, result.analysis)
+
+
+def _print_envelope(run_dir, analysis):
+    e = analysis.envelope
+    if e:
+        print(f"mu_p = {e['mu_p']:.4f} +- {e['mu_p_std_error']:.4f}, strength at zero load "
+              f"{e['intercept_nN']:.4g} +- {e['intercept_std_error_nN']:.3g} nN (R^2 {e['r_squared']:.3f})")
+    bad = [f"{k:g}" for k, v in analysis.per_load.items() if not v["mobilised"]]
+    if bad:
+        print(f"warning: peak not mobilised at loads {', '.join(bad)} nN: lengthen --travel "
+              "or raise --kt")
+    print(f"run folder: {run_dir} (curves.csv, summary.json, figures/, report.md)")
+
+
+def cmd_calibrate(args):
+    from .calibrate import calibrate_friction
+
+    base = _shear(args)
+    result = calibrate_friction(base, args.target_mu, Path(args.runs_dir) / args.name,
+                                bracket=args.bracket, tolerance=args.tolerance, progress=print)
+    print(f"mu_s = {result.mu_s:.4f} gives mu_p = {result.mu_p:.4f} +- {result.mu_p_std_error:.4f} "
+          f"(target {args.target_mu}; ratio mu_p/mu_s = {result.mu_p / result.mu_s:.3f}); "
+          f"iterates in {Path(args.runs_dir) / args.name / 'calibration.csv'}")
+
+
+def cmd_tangential_check(args):
+    from .protocols.two_spheres import TwoSphereCheck
+
+    check = TwoSphereCheck(law=_law(args), tangential=_tangential(args),
+                           distances_um=args.distances or TwoSphereCheck().distances_um)
+    results = check.run(Path(args.out))
+    print("r (um)   F_N paper (nN)  F_s paper  F_s LAMMPS  (at the end of the slide)  max dev (nN)")
+    for r in results.values():
+        print(f"{r['distance_um']:.4f}  {r['paper_normal_force_nN']:+.4e}  "
+              f"{r['paper_final_tangential_nN']:+.4e}  {r['measured_final_tangential_nN']:+.4e}"
+              f"  {r['max_deviation_nN']:.2e}")
 
 
 def cmd_analyze(args):
     from .analysis import analyse_approach
+    from .analysis_shear import analyse_shear
+    from .runfolder import RunFolder
 
-    analysis = analyse_approach(Path(args.run_dir))
-    _print_summary(Path(args.run_dir), {"run": analysis})
+    run_dir = Path(args.run_dir)
+    if RunFolder(run_dir).statepoint["inputs"].get("protocol") == "shear":
+        _print_envelope(run_dir, analyse_shear(run_dir))
+    else:
+        _print_summary(run_dir, {"run": analyse_approach(run_dir)})
 
 
 def cmd_reproduce(args):
@@ -232,6 +324,38 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--out", default="runs/approach-deck", help="run folder to write")
     q.add_argument("--overwrite", action="store_true")
     q.set_defaults(func=cmd_deck)
+
+    q = deck_sub.add_parser("shear", help="the shear protocol deck")
+    _add_shear_args(q)
+    q.add_argument("--out", default="runs/shear-deck", help="run folder to write")
+    q.add_argument("--overwrite", action="store_true")
+    q.set_defaults(func=cmd_deck)
+
+    p = sub.add_parser("shear", help="run the shear protocol at several normal loads")
+    _add_shear_args(p)
+    p.add_argument("--name", default="shear", help="run folder name under --runs-dir")
+    p.add_argument("--runs-dir", default="runs")
+    p.add_argument("--overwrite", action="store_true")
+    p.set_defaults(func=cmd_shear)
+
+    p = sub.add_parser("calibrate", help="calibrate sphere laws by inversion")
+    cal_sub = p.add_subparsers(dest="target", required=True)
+    q = cal_sub.add_parser("friction", help="find the sphere mu_s giving a target platelet mu_p")
+    _add_shear_args(q)
+    q.add_argument("--target-mu", type=float, required=True, help="target platelet mu_p")
+    q.add_argument("--bracket", type=_floats, default=(0.05, 0.5), metavar="LOW,HIGH",
+                   help="mu_s bracket to search (default 0.05,0.5)")
+    q.add_argument("--tolerance", type=float, default=0.005, help="accepted |mu_p - target|")
+    q.add_argument("--name", default="calibrate-friction")
+    q.add_argument("--runs-dir", default="runs")
+    q.set_defaults(func=cmd_calibrate)
+
+    p = sub.add_parser("tangential-check", help="two-sphere test of the tangential law on LAMMPS")
+    _add_law_args(p)
+    _add_tangential_args(p)
+    p.add_argument("--distances", type=_floats, default=None, help="centre distances, um")
+    p.add_argument("--out", default="runs/tangential-check")
+    p.set_defaults(func=cmd_tangential_check)
 
     p = sub.add_parser("analyze", aliases=["analyse"],
                        help="recompute curves, metrics, figures from a run's raw outputs")

@@ -109,7 +109,7 @@ def pair_values(laws: dict[str, SphereLaw], tangential: TangentialLaw, tables_di
 def write_rotation_deck(deck_dir: Path, tag: str, scene: TwoPlateletScene, values: dict) -> Path:
     """Write ``data/<tag>.data`` and ``<tag>.lmp`` for one rotation; return the deck path."""
     write_data_file(scene, deck_dir / "data" / f"{tag}.data", title=f"clayflow {tag}")
-    text = render("approach_rotation.lmp", {**values, "tag": tag})
+    text = render("approach_rotation.lmp", {**values, "tag": tag, "data_name": tag})
     path = deck_dir / f"{tag}.lmp"
     path.write_text(text)
     return path

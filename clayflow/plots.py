@@ -78,3 +78,48 @@ def law_figure(law, r_min_um: float, path, pair_write=None) -> Path:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def shear_curves_figure(curves: dict, path, title: str = "") -> Path:
+    """Paper Fig. 8b style: tangential force vs shear displacement, one curve per load."""
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(5.4, 4.0))
+    cmap = plt.get_cmap("plasma", max(len(curves), 2))
+    for i, (load, data) in enumerate(sorted(curves.items())):
+        ax.plot(data["shear_displacement_um"], data["tangential_force_nN"], color=cmap(i), lw=1.0,
+                label=f"{load:g}")
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.set_xlabel("Shear displacement (um)")
+    ax.set_ylabel("Tangential force (nN)")
+    ax.set_title(title)
+    ax.legend(title="normal load (nN)", fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def envelope_figure(analyses: dict, path) -> Path:
+    """Paper Fig. 6b / 8c style: strength vs normal load with the fitted line and mu_p."""
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(5.4, 4.0))
+    for name, a in analyses.items():
+        loads = np.array(sorted(a.per_load))
+        strength = np.array([a.per_load[x]["strength_nN"] for x in loads])
+        points = ax.plot(loads, strength, "o", ms=4)[0]
+        if a.envelope:
+            e = a.envelope
+            ax.plot(loads, e["intercept_nN"] + e["mu_p"] * loads, "-", color=points.get_color(),
+                    lw=1.0, label=f"{name}: mu_p = {e['mu_p']:.3f} +- {e['mu_p_std_error']:.3f}")
+    ax.set_xlabel("Normal load (nN), + compressive")
+    ax.set_ylabel("Max tangential force (nN)")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

@@ -20,6 +20,22 @@ from .errors import RunFolderError
 STATES = ("running", "interrupted", "failed", "complete")
 
 
+def software_versions() -> dict:
+    """Versions of clayflow and what it runs on (recorded in every statepoint)."""
+    import importlib.metadata as md
+    import sys
+
+    from . import __version__
+
+    out = {"clayflow": __version__, "python": sys.version.split()[0]}
+    for package in ("lammps", "numpy", "MDAnalysis", "matplotlib"):
+        try:
+            out[package] = md.version(package)
+        except md.PackageNotFoundError:
+            out[package] = "not installed"
+    return out
+
+
 def rotation_tag(rotation_deg: float) -> str:
     """Sub-folder and deck name of one rotation, e.g. 'rot_015.0'."""
     return f"rot_{rotation_deg:05.1f}"

@@ -11,19 +11,18 @@ from __future__ import annotations
 
 import math
 import sys
-import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
 from ..deck import pair_values, write_loop_deck, write_rotation_deck
-from ..errors import ParameterError, SimulationError, require_positive
+from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
 from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_table, law_from_dict, tabulate
-from ..runfolder import RunFolder, rotation_tag
+from ..runfolder import RunFolder, rotation_tag, software_versions
 from ..scene import TwoPlateletScene
+from .runner import run_cases
 
 PAPER_ROTATIONS_DEG = tuple(15.0 * k for k in range(12))
 CONTROLS = ("strain", "load")
@@ -209,60 +208,21 @@ class ApproachProtocol:
         ``progress`` is a callable taking one line of text (default: print to stderr).
         Rotations already complete in this folder (same statepoint) are not rerun.
         """
-        from .. import engine  # the only route to LAMMPS
         from ..analysis import analyse_approach
 
         say = progress or (lambda text: print(text, file=sys.stderr, flush=True))
         checks = self.check()
         folder = RunFolder.open(run_dir, inputs={"protocol": "approach", **self.to_dict()},
-                                versions=versions(), overwrite=overwrite)
-        done = list(folder.status.get("completed", [])) if not overwrite else []
+                                versions=software_versions(), overwrite=overwrite)
         if not (folder.deck / "in.approach.lmp").exists() or overwrite:
             self.write_deck(folder.deck)
-        tags = [rotation_tag(float(a)) for a in self.rotations_deg]
-        folder.set_status("running", done)
-        try:
-            for index, tag in enumerate(tags, start=1):
-                if tag in done:
-                    say(f"[{index}/{len(tags)}] {tag}: already complete, kept")
-                    continue
-                self._run_rotation(engine, folder, tag, f"[{index}/{len(tags)}] {tag}", say,
-                                   chunk_steps)
-                done.append(tag)
-                folder.set_status("running", done)
-        except KeyboardInterrupt:
-            folder.set_status("interrupted", done, "interrupted by the user; rerun to resume")
-            raise
-        except SimulationError as exc:
-            folder.set_status("failed", done, str(exc))
-            raise
+        done = run_cases(folder, [rotation_tag(float(a)) for a in self.rotations_deg], say,
+                         chunk_steps, overwrite)
         result = ApproachResult(folder=folder, checks=checks)
         if analyse:
             result.analysis = analyse_approach(folder.path)
         folder.set_status("complete", done)
         return result
-
-    def _run_rotation(self, engine, folder: RunFolder, tag: str, label: str, say, chunk_steps):
-        raw = folder.raw / tag
-        raw.mkdir(parents=True, exist_ok=True)
-        for stale in raw.glob("*"):
-            stale.unlink()  # an unfinished earlier attempt at this rotation
-        started = time.perf_counter()
-
-        def on_chunk(p):
-            sep, fn = p.watched["sep"], p.watched["fn"]
-            if not (math.isfinite(sep) and math.isfinite(fn)):
-                raise SimulationError(f"{tag}: the platelet force became NaN at step {p.step}",
-                                      run_dir=folder.path,
-                                      fix="reduce timestep_us or raise damping_time_us")
-            if p.step == p.total_steps or p.step % (5 * chunk_steps) == 0:
-                say(f"{label}: step {p.step}/{p.total_steps}  h = {sep:.5f} um  "
-                    f"F = {fn:.4g} nN  ({time.perf_counter() - started:.1f} s)")
-
-        engine.run_deck(folder.deck / f"{tag}.lmp",
-                        variables={"deck": folder.deck.resolve(), "out": folder.raw.resolve()},
-                        log_file=raw / "log.lammps", chunk_steps=chunk_steps,
-                        watch=("sep", "fn"), on_chunk=on_chunk, run_dir=folder.path)
 
 
 @dataclass
@@ -272,16 +232,3 @@ class ApproachResult:
     folder: RunFolder
     checks: dict
     analysis: object = None
-
-
-def versions() -> dict:
-    """Versions of clayflow and what it runs on (recorded in every statepoint)."""
-    import importlib.metadata as md
-
-    out = {"clayflow": __version__, "python": sys.version.split()[0]}
-    for package in ("lammps", "numpy", "MDAnalysis", "matplotlib"):
-        try:
-            out[package] = md.version(package)
-        except md.PackageNotFoundError:
-            out[package] = "not installed"
-    return out

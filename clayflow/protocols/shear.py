@@ -1,0 +1,233 @@
+"""Shear of two parallel platelets under a constant normal load (paper Fig. 6a, 8b).
+
+The large platelet is fixed; the small one lies parallel on it, carries a constant normal load
+(load control along x) and is sheared along y at a fixed velocity (strain control), free in z
+and in twist about x, with a drag on its free motion. A shear direction at angle theta to the
+platelets' lattice axes is obtained by turning both platelets by -theta (the drive stays along
+y). Each load first settles, then shears; the maximum tangential force per load gives the
+strength envelope, whose slope is mu_p.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..deck import pair_values, render
+from ..errors import ParameterError, require_positive
+from ..geometry import PlateletSpec, build_platelet
+from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_table, contact_spring,
+                    law_from_dict, tabulate)
+from ..runfolder import RunFolder, software_versions
+from ..scene import TwoPlateletScene, write_data_file
+from .runner import run_cases
+
+DEFAULT_LOADS_NN = (-10.0, 0.0, 10.0, 20.0, 40.0)
+
+
+def load_tag(load_nN: float) -> str:
+    """Sub-folder and deck name of one load, e.g. 'load_+010.000'."""
+    return f"load_{load_nN:+08.3f}"
+
+
+@dataclass(frozen=True)
+class ShearProtocol:
+    """Parameters of the shear protocol (lengths um, time us, forces nN, angles deg).
+
+    Loop order of ``run``: check everything (laws, tables, loads against the attraction the
+    platelets can hold, shear travel); write every load's deck; run each load in-process
+    (settle, then shear), streaming ``forces.dat``; analyse curves, envelope and mu_p.
+    """
+
+    big: PlateletSpec = field(default_factory=lambda: PlateletSpec(diameter_um=2.0, seed=1))
+    small: PlateletSpec = field(default_factory=lambda: PlateletSpec(diameter_um=1.0, seed=2))
+    law: SphereLaw = field(default_factory=BarrierWellLaw)
+    tangential: TangentialLaw = field(default_factory=TangentialLaw)
+    edge_face_law: SphereLaw | None = None
+    edge_edge_law: SphereLaw | None = None
+    loads_nN: tuple = DEFAULT_LOADS_NN
+    direction_deg: float = 0.0
+    rotation_deg: float = 0.0  # small platelet relative to the large one
+    start_separation_um: float = 0.002
+    shear_travel_um: float = 0.1
+    settle_steps: int = 3000
+    shear_steps: int = 20000
+    timestep_us: float = 1.0e-4
+    damping_time_us: float = 0.002
+    sample_every: int = 100
+    table_points: int = 4000
+    skin_um: float = 0.005
+    seed: int = 12345
+
+    def __post_init__(self):
+        if not self.loads_nN or not all(math.isfinite(float(x)) for x in self.loads_nN):
+            raise ParameterError("loads_nN", self.loads_nN, "a non-empty list of finite loads in nN")
+        if len({load_tag(float(x)) for x in self.loads_nN}) != len(self.loads_nN):
+            raise ParameterError("loads_nN", self.loads_nN, "distinct loads (1e-3 nN apart)")
+        for name in ("settle_steps", "shear_steps", "sample_every"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value > 0):
+                raise ParameterError(name, value, "an integer > 0")
+        for name in ("timestep_us", "damping_time_us", "skin_um", "shear_travel_um"):
+            require_positive(name, getattr(self, name))
+        if self.shear_travel_um < self.big.spacing_um:
+            raise ParameterError("shear_travel_um", self.shear_travel_um,
+                                 f">= one sphere spacing ({self.big.spacing_um} um), or the shear "
+                                 "samples a single lattice cell")
+        room = (self.big.diameter_um * math.sqrt(3) / 4 - self.small.diameter_um / 2
+                - self.law.cutoff_um)
+        if self.shear_travel_um > room:
+            raise ParameterError("shear_travel_um", self.shear_travel_um,
+                                 f"<= {room:.4g} um, so the small platelet stays inside the large "
+                                 "one's face (no rim effects)")
+        if not (-0.5 * self.thickness_um < self.start_separation_um
+                < self.law.cutoff_um - self.thickness_um):
+            raise ParameterError("start_separation_um", self.start_separation_um,
+                                 "inside the law's range and > -thickness/2")
+        for name in ("direction_deg", "rotation_deg"):
+            if not math.isfinite(getattr(self, name)):
+                raise ParameterError(name, getattr(self, name), "a finite angle in degrees")
+        hold = self.attraction_estimate_nN()
+        for load in self.loads_nN:
+            if load < 0 and -load >= 0.9 * hold:
+                raise ParameterError("loads_nN", load,
+                                     f"tensile loads smaller than 90 % of the attraction the "
+                                     f"platelets can hold (about {hold:.3g} nN, continuum "
+                                     "estimate), or the load pulls the platelets apart")
+
+    # ---------------------------------------------------------------- derived
+    @property
+    def thickness_um(self) -> float:
+        return self.big.thickness_um
+
+    @property
+    def laws(self) -> dict[str, SphereLaw]:
+        return {"face-face": self.law, "edge-face": self.edge_face_law or self.law,
+                "edge-edge": self.edge_edge_law or self.law}
+
+    @property
+    def shear_velocity_um_per_us(self) -> float:
+        return self.shear_travel_um / (self.shear_steps * self.timestep_us)
+
+    @property
+    def table_r_min(self) -> float:
+        return 0.5 * self.thickness_um
+
+    def attraction_estimate_nN(self) -> float:
+        """Largest pull-off force the platelets can hold (nN, positive), continuum estimate.
+
+        Each small-platelet sphere sees the large platelet as a sheet of its sphere density:
+        F(D) = N_small * 2 pi n_big D E(D); the estimate is -min F over D.
+        """
+        n_big = build_platelet(self.big).n_spheres / self.big.area_um2
+        n_small = build_platelet(self.small).n_spheres
+        d = np.linspace(self.thickness_um, self.law.cutoff_um, 2000)
+        force = n_small * 2 * math.pi * n_big * d * self.law.energy(d)
+        return float(max(-force.min(), 0.0))
+
+    def check(self) -> dict:
+        """Checks before LAMMPS starts: tables, the granular mapping, the timestep."""
+        for law in self.laws.values():
+            if self.tangential.active:
+                contact_spring(law)
+        checks = {pair: check_table(law, tabulate(law, self.table_r_min, self.table_points),
+                                    None).to_dict() for pair, law in self.laws.items()}
+        small = build_platelet(self.small)
+        k_t = self.tangential.stiffness_nN_per_um if self.tangential.active else 0.0
+        stiffness = max(float(np.abs(np.gradient(law.force(np.linspace(self.table_r_min,
+                        law.cutoff_um, 4000)), (law.cutoff_um - self.table_r_min) / 3999)).max())
+                        for law in self.laws.values()) + k_t
+        omega = math.sqrt(stiffness / small.sphere_mass_pg)
+        if self.timestep_us * omega > 0.3:
+            raise ParameterError("timestep_us", self.timestep_us,
+                                 f"<= {0.3 / omega:.3g} us for the sphere stiffness "
+                                 f"({stiffness:.3g} nN/um incl. tangential)")
+        return {"tables": checks, "attraction_estimate_nN": self.attraction_estimate_nN(),
+                "timestep_stability": self.timestep_us * omega}
+
+    def to_dict(self) -> dict:
+        data = {k: v for k, v in asdict(self).items()
+                if k not in ("law", "edge_face_law", "edge_edge_law", "big", "small", "tangential")}
+        data["loads_nN"] = [float(x) for x in self.loads_nN]
+        data["big"] = self.big.to_dict()
+        data["small"] = self.small.to_dict()
+        data["laws"] = {pair: law.to_dict() for pair, law in self.laws.items()}
+        data["tangential"] = self.tangential.to_dict()
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "ShearProtocol":
+        data = dict(data)
+        laws = {pair: law_from_dict(d) for pair, d in data.pop("laws").items()}
+        data.pop("protocol", None)
+        return cls(law=laws["face-face"], edge_face_law=laws["edge-face"],
+                   edge_edge_law=laws["edge-edge"], big=PlateletSpec(**data.pop("big")),
+                   small=PlateletSpec(**data.pop("small")),
+                   tangential=TangentialLaw(**data.pop("tangential")),
+                   loads_nN=tuple(data.pop("loads_nN")), **data)
+
+    # ---------------------------------------------------------------- deck
+    def write_deck(self, deck_dir) -> list[Path]:
+        """Standalone deck: one data file and deck per load, the tables, the loop deck."""
+        deck_dir = Path(deck_dir)
+        big = build_platelet(replace(self.big, rotation_deg=self.big.rotation_deg - self.direction_deg))
+        small = build_platelet(replace(self.small, rotation_deg=self.rotation_deg - self.direction_deg))
+        scene = TwoPlateletScene(big=big, small=small, separation_um=self.start_separation_um)
+        write_data_file(scene, deck_dir / "data" / "shear.data", title="clayflow shear scene")
+        values = {
+            **pair_values(self.laws, self.tangential, deck_dir / "tables", self.table_r_min,
+                          self.table_points,
+                          masses={"big": big.sphere_mass_pg, "small": small.sphere_mass_pg}),
+            "data_name": "shear", "skin_um": self.skin_um, "thickness_um": self.thickness_um,
+            "small_y0_um": float(small.uv[:, 0].mean()), "small_z0_um": float(small.uv[:, 1].mean()),
+            "timestep_us": self.timestep_us, "damping_time_us": self.damping_time_us,
+            "seed": self.seed, "sample_every": self.sample_every,
+            "thermo_every": max((self.settle_steps + self.shear_steps) // 10, 1),
+            "settle_steps": self.settle_steps, "shear_steps": self.shear_steps,
+            "shear_velocity_um_per_us": self.shear_velocity_um_per_us,
+            "small_spheres": small.n_spheres, "direction_deg": float(self.direction_deg),
+        }
+        paths = []
+        for load in self.loads_nN:
+            tag = load_tag(float(load))
+            text = render("shear_load.lmp", {**values, "tag": tag, "load_nN": float(load)})
+            (deck_dir / f"{tag}.lmp").write_text(text)
+            paths.append(deck_dir / f"{tag}.lmp")
+        includes = "\n".join(f"include         ${{deck}}/{load_tag(float(x))}.lmp\nclear"
+                             for x in self.loads_nN)
+        (deck_dir / "in.shear.lmp").write_text(render("shear_all.lmp", {
+            "n_loads": len(self.loads_nN), "load_includes": includes}))
+        return paths
+
+    # ---------------------------------------------------------------- run
+    def run(self, run_dir, overwrite: bool = False, progress=None, chunk_steps: int = 2000,
+            analyse: bool = True) -> "ShearResult":
+        """Check, write the deck, run each load in-process, then analyse."""
+        from ..analysis_shear import analyse_shear
+
+        say = progress or (lambda text: print(text, file=sys.stderr, flush=True))
+        checks = self.check()
+        folder = RunFolder.open(run_dir, inputs={"protocol": "shear", **self.to_dict()},
+                                versions=software_versions(), overwrite=overwrite)
+        if not (folder.deck / "in.shear.lmp").exists() or overwrite:
+            self.write_deck(folder.deck)
+        done = run_cases(folder, [load_tag(float(x)) for x in self.loads_nN], say, chunk_steps,
+                         overwrite)
+        result = ShearResult(folder=folder, checks=checks)
+        if analyse:
+            result.analysis = analyse_shear(folder.path)
+        folder.set_status("complete", done)
+        return result
+
+
+@dataclass
+class ShearResult:
+    """What ``ShearProtocol.run`` returns: the folder, pre-run checks, the analysis."""
+
+    folder: RunFolder
+    checks: dict
+    analysis: object = None

@@ -1,0 +1,98 @@
+"""Two spheres sliding past each other: what tangential law LAMMPS really applies.
+
+Sphere 1 is held still; sphere 2 slides along y at a fixed centre distance r. For each r the
+run records the normal force and the tangential resistance against the tangential
+displacement, to compare with the paper's law F_s = min(k_t s, mu_s F_N), zero for tensile
+F_N. This is how ``docs/tangential.md`` measures the deviation of the granular mapping.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..deck import pair_values, render
+from ..errors import ParameterError
+from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw
+
+DEFAULT_DISTANCES_UM = (0.040, 0.042, 0.0435, 0.046, 0.050, 0.060)
+
+
+@dataclass(frozen=True)
+class TwoSphereCheck:
+    """Parameters: the laws, centre distances r (um), slide travel (um) and steps."""
+
+    law: SphereLaw = field(default_factory=BarrierWellLaw)
+    tangential: TangentialLaw = field(default_factory=lambda: TangentialLaw("coulomb", 50.0, 0.3))
+    distances_um: tuple = DEFAULT_DISTANCES_UM
+    travel_um: float = 0.002
+    n_steps: int = 2000
+    sample_every: int = 20
+    timestep_us: float = 1.0e-4
+
+    def __post_init__(self):
+        if not all(0 < d < self.law.cutoff_um for d in self.distances_um):
+            raise ParameterError("distances_um", self.distances_um,
+                                 f"centre distances in (0, {self.law.cutoff_um}) um")
+
+    def write_deck(self, deck_dir: Path) -> list[Path]:
+        deck_dir = Path(deck_dir)
+        values = {**pair_values({p: self.law for p in ("face-face", "edge-face", "edge-edge")},
+                                self.tangential, deck_dir / "tables", 0.5 * min(self.distances_um),
+                                4000, masses={"all": 1.0e-4}),
+                  "timestep_us": self.timestep_us, "n_steps": self.n_steps,
+                  "sample_every": self.sample_every,
+                  "velocity_um_per_us": self.travel_um / (self.n_steps * self.timestep_us)}
+        paths = []
+        for r in self.distances_um:
+            tag = f"r_{r:.4f}"
+            path = deck_dir / f"{tag}.lmp"
+            path.write_text(render("two_spheres.lmp", {**values, "tag": tag, "distance_um": r}))
+            paths.append(path)
+        return paths
+
+    def run(self, out_dir) -> dict:
+        """Run every distance in-process; return per-distance curves and deviations."""
+        from .. import engine
+        from ..analysis import read_forces_dat
+
+        out_dir = Path(out_dir)
+        decks = self.write_deck(out_dir / "deck")
+        results = {}
+        for r, deck in zip(self.distances_um, decks):
+            engine.run_deck(deck, {"deck": (out_dir / "deck").resolve(), "out": (out_dir / "raw").resolve()},
+                            out_dir / "raw" / deck.stem / "log.lammps", chunk_steps=self.n_steps)
+            data = read_forces_dat(out_dir / "raw" / deck.stem / "forces.dat")
+            results[deck.stem] = self.compare(r, data)
+        return results
+
+    def compare(self, r: float, data: dict) -> dict:
+        """Measured curve against the paper's law along the slide (forces nN, lengths um).
+
+        The centre distance grows slightly as sphere 2 slides (r = sqrt(r0^2 + s^2)); the
+        paper's normal force and limit are taken at the actual distance of each sample.
+        """
+        s = data["tangential_displacement_um"]
+        normal = self.law.force(data["distance_um"])
+        limit = self.tangential.paper_limit(normal)
+        paper = np.minimum(self.tangential.stiffness_nN_per_um * s, limit) \
+            if self.tangential.active else np.zeros_like(s)
+        measured = data["tangential_force_nN"]
+        scale = max(np.abs(paper).max(), np.abs(measured).max(), 1e-12)
+        return {"distance_um": r, "paper_normal_force_nN": float(normal[-1]),
+                "measured_normal_force_nN": float(data["normal_force_nN"][-1]),
+                "normal_deviation_nN": float(np.abs(data["normal_force_nN"] - normal).max()),
+                "paper_limit_nN": float(limit[-1]) if math.isfinite(limit[-1]) else None,
+                "paper_final_tangential_nN": float(paper[-1]),
+                "measured_final_tangential_nN": float(measured[-1]),
+                "max_deviation_nN": float(np.abs(measured - paper).max()),
+                "relative_deviation": float(np.abs(measured - paper).max() / scale),
+                "curve": {"tangential_displacement_um": s.tolist(),
+                          "tangential_force_nN": measured.tolist(), "paper_nN": paper.tolist()}}
+
+    def to_dict(self) -> dict:
+        return {"law": self.law.to_dict(), "tangential": self.tangential.to_dict(),
+                **{k: v for k, v in asdict(self).items() if k not in ("law", "tangential")}}

@@ -1,0 +1,102 @@
+"""The shear protocol, the envelope fit and the friction calibration."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from clayflow.analysis import read_forces_dat
+from clayflow.analysis_shear import fit_envelope, shear_metrics
+from clayflow.calibrate import CalibrationError, calibrate_friction
+from clayflow.errors import ParameterError
+from clayflow.geometry import PlateletSpec
+from clayflow.laws import TangentialLaw
+from clayflow.protocols.shear import ShearProtocol, load_tag
+
+
+def cheap(**changes):
+    """A cheap sheared pair: 0.6 and 0.2 um platelets, three loads."""
+    base = dict(big=PlateletSpec(diameter_um=0.6, seed=1), small=PlateletSpec(diameter_um=0.2, seed=2),
+                tangential=TangentialLaw("coulomb", 20.0, 0.2), loads_nN=(0.0, 1.0, 2.0),
+                shear_travel_um=0.03, shear_steps=4000, settle_steps=2000, sample_every=50)
+    return ShearProtocol(**{**base, **changes})
+
+
+def test_envelope_fit_recovers_a_known_line_with_its_uncertainty():
+    rng = np.random.default_rng(5)
+    loads = np.linspace(-5, 40, 10)
+    strengths = 3.0 + 0.2 * loads + rng.normal(0, 0.05, loads.size)
+    fit = fit_envelope(loads, strengths)
+    assert fit["mu_p"] == pytest.approx(0.2, abs=4 * fit["mu_p_std_error"])
+    assert fit["intercept_nN"] == pytest.approx(3.0, abs=4 * fit["intercept_std_error_nN"])
+    assert 0 < fit["mu_p_std_error"] < 0.01 and fit["r_squared"] > 0.99
+    exact = fit_envelope([0, 1, 2], [1, 1.5, 2])
+    assert exact["mu_p"] == pytest.approx(0.5) and exact["mu_p_std_error"] == pytest.approx(0, abs=1e-12)
+
+
+def test_mobilisation_is_detected():
+    s = np.linspace(0, 0.1, 101)
+    assert shear_metrics(s, 5 * (1 - np.exp(-s / 0.005)))["mobilised"]
+    assert not shear_metrics(s, 50 * s)["mobilised"]  # still rising at the end
+
+
+@pytest.mark.lammps
+def test_sheared_pair_balances_momentum_and_carries_the_load(tmp_path):
+    protocol = cheap(loads_nN=(1.0,))
+    run = protocol.run(tmp_path / "shear", progress=lambda line: None)
+    data = read_forces_dat(tmp_path / "shear" / "raw" / load_tag(1.0) / "forces.dat")
+    shearing = data["step"] > protocol.settle_steps
+    # the drive: displacement grows at the imposed velocity
+    slope = np.polyfit(data["time_us"][shearing], data["shear_displacement_um"][shearing], 1)[0]
+    assert slope == pytest.approx(protocol.shear_velocity_um_per_us, rel=1e-9)
+    # quasi-static: the interaction carries the load while shearing
+    assert np.abs(data["normal_force_nN"][shearing] - 1.0).max() < 0.05
+    assert run.analysis.per_load[1.0]["strength_nN"] > 0
+    # momentum balance of the pair forces, granular tangential forces included
+    from helpers import load_deck
+
+    lmp = load_deck(tmp_path / "shear" / "deck" / f"{load_tag(1.0)}.lmp",
+                    tmp_path / "shear" / "deck", tmp_path / "again")
+    try:
+        lmp.command("run 1500")
+        lmp.command(f"velocity small set NULL {protocol.shear_velocity_um_per_us} NULL units box")
+        lmp.command("run 1500")
+        n = lmp.get_natoms()
+        f = lmp.numpy.extract_atom("f")[:n]
+        mol = lmp.numpy.extract_atom("molecule")[:n]
+        load_part = np.array([-1.0, 0.0, 0.0])  # addforce on the small platelet
+        balance = f[mol == 1].sum(axis=0) + f[mol == 2].sum(axis=0) - load_part
+        assert np.abs(balance).max() < 1e-9 * np.abs(f[mol == 1]).sum()
+        assert abs(lmp.extract_variable("ft")) > 1e-3  # tangential forces act
+    finally:
+        lmp.close()
+
+
+@pytest.mark.lammps
+def test_calibration_converges_on_a_cheap_case(tmp_path):
+    result = calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4), tolerance=0.005)
+    assert result.converged and abs(result.mu_p - 0.2) <= 0.005
+    assert 0.1 < result.mu_s < 0.4 and len(result.iterates) >= 3
+    saved = json.loads((tmp_path / "cal" / "calibration.json").read_text())
+    assert saved["mu_s"] == pytest.approx(result.mu_s)
+    with pytest.raises(CalibrationError, match="not bracketed"):
+        calibrate_friction(cheap(), 5.0, tmp_path / "cal2", bracket=(0.1, 0.2), max_iterations=1)
+
+
+@pytest.mark.parametrize("changes,name", [
+    (dict(tangential=TangentialLaw("spring", 20.0), loads_nN=(-100.0, 0.0)), "loads_nN"),
+    (dict(shear_travel_um=0.01), "shear_travel_um"),
+    (dict(shear_travel_um=0.5), "shear_travel_um"),
+    (dict(loads_nN=()), "loads_nN"),
+    (dict(timestep_us=-1.0), "timestep_us"),
+])
+def test_bad_shear_input_is_refused_before_lammps(changes, name):
+    with pytest.raises(ParameterError, match=name):
+        cheap(**changes)
+
+
+def test_tensile_limit_estimate_is_the_continuum_pull_off(tmp_path):
+    protocol = cheap()
+    hold = protocol.attraction_estimate_nN()
+    assert 0.5 < hold < 10 and math.isfinite(hold)
