@@ -135,7 +135,18 @@ def analyse_shear(run_dir, figures: bool = True) -> ShearAnalysis:
 
 def write_shear_report(folder: Path, inputs: dict, analyses: dict, figures=None,
                        extra: str = "") -> Path:
-    """report.md of a shear run or study: envelope table, per-load strengths, figures."""
+    """Write report.md of a shear run."""
+    from .report import write_report
+
+    return write_report(Path(folder) / "report.md",
+                        shear_report_lines(folder, inputs, analyses, figures, extra))
+
+
+def shear_report_lines(folder: Path, inputs: dict, analyses: dict, figures=None,
+                       extra: str = "") -> list[str]:
+    """The shear report: envelope table, per-load strengths, figures."""
+    from .report import figure_links
+
     folder = Path(folder)
     lines = ["# clayflow shear report", "",
              f"Shear direction {inputs.get('direction_deg', 0):g} deg; loads "
@@ -163,7 +174,4 @@ def write_shear_report(folder: Path, inputs: dict, analyses: dict, figures=None,
     if extra:
         lines += ["", extra]
     figures = figures or [p for a in analyses.values() for p in a.figures]
-    lines += [""] + [f"![{Path(p).stem}]({Path(p).relative_to(folder)})" for p in figures]
-    path = folder / "report.md"
-    path.write_text("\n".join(lines) + "\n")
-    return path
+    return lines + [""] + figure_links(folder, figures)

@@ -262,20 +262,23 @@ def cmd_analyze(args):
 
 
 def cmd_reproduce(args):
-    from .study import quick_protocol, reproduce_fig5
+    from .study import quick_protocols, reproduce
 
-    import time
-
-    started = time.perf_counter()
-    base = quick_protocol() if args.quick else None
-    summary = reproduce_fig5(Path(args.out), base=base, overwrite=args.overwrite)
-    for name, across in summary["arrangements"].items():
+    approach, shear = quick_protocols() if args.quick else (None, None)
+    summary = reproduce(Path(args.out), approach=approach, shear=shear, jobs=args.jobs,
+                        with_shear=not args.no_shear, overwrite=args.overwrite)
+    for name, across in summary["approach"]["arrangements"].items():
         z, a = across["zero_force_separation_um"], across["peak_attraction_nN"]
         print(f"{name:10s} zero-force h {z['mean']:.5f} um (spread {z['spread']:.2e}), "
               f"peak attraction {a['mean']:.4g} nN (spread {a['spread']:.3g}, CV {a['cv']:.3f})")
-    for name, verdict in summary["verdicts"].items():
+    for name, verdict in summary["approach"]["verdicts"].items():
         print(f"{name}: {verdict['text']}")
-    print(f"report: {Path(args.out) / 'report.md'}  ({time.perf_counter() - started:.0f} s)")
+    if "shear" in summary:
+        for name, e in summary["shear"]["envelopes"].items():
+            print(f"shear, {name}: mu_p = {e['mu_p']:.4f} +- {e['mu_p_std_error']:.4f}, "
+                  f"strength at zero load {e['intercept_nN']:.4g} nN")
+        print(summary["shear"]["text"])
+    print(f"report: {Path(args.out) / 'report.md'}  ({summary['wall_time_s']:.0f} s)")
 
 
 def _print_summary(run_dir, analyses):
@@ -362,9 +365,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run_dir")
     p.set_defaults(func=cmd_analyze)
 
-    p = sub.add_parser("reproduce", help="the paper study: lattice vs jitter 0.4 and 0.8 (Fig. 5)")
+    p = sub.add_parser("reproduce", help="the paper study: approach (Fig. 5), shear and friction "
+                                         "(Fig. 6b, 8)")
     p.add_argument("--out", default="runs/reproduce")
-    p.add_argument("--quick", action="store_true", help="small platelets, 6 rotations (~1 min)")
+    p.add_argument("--quick", action="store_true", help="small platelets (about 1 min)")
+    p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--no-shear", action="store_true", help="approach part only")
     p.add_argument("--overwrite", action="store_true")
     p.set_defaults(func=cmd_reproduce)
     return parser

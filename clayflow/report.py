@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 ROWS = [("zero_force_separation_um", "zero-force separation (um)"),
@@ -30,9 +31,31 @@ def metrics_table(analyses: dict) -> str:
     return "\n".join(lines)
 
 
+def figure_links(folder: Path, figures) -> list[str]:
+    """Markdown image links, relative to the folder holding the report."""
+    return [f"![{Path(p).stem}]({os.path.relpath(p, folder)})" for p in figures]
+
+
+def write_report(path: Path, lines: list[str]) -> Path:
+    """Write a report.md (atomically)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    os.replace(tmp, path)
+    return path
+
+
 def write_approach_report(folder: Path, inputs: dict, analyses: dict, figures=None,
                           extra: str = "") -> Path:
-    """Write report.md for one run (or a study of several arrangements)."""
+    """Write report.md for one approach run (or several arrangements)."""
+    return write_report(Path(folder) / "report.md",
+                        approach_report_lines(folder, inputs, analyses, figures, extra))
+
+
+def approach_report_lines(folder: Path, inputs: dict, analyses: dict, figures=None,
+                          extra: str = "") -> list[str]:
+    """The approach report: metrics table, notes per arrangement, figures."""
     folder = Path(folder)
     figures = figures or [p for a in analyses.values() for p in a.figures]
     lines = ["# clayflow approach report", "",
@@ -55,7 +78,4 @@ def write_approach_report(folder: Path, inputs: dict, analyses: dict, figures=No
                      f"dump vs LAMMPS reduction: max relative difference {worst:.1e}.")
     if extra:
         lines += ["", extra]
-    lines += [""] + [f"![{Path(p).stem}]({Path(p).relative_to(folder)})" for p in figures]
-    path = folder / "report.md"
-    path.write_text("\n".join(lines) + "\n")
-    return path
+    return lines + [""] + figure_links(folder, figures)

@@ -1,32 +1,47 @@
-"""The paper study: regular lattice vs jittered platelets, approached at 12 rotations (Fig. 5).
+"""The paper study (``clayflow reproduce``): Fig. 5 (approach) and Fig. 6b/8 (shear, friction).
 
-``reproduce_fig5`` runs the approach protocol on the same scene with the regular lattice
-(jitter 0), the paper's jitter (0.4) and, as an extension, a stronger jitter (0.8), each in
-its own run folder, then writes a study-level figure, ``summary.json`` and ``report.md``. The
-paper's finding is reproduced when the jittered curves collapse (spread of zero-force
-separation and peak attraction across rotations at least 2x smaller than the lattice's).
-Why 0.8: the residual lattice order after uniform jitter j is sinc(G_u j l/2) sinc(G_v j l/2)
-per platelet (about 0.7 at 0.4, 0.13 at 0.8); see benchmarks/results/jitter_sweep.md.
+Approach: the same scene with the regular lattice (jitter 0), the paper's jitter (0.4) and, as
+an extension, a stronger jitter (0.8), 12 rotations each. The paper's finding is reproduced
+when the jittered curves collapse: spreads of zero-force separation and peak attraction across
+rotations at least 2x smaller than the lattice's. Why 0.8: the residual lattice order after
+uniform jitter j is sinc(G_u j l/2) sinc(G_v j l/2) per platelet (about 0.7 at 0.4, 0.13 at
+0.8); see benchmarks/results/jitter_sweep.md.
+
+Shear: envelopes with no tangential law (jittered and lattice) and with an unlimited linear
+spring (Fig. 6b); then the sphere mu_s that gives mu_p = 0.2 (Fig. 8b, 8c).
+
+Independent runs go to a pool of worker processes (``jobs``, default 2 on this 2-core
+machine); each run keeps its own run folder under ``out_dir``.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import sys
 import time
-from dataclasses import replace
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .analysis import ApproachAnalysis
-from .plots import approach_figure
+from .analysis_shear import shear_report_lines
+from .calibrate import calibrate_friction
+from .geometry import PlateletSpec
+from .laws import TangentialLaw
+from .plots import approach_figure, envelope_figure, shear_curves_figure
 from .protocols.approach import ApproachProtocol
-from .report import write_approach_report
+from .protocols.shear import ShearProtocol
+from .report import approach_report_lines, write_report
 from .runfolder import write_json
 
 PAPER_JITTER = 0.4
 STRONG_JITTER = 0.8
+TARGET_MU_P = 0.2
+SPRING_KT = 1.0  # nN/um: the unlimited spring of Fig. 6b (mu_p grows with k_t, see docs)
+COULOMB_KT = 20.0  # nN/um: "suitably high" for the calibrated Coulomb law (Fig. 8)
 
 
-def arrangement_protocols(base: ApproachProtocol,
-                          jitters=(0.0, PAPER_JITTER, STRONG_JITTER)) -> dict[str, ApproachProtocol]:
+def arrangement_protocols(base, jitters=(0.0, PAPER_JITTER, STRONG_JITTER)) -> dict:
     """One protocol per jitter, named 'lattice' (jitter 0) or 'jitter-<j>'."""
     out = {}
     for j in jitters:
@@ -35,45 +50,120 @@ def arrangement_protocols(base: ApproachProtocol,
     return out
 
 
-def quick_protocol() -> ApproachProtocol:
-    """A small scene (0.6 and 0.3 um platelets, 6 rotations) for trying things in a minute.
+def quick_protocols() -> tuple[ApproachProtocol, ShearProtocol]:
+    """A small scene for trying things in a minute or two (noisier than the default scene)."""
+    approach = ApproachProtocol()
+    approach = replace(approach, big=replace(approach.big, diameter_um=0.6),
+                       small=replace(approach.small, diameter_um=0.3),
+                       rotations_deg=tuple(15.0 * k for k in range(0, 12, 2)), n_steps=8000,
+                       dump_every=200, sample_every=50)
+    shear = ShearProtocol(big=PlateletSpec(diameter_um=0.6, seed=1),
+                          small=PlateletSpec(diameter_um=0.2, seed=2), loads_nN=(0.0, 1.0, 2.0),
+                          shear_travel_um=0.03, shear_steps=4000, settle_steps=2000, sample_every=50)
+    return approach, shear
 
-    Its small platelets have few spheres: curves are noisier than the default scene's.
-    """
-    base = ApproachProtocol()
-    return replace(base, big=replace(base.big, diameter_um=0.6), small=replace(base.small, diameter_um=0.3),
-                   rotations_deg=tuple(15.0 * k for k in range(0, 12, 2)), n_steps=8000,
-                   dump_every=200, sample_every=50)
+
+@dataclass(frozen=True)
+class _Say:
+    """Progress printer that survives pickling into a worker process."""
+
+    prefix: str
+
+    def __call__(self, line: str) -> None:
+        print(f"{self.prefix} {line}", file=sys.stderr, flush=True)
 
 
-def reproduce_fig5(out_dir, base: ApproachProtocol | None = None,
-                   jitters=(0.0, PAPER_JITTER, STRONG_JITTER), overwrite: bool = False,
-                   progress=None) -> dict:
-    """Run every arrangement into ``out_dir/<name>/`` and compare each jitter with the lattice."""
+def _job(kind: str, protocol, run_dir: Path, overwrite: bool, prefix: str):
+    say = _Say(prefix)
+    if kind == "calibrate":
+        return calibrate_friction(protocol, TARGET_MU_P, run_dir, bracket=(0.1, 0.3),
+                                  progress=say)
+    return protocol.run(run_dir, overwrite=overwrite, progress=say).analysis
+
+
+def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearProtocol | None = None,
+              jitters=(0.0, PAPER_JITTER, STRONG_JITTER), with_shear: bool = True,
+              jobs: int = 2, overwrite: bool = False) -> dict:
+    """Run the whole study into ``out_dir`` and write its summary, figures and report."""
     out_dir = Path(out_dir)
-    protocols = arrangement_protocols(base or ApproachProtocol(), jitters)
-    for protocol in protocols.values():
-        protocol.check()  # all validated before any starts
-    analyses: dict[str, ApproachAnalysis] = {}
-    timings = {}
-    for name, protocol in protocols.items():
-        started = time.perf_counter()
-        result = protocol.run(out_dir / name, overwrite=overwrite, progress=progress)
-        timings[name] = time.perf_counter() - started
-        analyses[name] = result.analysis
+    arrangements = arrangement_protocols(approach or ApproachProtocol(), jitters)
+    tasks = {f"approach/{n}": ("approach", p) for n, p in arrangements.items()}
+    if with_shear:
+        shear = shear or ShearProtocol()
+        lattice = replace(shear, big=replace(shear.big, jitter=0.0), small=replace(shear.small, jitter=0.0))
+        tasks.update({
+            "shear/none": ("shear", shear),
+            "shear/none-lattice": ("shear", lattice),
+            "shear/spring": ("shear", replace(shear, tangential=TangentialLaw("spring", SPRING_KT))),
+            "shear/calibrate-mu": ("calibrate",
+                                   replace(shear, tangential=TangentialLaw("coulomb", COULOMB_KT, 0.2))),
+        })
+    for kind, protocol in tasks.values():
+        if kind != "calibrate":
+            protocol.check()  # everything validated before anything starts
+    started = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=max(1, jobs),
+                             mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {name: pool.submit(_job, kind, protocol, out_dir / name, overwrite, f"[{name}]")
+                   for name, (kind, protocol) in tasks.items()}
+        results = {name: future.result() for name, future in futures.items()}
+    summary = {"wall_time_s": time.perf_counter() - started, "jobs": jobs}
+    summary["approach"] = _approach_part(out_dir, {n: results[f"approach/{n}"] for n in arrangements},
+                                         arrangements)
+    if with_shear:
+        summary["shear"] = _shear_part(out_dir, results, shear)
+    lines = [f"# clayflow reproduce ({summary['wall_time_s']:.0f} s, {jobs} worker processes)", ""]
+    for part in ("approach", "shear"):
+        if part in summary:
+            lines += ["#" + line if line.startswith("# ") else line
+                      for line in summary[part].pop("report_lines")] + [""]
+    write_report(out_dir / "report.md", lines)
+    write_json(out_dir / "summary.json", summary)
+    return summary
+
+
+def _approach_part(out_dir: Path, analyses: dict, protocols: dict) -> dict:
     figure = approach_figure({_title(protocols[n].small.jitter): a.curves for n, a in analyses.items()},
                              out_dir / "figures" / "fig5.png")
-    verdicts = {name: compare(analyses["lattice"], analyses[name])
-                for name in analyses if name != "lattice"}
-    summary = {"arrangements": {n: a.across for n, a in analyses.items()},
-               "verdicts": verdicts, "wall_time_s": timings,
-               "runs": {n: str(out_dir / n) for n in protocols}}
-    write_json(out_dir / "summary.json", summary)
+    verdicts = {n: compare(analyses["lattice"], analyses[n]) for n in analyses if n != "lattice"}
     for a in analyses.values():
         a.figures = [figure]
-    write_approach_report(out_dir, next(iter(protocols.values())).to_dict(), analyses, [figure],
-                          extra="\n".join(f"- {n}: {v['text']}" for n, v in verdicts.items()))
-    return summary
+    lines = approach_report_lines(out_dir, next(iter(protocols.values())).to_dict(), analyses,
+                                  [figure], extra="\n".join(f"- {n}: {v['text']}"
+                                                            for n, v in verdicts.items()))
+    return {"arrangements": {n: a.across for n, a in analyses.items()}, "verdicts": verdicts,
+            "report_lines": lines}
+
+
+def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol) -> dict:
+    from .analysis_shear import analyse_shear
+
+    calibration = results["shear/calibrate-mu"]
+    calibrated = analyse_shear(Path(calibration.iterates[_best(calibration)]["run_dir"]))
+    cases = {"no tangential law (jittered)": results["shear/none"],
+             "no tangential law (lattice)": results["shear/none-lattice"],
+             f"spring k_t = {SPRING_KT:g} nN/um, no limit": results["shear/spring"],
+             f"Coulomb mu_s = {calibration.mu_s:.3f} (calibrated)": calibrated}
+    figures = [envelope_figure(dict(list(cases.items())[:3]), out_dir / "figures" / "fig6b.png"),
+               shear_curves_figure(calibrated.curves, out_dir / "figures" / "fig8b.png",
+                                   title=f"mu_s = {calibration.mu_s:.3f}"),
+               envelope_figure({f"mu_s = {calibration.mu_s:.3f}": calibrated},
+                               out_dir / "figures" / "fig8c.png")]
+    ratio = calibration.mu_p / calibration.mu_s
+    text = (f"Calibration: mu_s = {calibration.mu_s:.4f} gives mu_p = {calibration.mu_p:.4f} "
+            f"+- {calibration.mu_p_std_error:.4f} (target {TARGET_MU_P}); mu_p/mu_s = {ratio:.3f} "
+            f"(paper 0.20/0.18 = 1.111). Iterates: "
+            + "; ".join(f"mu_s {it['mu_s']:.4f} -> mu_p {it['mu_p']:.4f}" for it in calibration.iterates))
+    lines = shear_report_lines(out_dir, shear.to_dict(), cases, figures, extra=text)
+    return {"envelopes": {name: a.envelope for name, a in cases.items()},
+            "envelopes_steady": {name: a.envelope_steady for name, a in cases.items()},
+            "calibration": calibration.to_dict(), "mu_p_over_mu_s": ratio, "text": text,
+            "report_lines": lines}
+
+
+def _best(calibration) -> int:
+    return min(range(len(calibration.iterates)),
+               key=lambda i: abs(calibration.iterates[i]["mu_p"] - calibration.target_mu_p))
 
 
 def _title(jitter: float) -> str:
