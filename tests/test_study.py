@@ -1,10 +1,10 @@
-"""The paper study on a tiny scene: every arrangement runs, the verdict is computed, not assumed."""
+"""The paper study on tiny scenes: every part runs, verdicts are computed, not assumed."""
 
 import json
 
 import pytest
 
-from clayflow.study import arrangement_protocols, reproduce_fig5
+from clayflow.study import arrangement_protocols, quick_protocols, reproduce
 
 pytestmark = pytest.mark.lammps
 
@@ -16,14 +16,19 @@ def test_arrangements_differ_only_in_jitter(small_protocol):
     assert len({(p.small.seed, p.big.seed, p.n_steps) for p in arrangements.values()}) == 1
 
 
-def test_reproduce_writes_a_study_report_with_verdicts(small_protocol, tmp_path):
-    summary = reproduce_fig5(tmp_path / "study", base=small_protocol(rotations=(0.0, 30.0, 60.0)),
-                             jitters=(0.0, 0.8), progress=lambda line: None)
-    verdict = summary["verdicts"]["jitter-0.8"]
+def test_reproduce_runs_approach_and_shear_in_worker_processes(small_protocol, tmp_path):
+    _, shear = quick_protocols()
+    summary = reproduce(tmp_path / "study", approach=small_protocol(rotations=(0.0, 30.0, 60.0)),
+                        shear=shear, jitters=(0.0, 0.8), jobs=2)
+    verdict = summary["approach"]["verdicts"]["jitter-0.8"]
     ratios = verdict["spread_ratio_lattice_over_jittered"]
     assert verdict["reproduced"] == all(r is not None and r > 2.0 for r in ratios.values())
+    calibration = summary["shear"]["calibration"]
+    assert calibration["converged"] and abs(calibration["mu_p"] - 0.2) <= 0.005
     on_disk = json.loads((tmp_path / "study" / "summary.json").read_text())
-    assert on_disk["verdicts"]["jitter-0.8"]["reproduced"] == verdict["reproduced"]
+    assert on_disk["approach"]["verdicts"]["jitter-0.8"]["reproduced"] == verdict["reproduced"]
     report = (tmp_path / "study" / "report.md").read_text()
-    assert "| lattice | zero-force separation (um)" in report and "fig5.png" in report
-    assert (tmp_path / "study" / "figures" / "fig5.png").stat().st_size > 10_000
+    assert "| lattice | zero-force separation (um)" in report and "mu_p" in report
+    for name in ("fig5", "fig6b", "fig8b", "fig8c"):
+        assert (tmp_path / "study" / "figures" / f"{name}.png").stat().st_size > 10_000
+        assert f"figures/{name}.png" in report
