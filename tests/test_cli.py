@@ -80,3 +80,18 @@ def test_deck_then_analyze_without_running_in_process(tmp_path):
     engine.run_lmp(folder / "deck" / "in.approach.lmp", cwd=folder / "deck")
     assert main(["analyze", str(folder)]) == 0
     assert (folder / "curves.csv").is_file() and (folder / "figures" / "approach.png").is_file()
+
+
+@pytest.mark.parametrize("args,names", [
+    (["shear", "--tangential", "spring", "--kt", "-1"], "stiffness"),
+    (["shear", "--tangential", "coulomb", "--mu-s", "-0.1"], "mu_s"),
+    (["shear", "--loads=-100,0,10"], "loads_nN"),
+    (["shear", "--travel", "0.01"], "shear_travel_um"),
+    (["calibrate", "friction", "--target-mu", "-0.2"], "target_mu_p"),
+])
+def test_bad_shear_input_is_exit_2_before_lammps(tmp_path, args, names):
+    result = run_cli(*args, "--runs-dir", str(tmp_path / "runs"))
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    assert names in result.stderr and "accepted" in result.stderr
+    assert not (tmp_path / "runs").exists()
