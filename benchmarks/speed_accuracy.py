@@ -80,7 +80,7 @@ def timed(call) -> tuple[float, object]:
 
 
 def run_mode(mode: str, protocol: ApproachProtocol, folder: Path, engine_dir: Path) -> float:
-    """Wall time (s) of one engine-mode run; its forces.dat goes to ``out/<tag>/``."""
+    """Wall time (s) of one engine-mode run; forces.dat goes to ``<engine_dir>/<MODES[mode]>/<tag>/``."""
     if mode == "in-process":
         return timed(lambda: protocol.run(folder, overwrite=True, progress=lambda s: None,
                                           analyse=False))[0]

@@ -286,7 +286,7 @@ def tabulate(law: SphereLaw, r_min_um: float, n_points: int = 4000) -> Table:
 def write_table(table: Table, path, header: str = "") -> Path:
     """Write a table file that ``pair_style table linear N`` reads (keyword CLAYFLOW)."""
     path = Path(path)
-    lines = [f"# clayflow sphere normal law, units micro (r um, energy fJ, force nN)"]
+    lines = ["# clayflow sphere normal law, units micro (r um, energy fJ, force nN)"]
     lines += [f"# {line}" for line in header.splitlines()]
     lines += ["", table.keyword,
               f"N {table.n_points} R {table.r_min_um:.12g} {table.cutoff_um:.12g}", ""]

@@ -6,7 +6,6 @@ import os
 from dataclasses import replace
 
 import matplotlib
-import numpy as np
 import pytest
 
 matplotlib.use("Agg")

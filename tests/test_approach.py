@@ -10,6 +10,8 @@ import pytest
 from clayflow import engine
 from clayflow.analysis import analyse_approach, curve_metrics, read_forces_dat, spread_metrics
 from clayflow.errors import LawError, ParameterError, RunFolderError, SimulationError
+from clayflow.geometry import PlateletSpec
+from clayflow.protocols.approach import ApproachProtocol
 
 pytestmark = pytest.mark.lammps
 
@@ -17,8 +19,6 @@ pytestmark = pytest.mark.lammps
 @pytest.fixture(scope="module")
 def finished_run(tmp_path_factory):
     """One small jittered approach at two rotations (module-scoped: several tests read it)."""
-    from conftest import ApproachProtocol, PlateletSpec
-
     protocol = ApproachProtocol(
         big=PlateletSpec(diameter_um=0.4, seed=11), small=PlateletSpec(diameter_um=0.2, seed=12),
         rotations_deg=(0.0, 45.0), n_steps=3000, sample_every=50, dump_every=150)

@@ -1,0 +1,78 @@
+"""Repeatability of the platelet friction mu_p across shear directions (forces nN, angles deg).
+
+For each arrangement (regular lattice, paper jitter 0.4, jitter 0.8) and each in-plane shear
+direction, runs the shear protocol on the default scene with the Coulomb sphere law and fits
+the envelope (peak and steady strengths). Prints mu_p per direction and its spread and
+coefficient of variation across directions; writes a markdown table.
+
+    .venv/bin/python benchmarks/shear_directions.py --mu-s 0.2 --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata as md
+import multiprocessing
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from clayflow.laws import TangentialLaw
+from clayflow.protocols.shear import ShearProtocol
+
+
+def one(jitter: float, direction: float, mu_s: float, out: Path) -> dict:
+    base = ShearProtocol(tangential=TangentialLaw("coulomb", 20.0, mu_s), loads_nN=(0.0, 10.0, 20.0, 40.0),
+                         direction_deg=direction)
+    protocol = replace(base, big=replace(base.big, jitter=jitter), small=replace(base.small, jitter=jitter))
+    started = time.perf_counter()
+    a = protocol.run(out / f"j{jitter:g}_dir{direction:g}", overwrite=True, progress=lambda s: None).analysis
+    return {"jitter": jitter, "direction": direction, "mu_p": a.envelope["mu_p"],
+            "mu_p_se": a.envelope["mu_p_std_error"], "mu_p_steady": a.envelope_steady["mu_p"],
+            "intercept": a.envelope["intercept_nN"], "wall": time.perf_counter() - started}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="/tmp/shear_directions")
+    parser.add_argument("--results", default="benchmarks/results/shear_directions.md")
+    parser.add_argument("--mu-s", type=float, default=0.2)
+    parser.add_argument("--directions", default="0,10,20,30")
+    parser.add_argument("--jitters", default="0,0.4,0.8")
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args()
+    directions = [float(x) for x in args.directions.split(",")]
+    jitters = [float(x) for x in args.jitters.split(",")]
+    with ProcessPoolExecutor(args.jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        rows = list(pool.map(one, *zip(*[(j, d, args.mu_s, Path(args.out))
+                                         for j in jitters for d in directions])))
+    lines = [f"# mu_p across shear directions (Coulomb mu_s = {args.mu_s:g}, k_t = 20 nN/um)", "",
+             f"- command: `.venv/bin/python benchmarks/shear_directions.py --mu-s {args.mu_s:g} "
+             f"--directions {args.directions} --jitters {args.jitters} --jobs {args.jobs}`",
+             f"- date: {datetime.now().astimezone():%Y-%m-%d %H:%M %Z}; machine: {os.cpu_count()} cores, "
+             f"lammps {md.version('lammps')}; default scene, loads 0, 10, 20, 40 nN, travel 0.1 um", "",
+             "| jitter | direction (deg) | mu_p (peak) | +- | mu_p (steady) | strength at 0 load (nN) | wall (s) |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['jitter']:g} | {r['direction']:g} | {r['mu_p']:.4f} | {r['mu_p_se']:.4f} | "
+                     f"{r['mu_p_steady']:.4f} | {r['intercept']:.3f} | {r['wall']:.0f} |")
+    lines += ["", "| jitter | mu_p mean (peak) | spread | CV | mu_p mean (steady) | spread | CV |",
+              "|---|---|---|---|---|---|---|"]
+    for j in jitters:
+        peak = np.array([r["mu_p"] for r in rows if r["jitter"] == j])
+        steady = np.array([r["mu_p_steady"] for r in rows if r["jitter"] == j])
+        lines.append(f"| {j:g} | {peak.mean():.4f} | {np.ptp(peak):.4f} | {peak.std(ddof=1) / abs(peak.mean()):.3f} | "
+                     f"{steady.mean():.4f} | {np.ptp(steady):.4f} | {steady.std(ddof=1) / abs(steady.mean()):.3f} |")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    Path(args.results).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.results).write_text(text)
+
+
+if __name__ == "__main__":
+    main()
