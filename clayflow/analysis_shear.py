@@ -32,13 +32,14 @@ def shear_phase(data: dict, settle_steps: int) -> dict:
     return out
 
 
-def shear_metrics(displacement_um, tangential_nN, plateau_fraction: float = 0.3) -> dict:
-    """Strength and mobilisation of one shear curve.
+def shear_metrics(displacement_um, tangential_nN, steady_from_um: float = 0.0) -> dict:
+    """Strength and mobilisation of one shear curve (lengths um, forces nN).
 
-    strength: max tangential force; steady: mean over the last ``plateau_fraction`` of the
-    travel. Not mobilised: the maximum lies in the last 10 % of the travel and the force still
-    rose there by more than 2 % of the strength (travel too short or tangential stiffness too
-    low to reach the peak).
+    strength: max tangential force; steady: mean force beyond ``steady_from_um`` of travel
+    (the study passes one lattice spacing: with a travel that is a multiple of the spacing the
+    mean then spans whole periods of the lattice corrugation). Not mobilised: the maximum lies
+    in the last 10 % of the travel and the force still rose there by more than 2 % of the
+    strength (travel too short or tangential stiffness too low to reach the peak).
     """
     s = np.asarray(displacement_um, float)
     f = np.asarray(tangential_nN, float)
@@ -48,7 +49,8 @@ def shear_metrics(displacement_um, tangential_nN, plateau_fraction: float = 0.3)
     rise = f[tail][-1] - f[tail][0] if tail.sum() > 1 else 0.0
     strength = float(f[i_peak])
     mobilised = not (s[i_peak] >= s[0] + 0.9 * travel and rise > 0.02 * abs(strength))
-    steady = float(f[s >= s[0] + (1 - plateau_fraction) * travel].mean())
+    beyond = s >= s[0] + min(steady_from_um, 0.5 * travel)
+    steady = float(f[beyond].mean())
     return {"strength_nN": strength, "displacement_at_peak_um": float(s[i_peak] - s[0]),
             "steady_tangential_nN": steady, "mobilised": bool(mobilised)}
 
@@ -108,7 +110,8 @@ def analyse_shear(run_dir, figures: bool = True) -> ShearAnalysis:
             continue
         data = shear_phase(read_forces_dat(path), int(inputs["settle_steps"]))
         result.curves[float(load)] = data
-        metrics = shear_metrics(data["shear_displacement_um"], data["tangential_force_nN"])
+        metrics = shear_metrics(data["shear_displacement_um"], data["tangential_force_nN"],
+                                steady_from_um=float(inputs["big"]["spacing_um"]))
         metrics["mean_separation_um"] = float(data["separation_um"].mean())
         metrics["mean_normal_force_nN"] = float(data["normal_force_nN"].mean())
         result.per_load[float(load)] = metrics
@@ -153,7 +156,7 @@ def shear_report_lines(folder: Path, inputs: dict, analyses: dict, figures=None,
              f"{', '.join(f'{x:g}' for x in inputs.get('loads_nN', []))} nN "
              "(positive pushes the platelets together).", "",
              "Envelope of the peak tangential force per load (the paper's strength); the "
-             "steady column fits the mean force over the last 30 % of the travel instead.", "",
+             "steady column fits the mean sliding force beyond the first lattice spacing instead.", "",
              "| case | mu_p | +- | strength at zero load (nN) | +- | R^2 | mu_p (steady) | "
              "not mobilised |", "|---|---|---|---|---|---|---|---|"]
     for name, a in analyses.items():
