@@ -193,13 +193,12 @@ def cmd_approach(args):
 
 
 def cmd_deck(args):
-    from .runfolder import RunFolder, software_versions
+    from .protocols.runner import open_run_folder
 
     protocol = _approach(args) if args.protocol == "approach" else _shear(args)
     protocol.check()
     out = Path(args.out)
-    folder = RunFolder.open(out, inputs={"protocol": args.protocol, **protocol.to_dict()},
-                            versions=software_versions(), overwrite=args.overwrite)
+    folder = open_run_folder(protocol, args.protocol, out, args.overwrite)
     protocol.write_deck(folder.deck)
     print(f"deck written to {folder.deck}: run it there with  lmp -in in.{args.protocol}.lmp  "
           f"(outputs go to {folder.raw}); then  clayflow analyze {out}")

@@ -13,6 +13,15 @@ import numpy as np  # noqa: E402
 from .units import axis_label  # noqa: E402
 
 
+def _save(fig, path: Path) -> Path:
+    """Lay out, write as PNG and close (figures are never left open)."""
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
 def approach_figure(panels: dict[str, dict[str, list[dict]]], path, zoom: bool = True) -> Path:
     """Paper Fig. 5 style: one panel per arrangement, one curve per rotation.
 
@@ -40,11 +49,7 @@ def approach_figure(panels: dict[str, dict[str, list[dict]]], path, zoom: bool =
         low = min(lows)
         ax.set_ylim(1.3 * low if low < 0 else -1.0, max(3.0 * max(highs), -1.5 * low, 1.0))
     axes[0][-1].legend(title="rotation (deg)", fontsize=7, ncol=2, loc="upper right")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def law_figure(law, r_min_um: float, path, pair_write=None) -> Path:
@@ -73,11 +78,7 @@ def law_figure(law, r_min_um: float, path, pair_write=None) -> Path:
         axes[1].set_ylim(-1.3 * span, 1.3 * span)
     axes[1].set_title("zoom: beyond contact")
     axes[1].legend(fontsize=8)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def shear_curves_figure(curves: dict, path, title: str = "") -> Path:
@@ -94,11 +95,7 @@ def shear_curves_figure(curves: dict, path, title: str = "") -> Path:
     ax.set_title(title)
     ax.legend(title="normal load (nN)", fontsize=7)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def envelope_figure(analyses: dict, path) -> Path:
@@ -118,8 +115,4 @@ def envelope_figure(analyses: dict, path) -> Path:
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(fig, path)

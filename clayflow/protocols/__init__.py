@@ -1,5 +1,7 @@
 """Protocols: objects holding their parameters, each with one ``run()``."""
 
-from .approach import ApproachProtocol, ApproachResult
+from .approach import ApproachProtocol
+from .runner import RunResult
+from .shear import ShearProtocol
 
-__all__ = ["ApproachProtocol", "ApproachResult"]
+__all__ = ["ApproachProtocol", "RunResult", "ShearProtocol"]

@@ -10,7 +10,6 @@ is repeated at a list of rotations of the small platelet about the normal.
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -20,9 +19,9 @@ from ..deck import pair_values, write_loop_deck, write_rotation_deck
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
 from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_table, law_from_dict, tabulate
-from ..runfolder import RunFolder, rotation_tag, software_versions
+from ..runfolder import rotation_tag
 from ..scene import TwoPlateletScene
-from .runner import run_cases
+from .runner import RunResult, run_protocol
 
 PAPER_ROTATIONS_DEG = tuple(15.0 * k for k in range(12))
 CONTROLS = ("strain", "load")
@@ -202,7 +201,7 @@ class ApproachProtocol:
 
     # ---------------------------------------------------------------- run
     def run(self, run_dir, overwrite: bool = False, progress=None, chunk_steps: int = 2000,
-            analyse: bool = True) -> "ApproachResult":
+            analyse: bool = True) -> RunResult:
         """Write the deck, run each rotation in-process, then analyse (see class docstring).
 
         ``progress`` is a callable taking one line of text (default: print to stderr).
@@ -210,25 +209,6 @@ class ApproachProtocol:
         """
         from ..analysis import analyse_approach
 
-        say = progress or (lambda text: print(text, file=sys.stderr, flush=True))
-        checks = self.check()
-        folder = RunFolder.open(run_dir, inputs={"protocol": "approach", **self.to_dict()},
-                                versions=software_versions(), overwrite=overwrite)
-        if not (folder.deck / "in.approach.lmp").exists() or overwrite:
-            self.write_deck(folder.deck)
-        done = run_cases(folder, [rotation_tag(float(a)) for a in self.rotations_deg], say,
-                         chunk_steps, overwrite)
-        result = ApproachResult(folder=folder, checks=checks)
-        if analyse:
-            result.analysis = analyse_approach(folder.path)
-        folder.set_status("complete", done)
-        return result
-
-
-@dataclass
-class ApproachResult:
-    """What ``ApproachProtocol.run`` returns: the folder, pre-run checks, the analysis."""
-
-    folder: RunFolder
-    checks: dict
-    analysis: object = None
+        return run_protocol(self, "approach", run_dir,
+                            [rotation_tag(float(a)) for a in self.rotations_deg], analyse_approach,
+                            overwrite, progress, chunk_steps, analyse)

@@ -8,10 +8,43 @@ otherwise; the status records progress, interruption and failure with its messag
 from __future__ import annotations
 
 import math
+import sys
 import time
+from dataclasses import dataclass
 
 from ..errors import SimulationError
-from ..runfolder import RunFolder
+from ..runfolder import RunFolder, software_versions
+
+
+@dataclass
+class RunResult:
+    """What a protocol's ``run`` returns: the folder, the pre-run checks, the analysis."""
+
+    folder: RunFolder
+    checks: dict
+    analysis: object = None
+
+
+def open_run_folder(protocol, kind: str, run_dir, overwrite: bool = False) -> RunFolder:
+    """The run folder of a protocol: its statepoint holds every input and the versions."""
+    return RunFolder.open(run_dir, inputs={"protocol": kind, **protocol.to_dict()},
+                          versions=software_versions(), overwrite=overwrite)
+
+
+def run_protocol(protocol, kind: str, run_dir, tags: list[str], analyse_fn, overwrite=False,
+                 progress=None, chunk_steps: int = 2000, analyse: bool = True) -> RunResult:
+    """Check, open the folder, write the deck (once), run the cases, analyse, mark complete."""
+    say = progress or (lambda text: print(text, file=sys.stderr, flush=True))
+    checks = protocol.check()
+    folder = open_run_folder(protocol, kind, run_dir, overwrite)
+    if not (folder.deck / f"in.{kind}.lmp").exists() or overwrite:
+        protocol.write_deck(folder.deck)
+    done = run_cases(folder, tags, say, chunk_steps, overwrite)
+    result = RunResult(folder=folder, checks=checks)
+    if analyse:
+        result.analysis = analyse_fn(folder.path)
+    folder.set_status("complete", done)
+    return result
 
 
 def run_cases(folder: RunFolder, tags: list[str], say, chunk_steps: int = 2000,

@@ -11,7 +11,6 @@ strength envelope, whose slope is mu_p.
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -22,9 +21,8 @@ from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
 from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_table, contact_spring,
                     law_from_dict, tabulate)
-from ..runfolder import RunFolder, software_versions
 from ..scene import TwoPlateletScene, write_data_file
-from .runner import run_cases
+from .runner import RunResult, run_protocol
 
 DEFAULT_LOADS_NN = (-10.0, 0.0, 10.0, 20.0, 40.0)
 
@@ -205,29 +203,9 @@ class ShearProtocol:
 
     # ---------------------------------------------------------------- run
     def run(self, run_dir, overwrite: bool = False, progress=None, chunk_steps: int = 2000,
-            analyse: bool = True) -> "ShearResult":
-        """Check, write the deck, run each load in-process, then analyse."""
+            analyse: bool = True) -> RunResult:
+        """Check, write the deck, run each load in-process, then analyse (class docstring)."""
         from ..analysis_shear import analyse_shear
 
-        say = progress or (lambda text: print(text, file=sys.stderr, flush=True))
-        checks = self.check()
-        folder = RunFolder.open(run_dir, inputs={"protocol": "shear", **self.to_dict()},
-                                versions=software_versions(), overwrite=overwrite)
-        if not (folder.deck / "in.shear.lmp").exists() or overwrite:
-            self.write_deck(folder.deck)
-        done = run_cases(folder, [load_tag(float(x)) for x in self.loads_nN], say, chunk_steps,
-                         overwrite)
-        result = ShearResult(folder=folder, checks=checks)
-        if analyse:
-            result.analysis = analyse_shear(folder.path)
-        folder.set_status("complete", done)
-        return result
-
-
-@dataclass
-class ShearResult:
-    """What ``ShearProtocol.run`` returns: the folder, pre-run checks, the analysis."""
-
-    folder: RunFolder
-    checks: dict
-    analysis: object = None
+        return run_protocol(self, "shear", run_dir, [load_tag(float(x)) for x in self.loads_nN],
+                            analyse_shear, overwrite, progress, chunk_steps, analyse)
