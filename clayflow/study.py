@@ -104,8 +104,10 @@ def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearPro
     started = time.perf_counter()
     with ProcessPoolExecutor(max_workers=max(1, jobs),
                              mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {name: pool.submit(_job, kind, protocol, out_dir / name, overwrite, f"[{name}]")
-                   for name, (kind, protocol) in tasks.items()}
+        # the calibration is a chain of runs: start it first so the other runs fill the pool
+        order = sorted(tasks, key=lambda name: tasks[name][0] != "calibrate")
+        futures = {name: pool.submit(_job, *tasks[name], out_dir / name, overwrite, f"[{name}]")
+                   for name in order}
         results = {name: future.result() for name, future in futures.items()}
     summary = {"wall_time_s": time.perf_counter() - started, "jobs": jobs}
     summary["approach"] = _approach_part(out_dir, {n: results[f"approach/{n}"] for n in arrangements},
