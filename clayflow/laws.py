@@ -473,3 +473,32 @@ class WithoutContactSpring(SphereLaw):
 
     def to_dict(self) -> dict:
         return {"name": self.name, "base": self.base.to_dict()}
+
+
+# ---------------------------------------------------------------- per type pair
+
+def pair_laws(law: SphereLaw, edge_face_law: SphereLaw | None = None,
+              edge_edge_law: SphereLaw | None = None) -> dict[str, SphereLaw]:
+    """The law of each sphere-type pair: face-face, edge-face, edge-edge (None: the first)."""
+    return {"face-face": law, "edge-face": edge_face_law or law, "edge-edge": edge_edge_law or law}
+
+
+def check_pair_laws(laws: dict[str, SphereLaw], r_min_um: float, n_points: int,
+                    closest_r_um: float | None, sphere_mass_pg: float, timestep_us: float,
+                    extra_stiffness_nN_per_um: float = 0.0) -> dict:
+    """Table checks for every pair law, then the timestep against the stiffest sphere pair.
+
+    A sphere pair is the stiffest oscillator: dt * sqrt(k / m) must stay below 0.3, with k the
+    largest |dF/dr| of the tabulated laws plus any tangential stiffness (nN/um), m in pg.
+    """
+    tables = {pair: tabulate(law, r_min_um, n_points) for pair, law in laws.items()}
+    checks = {pair: check_table(laws[pair], tables[pair], closest_r_um).to_dict() for pair in tables}
+    stiffness = extra_stiffness_nN_per_um + max(
+        float(np.abs(np.diff(t.force_nN) / np.diff(t.r_um)).max()) for t in tables.values())
+    omega = math.sqrt(stiffness / sphere_mass_pg)
+    if timestep_us * omega > 0.3:
+        raise ParameterError("timestep_us", timestep_us,
+                             f"<= {0.3 / omega:.3g} us for the sphere stiffness "
+                             f"({stiffness:.3g} nN/um) and sphere mass ({sphere_mass_pg:.3g} pg)")
+    return {"tables": checks, "stiffness_nN_per_um": stiffness,
+            "timestep_stability": timestep_us * omega}

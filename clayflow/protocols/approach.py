@@ -13,12 +13,11 @@ import math
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
-import numpy as np
 
 from ..deck import pair_values, write_loop_deck, write_rotation_deck
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
-from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_table, law_from_dict, tabulate
+from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws, law_from_dict, pair_laws
 from ..runfolder import rotation_tag
 from ..scene import TwoPlateletScene
 from .runner import RunResult, run_protocol
@@ -98,8 +97,7 @@ class ApproachProtocol:
     @property
     def laws(self) -> dict[str, SphereLaw]:
         """Law per type pair: face-face, edge-face, edge-edge."""
-        return {"face-face": self.law, "edge-face": self.edge_face_law or self.law,
-                "edge-edge": self.edge_edge_law or self.law}
+        return pair_laws(self.law, self.edge_face_law, self.edge_edge_law)
 
     @property
     def max_cutoff_um(self) -> float:
@@ -151,22 +149,9 @@ class ApproachProtocol:
     # ---------------------------------------------------------------- checks
     def check(self) -> dict:
         """Every check that can be made before LAMMPS starts; returns what it measured."""
-        tables = {pair: tabulate(law, self.table_r_min, self.table_points)
-                  for pair, law in self.laws.items()}
-        checks = {pair: check_table(self.laws[pair], tables[pair], self.closest_centre_distance_um)
-                  .to_dict() for pair in tables}
-        small = build_platelet(self.small)
-        # a sphere pair is the stiffest oscillator: dt * sqrt(k/m) must stay well below 2
-        stiffness = max(float(np.abs(np.diff(t.force_nN) / np.diff(t.r_um)).max())
-                        for t in tables.values())
-        omega = math.sqrt(stiffness / small.sphere_mass_pg)
-        if self.timestep_us * omega > 0.3:
-            raise ParameterError("timestep_us", self.timestep_us,
-                                 f"<= {0.3 / omega:.3g} us for this law's stiffness "
-                                 f"({stiffness:.3g} nN/um) and sphere mass "
-                                 f"({small.sphere_mass_pg:.3g} pg)")
-        return {"tables": checks, "stiffness_nN_per_um": stiffness,
-                "timestep_stability": self.timestep_us * omega}
+        return check_pair_laws(self.laws, self.table_r_min, self.table_points,
+                               self.closest_centre_distance_um,
+                               build_platelet(self.small).sphere_mass_pg, self.timestep_us)
 
     def with_(self, **changes) -> "ApproachProtocol":
         return replace(self, **changes)

@@ -19,8 +19,8 @@ import numpy as np
 from ..deck import pair_values, render
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
-from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_table, contact_spring,
-                    law_from_dict, tabulate)
+from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws, contact_spring,
+                    law_from_dict, pair_laws)
 from ..scene import TwoPlateletScene, write_data_file
 from .runner import RunResult, run_protocol
 
@@ -104,8 +104,7 @@ class ShearProtocol:
 
     @property
     def laws(self) -> dict[str, SphereLaw]:
-        return {"face-face": self.law, "edge-face": self.edge_face_law or self.law,
-                "edge-edge": self.edge_edge_law or self.law}
+        return pair_laws(self.law, self.edge_face_law, self.edge_edge_law)
 
     @property
     def shear_velocity_um_per_us(self) -> float:
@@ -132,20 +131,10 @@ class ShearProtocol:
         for law in self.laws.values():
             if self.tangential.active:
                 contact_spring(law)
-        checks = {pair: check_table(law, tabulate(law, self.table_r_min, self.table_points),
-                                    None).to_dict() for pair, law in self.laws.items()}
-        small = build_platelet(self.small)
         k_t = self.tangential.stiffness_nN_per_um if self.tangential.active else 0.0
-        stiffness = max(float(np.abs(np.gradient(law.force(np.linspace(self.table_r_min,
-                        law.cutoff_um, 4000)), (law.cutoff_um - self.table_r_min) / 3999)).max())
-                        for law in self.laws.values()) + k_t
-        omega = math.sqrt(stiffness / small.sphere_mass_pg)
-        if self.timestep_us * omega > 0.3:
-            raise ParameterError("timestep_us", self.timestep_us,
-                                 f"<= {0.3 / omega:.3g} us for the sphere stiffness "
-                                 f"({stiffness:.3g} nN/um incl. tangential)")
-        return {"tables": checks, "attraction_estimate_nN": self.attraction_estimate_nN(),
-                "timestep_stability": self.timestep_us * omega}
+        checks = check_pair_laws(self.laws, self.table_r_min, self.table_points, None,
+                                 build_platelet(self.small).sphere_mass_pg, self.timestep_us, k_t)
+        return {**checks, "attraction_estimate_nN": self.attraction_estimate_nN()}
 
     def to_dict(self) -> dict:
         data = {k: v for k, v in asdict(self).items()

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..deck import pair_values, render
 from ..errors import ParameterError
-from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw
+from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, pair_laws
 
 DEFAULT_DISTANCES_UM = (0.040, 0.042, 0.0435, 0.046, 0.050, 0.060)
 
@@ -40,7 +40,7 @@ class TwoSphereCheck:
 
     def write_deck(self, deck_dir: Path) -> list[Path]:
         deck_dir = Path(deck_dir)
-        values = {**pair_values({p: self.law for p in ("face-face", "edge-face", "edge-edge")},
+        values = {**pair_values(pair_laws(self.law),
                                 self.tangential, deck_dir / "tables", 0.5 * min(self.distances_um),
                                 4000, masses={"all": 1.0e-4}),
                   "timestep_us": self.timestep_us, "n_steps": self.n_steps,
