@@ -62,11 +62,25 @@ def _law(args):
     return make_law(args.law, **dict(args.param))
 
 
-def _add_approach_args(p):
+def _add_scene_args(p):
+    """Two platelets (shared geometry, own diameters and seeds) and the normal law."""
     _add_geometry_args(p)
     _add_platelet_args(p, "big-", 2.0, 1)
     _add_platelet_args(p, "small-", 1.0, 2)
     _add_law_args(p)
+
+
+def _platelets(args):
+    from .geometry import PlateletSpec
+
+    common = dict(thickness_um=args.thickness, spacing_um=args.spacing,
+                  jitter=0.0 if args.lattice else args.jitter)
+    return (PlateletSpec(diameter_um=args.big_diameter, seed=args.big_seed, **common),
+            PlateletSpec(diameter_um=args.small_diameter, seed=args.small_seed, **common))
+
+
+def _add_approach_args(p):
+    _add_scene_args(p)
     p.add_argument("--rotations", type=_floats, default=None,
                    help="rotations about the normal, deg, comma-separated (default 0,15,...,165)")
     p.add_argument("--control", choices=("strain", "load"), default="strain")
@@ -79,17 +93,13 @@ def _add_approach_args(p):
 
 
 def _approach(args):
-    from .geometry import PlateletSpec
     from .protocols.approach import PAPER_ROTATIONS_DEG, ApproachProtocol
 
-    jitter = 0.0 if args.lattice else args.jitter
-    common = dict(thickness_um=args.thickness, spacing_um=args.spacing, jitter=jitter)
     if len(args.load) != 2:
         raise ParameterError("--load", args.load, "two numbers START,END in nN")
+    big, small = _platelets(args)
     return ApproachProtocol(
-        big=PlateletSpec(diameter_um=args.big_diameter, seed=args.big_seed, **common),
-        small=PlateletSpec(diameter_um=args.small_diameter, seed=args.small_seed, **common),
-        law=_law(args), rotations_deg=args.rotations or PAPER_ROTATIONS_DEG,
+        big=big, small=small, law=_law(args), rotations_deg=args.rotations or PAPER_ROTATIONS_DEG,
         control=args.control, n_steps=args.steps, timestep_us=args.timestep,
         end_separation_um=args.end_separation, load_start_nN=args.load[0],
         load_end_nN=args.load[1])
@@ -111,10 +121,7 @@ def _tangential(args):
 
 
 def _add_shear_args(p):
-    _add_geometry_args(p)
-    _add_platelet_args(p, "big-", 2.0, 1)
-    _add_platelet_args(p, "small-", 1.0, 2)
-    _add_law_args(p)
+    _add_scene_args(p)
     _add_tangential_args(p)
     p.add_argument("--loads", type=_floats, default=(-10.0, 0.0, 10.0, 20.0, 40.0),
                    help="normal loads, nN, comma-separated (positive pushes the platelets together)")
@@ -127,15 +134,11 @@ def _add_shear_args(p):
 
 
 def _shear(args):
-    from .geometry import PlateletSpec
     from .protocols.shear import ShearProtocol
 
-    jitter = 0.0 if args.lattice else args.jitter
-    common = dict(thickness_um=args.thickness, spacing_um=args.spacing, jitter=jitter)
+    big, small = _platelets(args)
     return ShearProtocol(
-        big=PlateletSpec(diameter_um=args.big_diameter, seed=args.big_seed, **common),
-        small=PlateletSpec(diameter_um=args.small_diameter, seed=args.small_seed, **common),
-        law=_law(args), tangential=_tangential(args), loads_nN=args.loads,
+        big=big, small=small, law=_law(args), tangential=_tangential(args), loads_nN=args.loads,
         direction_deg=args.direction, rotation_deg=args.rotation, shear_travel_um=args.travel,
         shear_steps=args.steps)
 
