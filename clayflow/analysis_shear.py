@@ -16,7 +16,7 @@ import numpy as np
 
 from .analysis import read_forces_dat
 from .errors import AnalysisError
-from .runfolder import RunFolder, write_csv, write_json
+from .runfolder import RunFolder, load_tag, write_csv, write_json
 
 SHEAR_COLUMNS = ["load_nN", "step", "shear_displacement_um", "tangential_force_nN",
                  "separation_um", "normal_force_nN"]
@@ -98,8 +98,6 @@ class ShearAnalysis:
 
 def analyse_shear(run_dir, figures: bool = True) -> ShearAnalysis:
     """Recompute curves.csv, summary.json, figures and report.md of a shear run from raw/."""
-    from .protocols.shear import load_tag
-
     folder = RunFolder(run_dir)
     inputs = folder.statepoint["inputs"]
     result = ShearAnalysis(run_dir=folder.path)

@@ -41,6 +41,11 @@ def rotation_tag(rotation_deg: float) -> str:
     return f"rot_{rotation_deg:05.1f}"
 
 
+def load_tag(load_nN: float) -> str:
+    """Sub-folder and deck name of one normal load, e.g. 'load_+010.000'."""
+    return f"load_{load_nN:+08.3f}"
+
+
 def statepoint_id(inputs: dict) -> str:
     """SHA-256 of the inputs as sorted JSON (versions excluded: they do not define a run)."""
     return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()

@@ -12,7 +12,8 @@ from clayflow.calibrate import CalibrationError, calibrate_friction
 from clayflow.errors import ParameterError
 from clayflow.geometry import PlateletSpec
 from clayflow.laws import TangentialLaw
-from clayflow.protocols.shear import ShearProtocol, load_tag
+from clayflow.protocols.shear import ShearProtocol
+from clayflow.runfolder import load_tag
 
 
 def cheap(**changes):

@@ -21,15 +21,11 @@ from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
 from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws, contact_spring,
                     law_from_dict, pair_laws)
+from ..runfolder import load_tag
 from ..scene import TwoPlateletScene, write_data_file
 from .runner import RunResult, run_protocol
 
 DEFAULT_LOADS_NN = (-10.0, 0.0, 10.0, 20.0, 40.0)
-
-
-def load_tag(load_nN: float) -> str:
-    """Sub-folder and deck name of one load, e.g. 'load_+010.000'."""
-    return f"load_{load_nN:+08.3f}"
 
 
 @dataclass(frozen=True)
