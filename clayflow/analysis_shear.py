@@ -16,6 +16,7 @@ import numpy as np
 
 from .analysis import read_forces_dat
 from .errors import AnalysisError
+from .report import figure_links, write_report
 from .runfolder import RunFolder, load_tag, write_csv, write_json
 
 SHEAR_COLUMNS = ["load_nN", "step", "shear_displacement_um", "tangential_force_nN",
@@ -130,24 +131,14 @@ def analyse_shear(run_dir, figures: bool = True) -> ShearAnalysis:
         result.figures = [shear_curves_figure(result.curves, folder.figures / "shear_curves.png"),
                           envelope_figure({folder.path.name: result}, folder.figures / "envelope.png")]
     write_json(folder.path / "summary.json", result.summary())
-    write_shear_report(folder.path, inputs, {folder.path.name: result})
+    write_report(folder.path / "report.md",
+                 shear_report_lines(folder.path, inputs, {folder.path.name: result}))
     return result
-
-
-def write_shear_report(folder: Path, inputs: dict, analyses: dict, figures=None,
-                       extra: str = "") -> Path:
-    """Write report.md of a shear run."""
-    from .report import write_report
-
-    return write_report(Path(folder) / "report.md",
-                        shear_report_lines(folder, inputs, analyses, figures, extra))
 
 
 def shear_report_lines(folder: Path, inputs: dict, analyses: dict, figures=None,
                        extra: str = "") -> list[str]:
     """The shear report: envelope table, per-load strengths, figures."""
-    from .report import figure_links
-
     folder = Path(folder)
     lines = ["# clayflow shear report", "",
              f"Shear direction {inputs.get('direction_deg', 0):g} deg; loads "

@@ -238,16 +238,6 @@ def make_law(name: str, **params) -> SphereLaw:
     return family(**params)
 
 
-def law_from_dict(data: dict) -> SphereLaw:
-    """Inverse of ``SphereLaw.to_dict`` (for statepoints)."""
-    data = dict(data)
-    name = data.pop("name")
-    if name == "tabulated":
-        return TabulatedLaw(r_um=tuple(data["r_um"]), force_nN=tuple(data["force_nN"]),
-                            source=data.get("source", "user"))
-    return make_law(name, **data)
-
-
 # ---------------------------------------------------------------- tables
 
 @dataclass(frozen=True)

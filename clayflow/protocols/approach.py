@@ -10,24 +10,25 @@ is repeated at a list of rotations of the small platelet about the normal.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 
 from ..deck import pair_values, write_loop_deck, write_rotation_deck
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
-from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws, law_from_dict, pair_laws
+from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws
 from ..runfolder import rotation_tag
 from ..scene import TwoPlateletScene
 from .runner import RunResult, run_protocol
+from .two_platelets import TwoPlatelets
 
 PAPER_ROTATIONS_DEG = tuple(15.0 * k for k in range(12))
 CONTROLS = ("strain", "load")
 
 
 @dataclass(frozen=True)
-class ApproachProtocol:
+class ApproachProtocol(TwoPlatelets):
     """Parameters of the approach protocol (lengths um, time us, forces nN).
 
     Loop order of ``run``: write every rotation's deck first (so ``deck/`` is complete and
@@ -91,15 +92,6 @@ class ApproachProtocol:
 
     # ---------------------------------------------------------------- derived values
     @property
-    def thickness_um(self) -> float:
-        return self.big.thickness_um
-
-    @property
-    def laws(self) -> dict[str, SphereLaw]:
-        """Law per type pair: face-face, edge-face, edge-edge."""
-        return pair_laws(self.law, self.edge_face_law, self.edge_edge_law)
-
-    @property
     def max_cutoff_um(self) -> float:
         return max(law.cutoff_um for law in self.laws.values())
 
@@ -126,25 +118,6 @@ class ApproachProtocol:
     @property
     def table_r_min(self) -> float:
         return self.table_r_min_um if self.table_r_min_um is not None else 0.5 * self.thickness_um
-
-    def to_dict(self) -> dict:
-        data = {k: v for k, v in asdict(self).items()
-                if k not in ("law", "edge_face_law", "edge_edge_law", "big", "small")}
-        data["rotations_deg"] = [float(a) for a in self.rotations_deg]
-        data["big"] = self.big.to_dict()
-        data["small"] = self.small.to_dict()
-        data["laws"] = {pair: law.to_dict() for pair, law in self.laws.items()}
-        return data
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "ApproachProtocol":
-        data = dict(data)
-        laws = {pair: law_from_dict(d) for pair, d in data.pop("laws").items()}
-        data["big"] = PlateletSpec(**data["big"])
-        data["small"] = PlateletSpec(**data["small"])
-        data["rotations_deg"] = tuple(data["rotations_deg"])
-        return cls(law=laws["face-face"], edge_face_law=laws["edge-face"],
-                   edge_edge_law=laws["edge-edge"], **data)
 
     # ---------------------------------------------------------------- checks
     def check(self) -> dict:

@@ -11,7 +11,7 @@ strength envelope, whose slope is mu_p.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -19,17 +19,17 @@ import numpy as np
 from ..deck import pair_values, render
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
-from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws, contact_spring,
-                    law_from_dict, pair_laws)
+from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws, contact_spring)
 from ..runfolder import load_tag
 from ..scene import TwoPlateletScene, write_data_file
 from .runner import RunResult, run_protocol
+from .two_platelets import TwoPlatelets
 
 DEFAULT_LOADS_NN = (-10.0, 0.0, 10.0, 20.0, 40.0)
 
 
 @dataclass(frozen=True)
-class ShearProtocol:
+class ShearProtocol(TwoPlatelets):
     """Parameters of the shear protocol (lengths um, time us, forces nN, angles deg).
 
     Loop order of ``run``: check everything (laws, tables, loads against the attraction the
@@ -95,14 +95,6 @@ class ShearProtocol:
 
     # ---------------------------------------------------------------- derived
     @property
-    def thickness_um(self) -> float:
-        return self.big.thickness_um
-
-    @property
-    def laws(self) -> dict[str, SphereLaw]:
-        return pair_laws(self.law, self.edge_face_law, self.edge_edge_law)
-
-    @property
     def shear_velocity_um_per_us(self) -> float:
         return self.shear_travel_um / (self.shear_steps * self.timestep_us)
 
@@ -131,27 +123,6 @@ class ShearProtocol:
         checks = check_pair_laws(self.laws, self.table_r_min, self.table_points, None,
                                  build_platelet(self.small).sphere_mass_pg, self.timestep_us, k_t)
         return {**checks, "attraction_estimate_nN": self.attraction_estimate_nN()}
-
-    def to_dict(self) -> dict:
-        data = {k: v for k, v in asdict(self).items()
-                if k not in ("law", "edge_face_law", "edge_edge_law", "big", "small", "tangential")}
-        data["loads_nN"] = [float(x) for x in self.loads_nN]
-        data["big"] = self.big.to_dict()
-        data["small"] = self.small.to_dict()
-        data["laws"] = {pair: law.to_dict() for pair, law in self.laws.items()}
-        data["tangential"] = self.tangential.to_dict()
-        return data
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "ShearProtocol":
-        data = dict(data)
-        laws = {pair: law_from_dict(d) for pair, d in data.pop("laws").items()}
-        data.pop("protocol", None)
-        return cls(law=laws["face-face"], edge_face_law=laws["edge-face"],
-                   edge_edge_law=laws["edge-edge"], big=PlateletSpec(**data.pop("big")),
-                   small=PlateletSpec(**data.pop("small")),
-                   tangential=TangentialLaw(**data.pop("tangential")),
-                   loads_nN=tuple(data.pop("loads_nN")), **data)
 
     # ---------------------------------------------------------------- deck
     def write_deck(self, deck_dir) -> list[Path]:
