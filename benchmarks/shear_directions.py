@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from clayflow.analysis_shear import analyse_shear
+from clayflow.analysis import analyse_shear
 from clayflow.laws import TangentialLaw
 from clayflow.protocols.shear import ShearProtocol
 

@@ -1,16 +1,26 @@
 """The ``clayflow`` command line: a thin layer over the Python API.
 
 Exit codes: 0 done; 2 bad input or an unusable run folder (nothing run, one-line error);
-3 LAMMPS or the simulation failed (what was measured is kept); 130 interrupted.
+3 LAMMPS or the simulation failed (what was measured is kept); 4 a calibration ran but did
+not reach its target (every iterate is kept); 130 interrupted.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
-from .errors import ClayflowError, ParameterError, SimulationError
+from .errors import CalibrationError, ClayflowError, ParameterError, SimulationError
+
+EXIT_BAD_INPUT, EXIT_SIMULATION, EXIT_CALIBRATION, EXIT_INTERRUPTED = 2, 3, 4, 130
+
+
+def _default(cls, name: str):
+    """The default of a dataclass field, so the CLI never repeats (and drifts from) the API's."""
+    f = cls.__dataclass_fields__[name]
+    return f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
 
 
 def _floats(text: str) -> tuple[float, ...]:
@@ -28,7 +38,7 @@ def _param(text: str) -> tuple[str, float]:
         raise argparse.ArgumentTypeError(f"expected NAME=NUMBER, got {text!r}") from None
 
 
-def _add_platelet_args(p, prefix="", diameter=2.0, seed=1):
+def _add_platelet_args(p, prefix, diameter, seed):
     dest = prefix.replace("-", "_")
     p.add_argument(f"--{prefix}diameter", dest=f"{dest}diameter", type=float, default=diameter,
                    help=f"maximum (vertex-to-vertex) diameter, um (default {diameter})")
@@ -37,9 +47,13 @@ def _add_platelet_args(p, prefix="", diameter=2.0, seed=1):
 
 
 def _add_geometry_args(p):
-    p.add_argument("--thickness", type=float, default=0.04, help="thickness = sphere diameter, um")
-    p.add_argument("--spacing", type=float, default=0.025, help="lattice spacing l, um")
-    p.add_argument("--jitter", type=float, default=0.4,
+    from .geometry import PlateletSpec
+
+    p.add_argument("--thickness", type=float, default=_default(PlateletSpec, "thickness_um"),
+                   help="thickness = sphere diameter, um")
+    p.add_argument("--spacing", type=float, default=_default(PlateletSpec, "spacing_um"),
+                   help="lattice spacing l, um")
+    p.add_argument("--jitter", type=float, default=_default(PlateletSpec, "jitter"),
                    help="jitter as a fraction of the spacing, in [0, 1] (paper 0.4)")
     p.add_argument("--lattice", action="store_true", help="regular lattice (same as --jitter 0)")
 
@@ -62,11 +76,12 @@ def _law(args):
     return make_law(args.law, **dict(args.param))
 
 
-def _add_scene_args(p):
+def _add_scene_args(p, protocol_cls):
     """Two platelets (shared geometry, own diameters and seeds) and the normal law."""
     _add_geometry_args(p)
-    _add_platelet_args(p, "big-", 2.0, 1)
-    _add_platelet_args(p, "small-", 1.0, 2)
+    for name in ("big", "small"):
+        spec = _default(protocol_cls, name)
+        _add_platelet_args(p, f"{name}-", spec.diameter_um, spec.seed)
     _add_law_args(p)
 
 
@@ -80,15 +95,19 @@ def _platelets(args):
 
 
 def _add_approach_args(p):
-    _add_scene_args(p)
+    from .protocols.approach import CONTROLS, ApproachProtocol as A
+
+    _add_scene_args(p, A)
     p.add_argument("--rotations", type=_floats, default=None,
                    help="rotations about the normal, deg, comma-separated (default 0,15,...,165)")
-    p.add_argument("--control", choices=("strain", "load"), default="strain")
-    p.add_argument("--steps", type=int, default=20000, help="steps per rotation")
-    p.add_argument("--timestep", type=float, default=1e-4, help="timestep, us")
-    p.add_argument("--end-separation", type=float, default=0.0,
+    p.add_argument("--control", choices=CONTROLS, default=_default(A, "control"))
+    p.add_argument("--steps", type=int, default=_default(A, "n_steps"), help="steps per rotation")
+    p.add_argument("--timestep", type=float, default=_default(A, "timestep_us"), help="timestep, us")
+    p.add_argument("--end-separation", type=float, default=_default(A, "end_separation_um"),
                    help="strain control: separation h where the drive stops, um")
-    p.add_argument("--load", type=_floats, default=(-5.0, 40.0), metavar="START,END",
+    p.add_argument("--load", type=_floats, default=(_default(A, "load_start_nN"),
+                                                    _default(A, "load_end_nN")),
+                   metavar="START,END",
                    help="load control: load ramp, nN, positive pushes the platelets together")
 
 
@@ -106,9 +125,12 @@ def _approach(args):
 
 
 def _add_tangential_args(p):
-    p.add_argument("--tangential", choices=("none", "spring", "coulomb"), default="none",
+    from .laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TANGENTIAL_KINDS
+
+    p.add_argument("--tangential", choices=TANGENTIAL_KINDS, default="none",
                    help="sphere tangential law: none, spring (no limit) or coulomb (mu_s limit)")
-    p.add_argument("--kt", type=float, default=20.0, help="tangential stiffness, nN/um")
+    p.add_argument("--kt", type=float, default=DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM,
+                   help="tangential stiffness, nN/um")
     p.add_argument("--mu-s", type=float, default=0.18, help="sphere friction coefficient (coulomb)")
 
 
@@ -121,16 +143,20 @@ def _tangential(args):
 
 
 def _add_shear_args(p):
-    _add_scene_args(p)
+    from .protocols.shear import ShearProtocol as S
+
+    _add_scene_args(p, S)
     _add_tangential_args(p)
-    p.add_argument("--loads", type=_floats, default=(-10.0, 0.0, 10.0, 20.0, 40.0),
+    p.add_argument("--loads", type=_floats, default=_default(S, "loads_nN"),
                    help="normal loads, nN, comma-separated (positive pushes the platelets together)")
-    p.add_argument("--direction", type=float, default=0.0,
+    p.add_argument("--direction", type=float, default=_default(S, "direction_deg"),
                    help="shear direction to the platelets' lattice axes, deg")
     p.add_argument("--rotation", type=float, default=0.0,
                    help="rotation of the small platelet about the normal, deg")
-    p.add_argument("--travel", type=float, default=0.1, help="shear travel, um")
-    p.add_argument("--steps", type=int, default=20000, help="shear steps per load")
+    p.add_argument("--travel", type=float, default=_default(S, "shear_travel_um"),
+                   help="shear travel, um")
+    p.add_argument("--steps", type=int, default=_default(S, "shear_steps"),
+                   help="shear steps per load")
 
 
 def _shear(args):
@@ -138,16 +164,16 @@ def _shear(args):
 
     big, small = _platelets(args)
     return ShearProtocol(
-        big=big, small=small, law=_law(args), tangential=_tangential(args), loads_nN=args.loads,
-        direction_deg=args.direction, rotation_deg=args.rotation, shear_travel_um=args.travel,
-        shear_steps=args.steps)
+        big=big, small=dataclasses.replace(small, rotation_deg=args.rotation), law=_law(args),
+        tangential=_tangential(args), loads_nN=args.loads, direction_deg=args.direction,
+        shear_travel_um=args.travel, shear_steps=args.steps)
 
 
 # ---------------------------------------------------------------- commands
 
 def cmd_platelet(args):
     from .geometry import PlateletSpec, build_platelet
-    from .scene import write_single_platelet
+    from .scenes import write_single_platelet
 
     spec = PlateletSpec(diameter_um=args.diameter, thickness_um=args.thickness,
                         spacing_um=args.spacing, jitter=0.0 if args.lattice else args.jitter,
@@ -165,7 +191,7 @@ def cmd_law(args):
     from .plots import law_figure
 
     law = _law(args)
-    r_min = args.r_min if args.r_min is not None else 0.5 * 0.04
+    r_min = args.r_min if args.r_min is not None else 0.5 * args.thickness
     table = tabulate(law, r_min, args.points)
     check = check_table(law, table)
     out = Path(args.out)
@@ -188,9 +214,15 @@ def cmd_law(args):
             print(f"  figure: {args.figure}")
 
 
+def _run_dir(args) -> Path:
+    from .runfolder import check_run_name
+
+    return Path(args.runs_dir) / check_run_name(args.name)
+
+
 def cmd_approach(args):
     protocol = _approach(args)
-    run_dir = Path(args.runs_dir) / args.name
+    run_dir = _run_dir(args)
     result = protocol.run(run_dir, overwrite=args.overwrite)
     _print_summary(run_dir, {"run": result.analysis})
 
@@ -201,15 +233,15 @@ def cmd_deck(args):
     protocol = _approach(args) if args.protocol == "approach" else _shear(args)
     protocol.check()
     out = Path(args.out)
-    folder = open_run_folder(protocol, args.protocol, out, args.overwrite)
-    protocol.write_deck(folder.deck)
-    print(f"deck written to {folder.deck}: run it there with  lmp -in in.{args.protocol}.lmp  "
+    with open_run_folder(protocol, out, args.overwrite) as folder:
+        protocol.write_deck(folder.deck)
+    print(f"deck written to {folder.deck}: run it there with  lmp -in in.{protocol.kind}.lmp  "
           f"(outputs go to {folder.raw}); then  clayflow analyze {out}")
 
 
 def cmd_shear(args):
     protocol = _shear(args)
-    run_dir = Path(args.runs_dir) / args.name
+    run_dir = _run_dir(args)
     result = protocol.run(run_dir, overwrite=args.overwrite)
     _print_envelope(run_dir, result.analysis)
 
@@ -230,11 +262,12 @@ def cmd_calibrate(args):
     from .calibrate import calibrate_friction
 
     base = _shear(args)
-    result = calibrate_friction(base, args.target_mu, Path(args.runs_dir) / args.name,
-                                bracket=args.bracket, tolerance=args.tolerance, progress=print)
+    out = _run_dir(args)
+    result = calibrate_friction(base, args.target_mu, out, bracket=args.bracket,
+                                tolerance=args.tolerance, progress=print)
     print(f"mu_s = {result.mu_s:.4f} gives mu_p = {result.mu_p:.4f} +- {result.mu_p_std_error:.4f} "
           f"(target {args.target_mu}; ratio mu_p/mu_s = {result.mu_p / result.mu_s:.3f}); "
-          f"iterates in {Path(args.runs_dir) / args.name / 'calibration.csv'}")
+          f"iterates in {out / 'calibration.csv'}")
 
 
 def cmd_tangential_check(args):
@@ -251,15 +284,16 @@ def cmd_tangential_check(args):
 
 
 def cmd_analyze(args):
-    from .analysis import analyse_approach
-    from .analysis_shear import analyse_shear
+    from .protocols.registry import lookup
     from .runfolder import RunFolder
 
     run_dir = Path(args.run_dir)
-    if RunFolder(run_dir).statepoint["inputs"].get("protocol") == "shear":
-        _print_envelope(run_dir, analyse_shear(run_dir))
+    kind = RunFolder(run_dir).statepoint["inputs"].get("protocol", "approach")
+    analysis = lookup(kind).analyse(run_dir)
+    if kind == "shear":
+        _print_envelope(run_dir, analysis)
     else:
-        _print_summary(run_dir, {"run": analyse_approach(run_dir)})
+        _print_summary(run_dir, {"run": analysis})
 
 
 def cmd_reproduce(args):
@@ -299,15 +333,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("platelet", help="write one platelet as a LAMMPS data file")
     _add_geometry_args(p)
-    p.add_argument("--diameter", type=float, default=2.0, help="maximum diameter, um")
-    p.add_argument("--seed", type=int, default=1)
+    _add_platelet_args(p, "", 2.0, 1)
     p.add_argument("--rotation", type=float, default=0.0, help="rotation about the normal, deg")
     p.add_argument("--out", default="platelet.data")
     p.set_defaults(func=cmd_platelet)
 
     p = sub.add_parser("law", aliases=["potential"], help="tabulate and check a sphere law")
     _add_law_args(p)
-    p.add_argument("--r-min", type=float, default=None, help="table start, um (default 0.02)")
+    p.add_argument("--thickness", type=float, default=0.04,
+                   help="sphere diameter = platelet thickness, um (the table starts at half of it)")
+    p.add_argument("--r-min", type=float, default=None, help="table start, um (default thickness/2)")
     p.add_argument("--points", type=int, default=4000)
     p.add_argument("--out", default="law.table")
     p.add_argument("--figure", default=None, help="also plot the law (PNG path)")
@@ -384,14 +419,17 @@ def main(argv=None) -> int:
         args.func(args)
     except SimulationError as exc:
         print(f"clayflow: simulation failed: {exc}", file=sys.stderr)
-        return 3
+        return EXIT_SIMULATION
+    except CalibrationError as exc:
+        print(f"clayflow: calibration did not reach its target: {exc}", file=sys.stderr)
+        return EXIT_CALIBRATION
     except ClayflowError as exc:
         print(f"clayflow: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("clayflow: interrupted; what was measured is kept, rerun the same command to resume",
               file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     return 0
 
 

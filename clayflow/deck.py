@@ -9,6 +9,10 @@ variables (``${deck}``, ``$(step)``) pass through untouched.
 A rendered deck is standalone: its paths are relative to ``${deck}`` (default ``.``) and its
 outputs go to ``${out}`` (default ``../raw``), so ``lmp -in`` from the deck folder runs it,
 and the in-process engine runs the very same files with ``-var deck ... -var out ...``.
+
+Every protocol writes its deck the same way: one case deck ``<tag>.lmp`` per case (rotation,
+load, ...) with its data file under ``data/``, then the loop deck ``in.<kind>.lmp`` that
+includes them all (written last: its presence marks a complete deck).
 """
 
 from __future__ import annotations
@@ -17,17 +21,13 @@ import re
 from pathlib import Path
 
 from .errors import ClayflowError, LawError
-from .laws import (TABLE_KEYWORD, SphereLaw, TangentialLaw, WithoutContactSpring,
-                   contact_spring, tabulate, write_table)
+from .laws import (TABLE_KEYWORD, TYPE_PAIRS, SphereLaw, TangentialLaw, contact_spring,
+                   table_laws, tabulate, write_table)
 from .resources import templates_dir
-from .scene import TwoPlateletScene, write_data_file
 
 _VALUE = re.compile(r"\{\{\s*([A-Za-z_][A-Za-z0-9_]*)\s*\}\}")
 _INCLUDE = re.compile(r"^[ \t]*\{\{>\s*([^}\s]+)\s*\}\}[ \t]*$", re.MULTILINE)
 _PICK = re.compile(r"\[([A-Za-z_][A-Za-z0-9_]*)\]")
-
-#: LAMMPS atom-type pairs and the name of the law that acts between them
-TYPE_PAIRS = {"face-face": (1, 1), "edge-face": (1, 2), "edge-edge": (2, 2)}
 
 
 class TemplateError(ClayflowError, KeyError):
@@ -74,17 +74,15 @@ def pair_values(laws: dict[str, SphereLaw], tangential: TangentialLaw, tables_di
     and granular's Coulomb limit acts on the law's contact force. ``masses`` (group -> pg per
     sphere) are re-set after the diameters change (LAMMPS ties mass to diameter and density).
     """
-    table_laws = laws
     if tangential.active:
         springs = {pair: contact_spring(law) for pair, law in laws.items()}
         distances = {round(rc, 12) for _, rc in springs.values()}
         if len(distances) != 1:
             raise LawError("with a tangential law every type pair needs the same contact distance "
                            f"(granular contact is set by sphere diameters); got {sorted(distances)} um")
-        table_laws = {pair: WithoutContactSpring(law) for pair, law in laws.items()}
     files: dict[int, str] = {}
     names = {}
-    for pair, law in table_laws.items():
+    for pair, law in table_laws(laws, tangential).items():
         key = id(laws[pair])
         if key not in files:
             files[key] = f"{laws[pair].name}-{len(files) + 1}.table"
@@ -106,20 +104,17 @@ def pair_values(laws: dict[str, SphereLaw], tangential: TangentialLaw, tables_di
     return values
 
 
-def write_rotation_deck(deck_dir: Path, tag: str, scene: TwoPlateletScene, values: dict) -> Path:
-    """Write ``data/<tag>.data`` and ``<tag>.lmp`` for one rotation; return the deck path."""
-    write_data_file(scene, deck_dir / "data" / f"{tag}.data", title=f"clayflow {tag}")
-    text = render("approach_rotation.lmp", {**values, "tag": tag, "data_name": tag})
-    path = deck_dir / f"{tag}.lmp"
-    path.write_text(text)
+def write_case_deck(deck_dir: Path, template: str, tag: str, values: dict) -> Path:
+    """Render one case's deck (``template`` with the values and ``tag``) to ``<tag>.lmp``."""
+    path = Path(deck_dir) / f"{tag}.lmp"
+    path.write_text(render(template, {**values, "tag": tag}))
     return path
 
 
-def write_loop_deck(deck_dir: Path, tags: list[str], values: dict) -> Path:
-    """Write ``in.approach.lmp``, which runs every rotation deck in turn."""
+def write_loop_deck(deck_dir: Path, kind: str, tags: list[str]) -> Path:
+    """Write ``in.<kind>.lmp``, which runs every case deck in turn (``clear`` between)."""
     includes = "\n".join(f"include         ${{deck}}/{tag}.lmp\nclear" for tag in tags)
-    text = render("approach_all.lmp", {**values, "n_rotations": len(tags),
-                                       "rotation_includes": includes})
-    path = deck_dir / "in.approach.lmp"
-    path.write_text(text)
+    path = Path(deck_dir) / f"in.{kind}.lmp"
+    path.write_text(render("loop.lmp", {"kind": kind, "n_cases": len(tags),
+                                        "case_includes": includes}))
     return path

@@ -69,3 +69,10 @@ class SimulationError(ClayflowError, RuntimeError):
 
 class AnalysisError(ClayflowError, OSError):
     """Raw outputs of a run are missing or unreadable."""
+
+
+class CalibrationError(ClayflowError, RuntimeError):
+    """A calibration cannot reach its target: not bracketed, not converged, or unreachable.
+
+    Raised after LAMMPS has run: every iterate is kept in the calibration folder.
+    """

@@ -23,11 +23,11 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .analysis import ApproachAnalysis
-from .analysis_shear import shear_report_lines
+from .analysis import ApproachAnalysis, analyse_shear
+from .analysis.shear import shear_report_lines
 from .calibrate import calibrate_friction
 from .geometry import PlateletSpec
-from .laws import TangentialLaw
+from .laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TangentialLaw
 from .plots import approach_figure, envelope_figure, shear_curves_figure
 from .protocols.approach import ApproachProtocol
 from .protocols.shear import ShearProtocol
@@ -38,7 +38,7 @@ PAPER_JITTER = 0.4
 STRONG_JITTER = 0.8
 TARGET_MU_P = 0.2
 SPRING_KT = 1.0  # nN/um: the unlimited spring of Fig. 6b (mu_p grows with k_t, see docs)
-COULOMB_KT = 20.0  # nN/um: "suitably high" for the calibrated Coulomb law (Fig. 8)
+COULOMB_KT = DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM  # "suitably high" for Fig. 8
 
 
 def arrangement_protocols(base, jitters=(0.0, PAPER_JITTER, STRONG_JITTER)) -> dict:
@@ -138,10 +138,8 @@ def _approach_part(out_dir: Path, analyses: dict, protocols: dict) -> dict:
 
 
 def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol) -> dict:
-    from .analysis_shear import analyse_shear
-
     calibration = results["shear/calibrate-mu"]
-    calibrated = analyse_shear(Path(calibration.iterates[_best(calibration)]["run_dir"]))
+    calibrated = analyse_shear(Path(calibration.best["run_dir"]))
     cases = {"no tangential law (jittered)": results["shear/none"],
              "no tangential law (lattice)": results["shear/none-lattice"],
              f"spring k_t = {SPRING_KT:g} nN/um, no limit": results["shear/spring"],
@@ -161,11 +159,6 @@ def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol) -> dict:
             "envelopes_steady": {name: a.envelope_steady for name, a in cases.items()},
             "calibration": calibration.to_dict(), "mu_p_over_mu_s": ratio, "text": text,
             "report_lines": lines}
-
-
-def _best(calibration) -> int:
-    return min(range(len(calibration.iterates)),
-               key=lambda i: abs(calibration.iterates[i]["mu_p"] - calibration.target_mu_p))
 
 
 def _title(jitter: float) -> str:

@@ -5,8 +5,6 @@ clayflow works in LAMMPS ``units micro``: length um, mass pg, time us, force nN
 axis labels are built from the same table, so a column and its label cannot disagree.
 """
 
-LAMMPS_UNITS = "micro"
-
 #: unit of every quantity clayflow writes, keyed by column name
 COLUMN_UNITS = {
     "rotation_deg": "deg",

@@ -1,15 +1,4 @@
-"""Tolerance helper shared by the tests (written once, tested in test_tolerance_helper)."""
-
-import numpy as np
-
-
-def assert_close(actual, expected, rel=0.0, abs_=0.0, what="value"):
-    """Assert |actual - expected| <= abs_ + rel*|expected| elementwise, with a readable message."""
-    actual, expected = np.asarray(actual, float), np.asarray(expected, float)
-    bound = abs_ + rel * np.abs(expected)
-    bad = np.abs(actual - expected) > bound
-    assert not bad.any(), (f"{what}: max |diff| {np.abs(actual - expected).max():.3e} exceeds "
-                           f"tolerance (rel {rel}, abs {abs_})")
+"""Helpers shared by the tests."""
 
 
 def load_deck(deck_file, deck_dir, out_dir, skip_run=True):

@@ -95,3 +95,22 @@ def test_bad_shear_input_is_exit_2_before_lammps(tmp_path, args, names):
     assert "Traceback" not in result.stderr
     assert names in result.stderr and "accepted" in result.stderr
     assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize("name", ["../escape", "a/b", ".."])
+def test_run_names_with_paths_are_exit_2(tmp_path, name):
+    result = run_cli("approach", "--rotations", "0", "--name", name, "--runs-dir", str(tmp_path / "runs"))
+    assert result.returncode == 2 and "--name" in result.stderr and "Traceback" not in result.stderr
+    assert not (tmp_path / "runs").exists() and not (tmp_path / "escape").exists()
+
+
+def test_calibration_that_does_not_converge_is_exit_4(monkeypatch, capsys):
+    import clayflow.calibrate as calibrate
+    from clayflow.errors import CalibrationError
+
+    def fails(*args, **kwargs):
+        raise CalibrationError("no mu_s within 8 iterations gave mu_p within 0.005 of 0.2")
+
+    monkeypatch.setattr(calibrate, "calibrate_friction", fails)
+    assert main(["calibrate", "friction", "--target-mu", "0.2"]) == 4
+    assert "did not reach its target" in capsys.readouterr().err

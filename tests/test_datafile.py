@@ -7,15 +7,15 @@ import pytest
 
 from clayflow import engine
 from clayflow.geometry import PlateletSpec, build_platelet
-from clayflow.scene import MDANALYSIS_ATOM_STYLE, TwoPlateletScene, write_data_file
+from clayflow.scenes import MDANALYSIS_ATOM_STYLE, FaceFaceScene
 
 
 @pytest.fixture
 def scene(tmp_path):
     big = build_platelet(PlateletSpec(diameter_um=0.4, seed=1))
     small = build_platelet(PlateletSpec(diameter_um=0.2, seed=2, rotation_deg=15.0))
-    scene = TwoPlateletScene(big=big, small=small, separation_um=0.01)
-    return scene, write_data_file(scene, tmp_path / "two.data")
+    scene = FaceFaceScene(big=big, small=small, separation_um=0.01)
+    return scene, scene.write(tmp_path / "two.data")
 
 
 @pytest.mark.lammps

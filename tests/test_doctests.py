@@ -20,6 +20,6 @@ def test_docstring_examples(name):
 
 
 def test_docstring_examples_exist():
-    from clayflow import geometry
+    from clayflow.geometry import platelet
 
-    assert doctest.testmod(geometry).attempted >= 1
+    assert doctest.testmod(platelet).attempted >= 1

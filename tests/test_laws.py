@@ -103,3 +103,15 @@ def test_shipped_default_table_is_the_default_law():
     shipped = read_table(potentials_dir() / "barrier-well-default.table")
     fresh = tabulate(BarrierWellLaw(), 0.5 * PlateletSpec().thickness_um, 4000)
     np.testing.assert_allclose(shipped.force_nN, fresh.force_nN, rtol=1e-10, atol=1e-14)
+
+
+def test_default_contact_stiffness_keeps_the_zero_energy_distance():
+    default = BarrierWellLaw()
+    assert float(default.energy(0.042)) == pytest.approx(0.0, abs=1e-15)
+    deeper = BarrierWellLaw(well_depth_nN=0.012)  # moves the stiffness, not the zero
+    assert float(deeper.energy(0.042)) == pytest.approx(0.0, abs=1e-15)
+    assert deeper.contact_stiffness > default.contact_stiffness
+    fixed = BarrierWellLaw(contact_stiffness_nN_per_um=30.0)
+    assert fixed.contact_stiffness == 30.0 and float(fixed.energy(0.042)) != 0.0
+    with pytest.raises(ParameterError, match="zero_energy_distance_um"):
+        BarrierWellLaw(barrier_height_nN=0.05)  # the barrier outweighs the well at 0.042 um

@@ -117,3 +117,16 @@ def test_load_control_reaches_the_balance_of_load_and_interaction(small_protocol
     assert load == pytest.approx(3.0)
     assert fn == pytest.approx(3.0, rel=0.02), f"interaction {fn} nN at h = {sep} um"
     assert 0.0 < sep < 0.002  # inside the zero-force separation, on the contact branch
+
+
+def test_run_0_runs_in_process_as_under_lmp(tmp_path):
+    """A static evaluation (run 0) is executed, not dropped, by the in-process driver."""
+    from clayflow import engine
+
+    deck = tmp_path / "static.lmp"
+    deck.write_text("units micro\nregion b block 0 1 0 1 0 1\ncreate_box 1 b\nmass 1 1.0\n"
+                    "variable n equal step\nrun 0\nprint \"ran $(v_n) steps\" file "
+                    f"{tmp_path / 'printed.txt'}\n")
+    engine.run_deck(deck, {}, tmp_path / "log.lammps")
+    assert (tmp_path / "printed.txt").read_text().strip() == "ran 0 steps"
+    assert "Loop time of" in (tmp_path / "log.lammps").read_text()  # the run happened

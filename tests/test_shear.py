@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from clayflow.analysis import read_forces_dat
-from clayflow.analysis_shear import fit_envelope, shear_metrics
-from clayflow.calibrate import CalibrationError, calibrate_friction
-from clayflow.errors import ParameterError
+from clayflow.analysis import fit_envelope, shear_metrics
+from clayflow.calibrate import calibrate_friction
+from clayflow.errors import CalibrationError, ParameterError
 from clayflow.geometry import PlateletSpec
 from clayflow.laws import TangentialLaw
 from clayflow.protocols.shear import ShearProtocol

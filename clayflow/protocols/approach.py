@@ -14,14 +14,14 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 
-from ..deck import pair_values, write_loop_deck, write_rotation_deck
+from ..deck import pair_values, write_case_deck, write_loop_deck
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
 from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws
 from ..runfolder import rotation_tag
-from ..scene import TwoPlateletScene
+from ..scenes import FaceFaceScene
+from .base import TwoPlatelets
 from .runner import RunResult, run_protocol
-from .two_platelets import TwoPlatelets
 
 PAPER_ROTATIONS_DEG = tuple(15.0 * k for k in range(12))
 CONTROLS = ("strain", "load")
@@ -31,7 +31,7 @@ CONTROLS = ("strain", "load")
 class ApproachProtocol(TwoPlatelets):
     """Parameters of the approach protocol (lengths um, time us, forces nN).
 
-    Loop order of ``run``: write every rotation's deck first (so ``deck/`` is complete and
+    Loop order of ``run``: check everything; write every rotation's deck first (so ``deck/`` is complete and
     standalone even if a run fails), then for each rotation not yet done: run it in-process
     in chunks, streaming LAMMPS's own ``forces.dat`` and dump; then analyse all rotations
     from the raw files into ``curves.csv``, ``summary.json``, figures and ``report.md``.
@@ -58,6 +58,8 @@ class ApproachProtocol(TwoPlatelets):
     skin_um: float = 0.005
     seed: int = 12345
 
+    kind = "approach"
+
     def __post_init__(self):
         if self.control not in CONTROLS:
             raise ParameterError("control", self.control, "'strain' or 'load'")
@@ -71,9 +73,7 @@ class ApproachProtocol(TwoPlatelets):
                 raise ParameterError(name, value, "an integer > 0")
         for name in ("timestep_us", "damping_time_us", "skin_um"):
             require_positive(name, getattr(self, name))
-        if self.big.thickness_um != self.small.thickness_um:
-            raise ParameterError("small.thickness_um", self.small.thickness_um,
-                                 f"the large platelet's thickness ({self.big.thickness_um} um)")
+        self.check_same_thickness()
         reach = self.max_cutoff_um - self.thickness_um
         if self.start_separation_um is not None and self.start_separation_um < reach:
             raise ParameterError("start_separation_um", self.start_separation_um,
@@ -91,10 +91,6 @@ class ApproachProtocol(TwoPlatelets):
                                  f">= load_start_nN ({self.load_start_nN} nN)")
 
     # ---------------------------------------------------------------- derived values
-    @property
-    def max_cutoff_um(self) -> float:
-        return max(law.cutoff_um for law in self.laws.values())
-
     @property
     def start_separation(self) -> float:
         """Start separation h (um): given, or 2 nm beyond the law's range."""
@@ -122,9 +118,12 @@ class ApproachProtocol(TwoPlatelets):
     # ---------------------------------------------------------------- checks
     def check(self) -> dict:
         """Every check that can be made before LAMMPS starts; returns what it measured."""
-        return check_pair_laws(self.laws, self.table_r_min, self.table_points,
+        return check_pair_laws(self.laws, TangentialLaw(), self.table_r_min, self.table_points,
                                self.closest_centre_distance_um,
                                build_platelet(self.small).sphere_mass_pg, self.timestep_us)
+
+    def case_tags(self) -> list[str]:
+        return [rotation_tag(float(a)) for a in self.rotations_deg]
 
     def with_(self, **changes) -> "ApproachProtocol":
         return replace(self, **changes)
@@ -146,27 +145,26 @@ class ApproachProtocol(TwoPlatelets):
             "load_start_nN": float(self.load_start_nN), "load_end_nN": float(self.load_end_nN),
         }
         paths = []
-        for angle in self.rotations_deg:
-            small = build_platelet(replace(self.small, rotation_deg=float(angle)))
-            scene = TwoPlateletScene(big=big, small=small, separation_um=self.start_separation)
-            paths.append(write_rotation_deck(
-                deck_dir, rotation_tag(float(angle)), scene,
-                {**values, "rotation_deg": float(angle), "small_spheres": small.n_spheres,
+        for angle, tag in zip(self.rotations_deg, self.case_tags()):
+            small = build_platelet(replace(self.small,
+                                           rotation_deg=self.small.rotation_deg + float(angle)))
+            FaceFaceScene(big=big, small=small, separation_um=self.start_separation).write(
+                deck_dir / "data" / f"{tag}.data", title=f"clayflow {tag}")
+            paths.append(write_case_deck(
+                deck_dir, "approach_rotation.lmp", tag,
+                {**values, "data_name": tag, "rotation_deg": float(angle),
+                 "small_spheres": small.n_spheres,
                  "small_y0_um": float(small.uv[:, 0].mean()),
                  "small_z0_um": float(small.uv[:, 1].mean())}))
-        write_loop_deck(deck_dir, [rotation_tag(float(a)) for a in self.rotations_deg], values)
+        write_loop_deck(deck_dir, self.kind, self.case_tags())
         return paths
 
     # ---------------------------------------------------------------- run
     def run(self, run_dir, overwrite: bool = False, progress=None, chunk_steps: int = 2000,
-            analyse: bool = True) -> RunResult:
-        """Write the deck, run each rotation in-process, then analyse (see class docstring).
+            analyse: bool = True, figures: bool = True) -> RunResult:
+        """Check, write the deck, run each rotation in-process, then analyse (class docstring).
 
         ``progress`` is a callable taking one line of text (default: print to stderr).
         Rotations already complete in this folder (same statepoint) are not rerun.
         """
-        from ..analysis import analyse_approach
-
-        return run_protocol(self, "approach", run_dir,
-                            [rotation_tag(float(a)) for a in self.rotations_deg], analyse_approach,
-                            overwrite, progress, chunk_steps, analyse)
+        return run_protocol(self, run_dir, overwrite, progress, chunk_steps, analyse, figures)

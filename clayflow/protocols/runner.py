@@ -1,8 +1,9 @@
 """Running a protocol's cases (rotations, loads) one by one into a run folder.
 
-Shared by every protocol: each case is one standalone deck ``deck/<tag>.lmp`` whose outputs
-go to ``raw/<tag>/``. Cases already complete are kept (resume); a case is started afresh
-otherwise; the status records progress, interruption and failure with its message.
+Shared by every protocol (see :mod:`clayflow.protocols.base` for the contract): each case is
+one standalone deck ``deck/<tag>.lmp`` whose outputs go to ``raw/<tag>/``. Cases already
+complete are kept (resume); a case is started afresh otherwise; the status records progress,
+interruption and failure with its message. The folder is locked while this process writes it.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 
 from ..errors import SimulationError
 from ..runfolder import RunFolder, software_versions
+from .registry import lookup
 
 
 @dataclass
@@ -25,25 +27,29 @@ class RunResult:
     analysis: object = None
 
 
-def open_run_folder(protocol, kind: str, run_dir, overwrite: bool = False) -> RunFolder:
-    """The run folder of a protocol: its statepoint holds every input and the versions."""
-    return RunFolder.open(run_dir, inputs={"protocol": kind, **protocol.to_dict()},
+def open_run_folder(protocol, run_dir, overwrite: bool = False) -> RunFolder:
+    """The run folder of a protocol (locked): its statepoint holds every input and the versions."""
+    return RunFolder.open(run_dir, inputs={"protocol": protocol.kind, **protocol.to_dict()},
                           versions=software_versions(), overwrite=overwrite)
 
 
-def run_protocol(protocol, kind: str, run_dir, tags: list[str], analyse_fn, overwrite=False,
-                 progress=None, chunk_steps: int = 2000, analyse: bool = True) -> RunResult:
-    """Check, open the folder, write the deck (once), run the cases, analyse, mark complete."""
+def run_protocol(protocol, run_dir, overwrite=False, progress=None, chunk_steps: int = 2000,
+                 analyse: bool = True, figures: bool = True) -> RunResult:
+    """Check, open the folder, write the deck (once), run the cases, analyse, mark complete.
+
+    ``analyse=False`` leaves the raw outputs only; ``figures=False`` analyses without figures
+    (what a calibration iterate needs).
+    """
     say = progress or (lambda text: print(text, file=sys.stderr, flush=True))
     checks = protocol.check()
-    folder = open_run_folder(protocol, kind, run_dir, overwrite)
-    if not (folder.deck / f"in.{kind}.lmp").exists() or overwrite:
-        protocol.write_deck(folder.deck)
-    done = run_cases(folder, tags, say, chunk_steps, overwrite)
-    result = RunResult(folder=folder, checks=checks)
-    if analyse:
-        result.analysis = analyse_fn(folder.path)
-    folder.set_status("complete", done)
+    with open_run_folder(protocol, run_dir, overwrite) as folder:
+        if not (folder.deck / f"in.{protocol.kind}.lmp").exists() or overwrite:
+            protocol.write_deck(folder.deck)
+        done = run_cases(folder, protocol.case_tags(), say, chunk_steps, overwrite)
+        result = RunResult(folder=folder, checks=checks)
+        if analyse:
+            result.analysis = lookup(protocol.kind).analyse(folder.path, figures=figures)
+        folder.set_status("complete", done)
     return result
 
 
@@ -51,8 +57,8 @@ def run_cases(folder: RunFolder, tags: list[str], say, chunk_steps: int = 2000,
               overwrite: bool = False) -> list[str]:
     """Run ``deck/<tag>.lmp`` for each tag not yet complete; return the completed tags.
 
-    Every deck defines equal-style variables ``sep`` (um) and ``fn`` (nN): they are watched
-    between chunks, reported, and a NaN stops the run with a clear error.
+    Every case deck defines equal-style variables ``sep`` (um) and ``fn`` (nN): they are
+    watched between chunks, reported, and a NaN stops the run with a clear error.
     """
     from .. import engine  # the only route to LAMMPS
 

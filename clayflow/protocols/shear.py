@@ -16,14 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..deck import pair_values, render
+from ..deck import pair_values, write_case_deck, write_loop_deck
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
-from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws, contact_spring)
+from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws, contact_spring
 from ..runfolder import load_tag
-from ..scene import TwoPlateletScene, write_data_file
+from ..scenes import FaceFaceScene
+from .base import TwoPlatelets
 from .runner import RunResult, run_protocol
-from .two_platelets import TwoPlatelets
 
 DEFAULT_LOADS_NN = (-10.0, 0.0, 10.0, 20.0, 40.0)
 
@@ -44,8 +44,7 @@ class ShearProtocol(TwoPlatelets):
     edge_face_law: SphereLaw | None = None
     edge_edge_law: SphereLaw | None = None
     loads_nN: tuple = DEFAULT_LOADS_NN
-    direction_deg: float = 0.0
-    rotation_deg: float = 0.0  # small platelet relative to the large one
+    direction_deg: float = 0.0  # the small platelet's own rotation_deg turns it against the large
     start_separation_um: float = 0.002
     shear_travel_um: float = 0.1
     settle_steps: int = 3000
@@ -57,7 +56,10 @@ class ShearProtocol(TwoPlatelets):
     skin_um: float = 0.005
     seed: int = 12345
 
+    kind = "shear"
+
     def __post_init__(self):
+        self.check_same_thickness()
         if not self.loads_nN or not all(math.isfinite(float(x)) for x in self.loads_nN):
             raise ParameterError("loads_nN", self.loads_nN, "a non-empty list of finite loads in nN")
         if len({load_tag(float(x)) for x in self.loads_nN}) != len(self.loads_nN):
@@ -73,18 +75,17 @@ class ShearProtocol(TwoPlatelets):
                                  f">= one sphere spacing ({self.big.spacing_um} um), or the shear "
                                  "samples a single lattice cell")
         room = (self.big.diameter_um * math.sqrt(3) / 4 - self.small.diameter_um / 2
-                - self.law.cutoff_um)
+                - self.max_cutoff_um)
         if self.shear_travel_um > room:
             raise ParameterError("shear_travel_um", self.shear_travel_um,
                                  f"<= {room:.4g} um, so the small platelet stays inside the large "
                                  "one's face (no rim effects)")
         if not (-0.5 * self.thickness_um < self.start_separation_um
-                < self.law.cutoff_um - self.thickness_um):
+                < self.max_cutoff_um - self.thickness_um):
             raise ParameterError("start_separation_um", self.start_separation_um,
                                  "inside the law's range and > -thickness/2")
-        for name in ("direction_deg", "rotation_deg"):
-            if not math.isfinite(getattr(self, name)):
-                raise ParameterError(name, getattr(self, name), "a finite angle in degrees")
+        if not math.isfinite(self.direction_deg):
+            raise ParameterError("direction_deg", self.direction_deg, "a finite angle in degrees")
         hold = self.attraction_estimate_nN()
         for load in self.loads_nN:
             if load < 0 and -load >= 0.9 * hold:
@@ -110,7 +111,7 @@ class ShearProtocol(TwoPlatelets):
         """
         n_big = build_platelet(self.big).n_spheres / self.big.area_um2
         n_small = build_platelet(self.small).n_spheres
-        d = np.linspace(self.thickness_um, self.law.cutoff_um, 2000)
+        d = np.linspace(self.thickness_um, self.law.cutoff_um, 2000)  # face-face law only
         force = n_small * 2 * math.pi * n_big * d * self.law.energy(d)
         return float(max(-force.min(), 0.0))
 
@@ -119,19 +120,22 @@ class ShearProtocol(TwoPlatelets):
         for law in self.laws.values():
             if self.tangential.active:
                 contact_spring(law)
-        k_t = self.tangential.stiffness_nN_per_um if self.tangential.active else 0.0
-        checks = check_pair_laws(self.laws, self.table_r_min, self.table_points, None,
-                                 build_platelet(self.small).sphere_mass_pg, self.timestep_us, k_t)
+        checks = check_pair_laws(self.laws, self.tangential, self.table_r_min, self.table_points,
+                                 None, build_platelet(self.small).sphere_mass_pg, self.timestep_us)
         return {**checks, "attraction_estimate_nN": self.attraction_estimate_nN()}
+
+    def case_tags(self) -> list[str]:
+        return [load_tag(float(x)) for x in self.loads_nN]
 
     # ---------------------------------------------------------------- deck
     def write_deck(self, deck_dir) -> list[Path]:
         """Standalone deck: one data file and deck per load, the tables, the loop deck."""
         deck_dir = Path(deck_dir)
         big = build_platelet(replace(self.big, rotation_deg=self.big.rotation_deg - self.direction_deg))
-        small = build_platelet(replace(self.small, rotation_deg=self.rotation_deg - self.direction_deg))
-        scene = TwoPlateletScene(big=big, small=small, separation_um=self.start_separation_um)
-        write_data_file(scene, deck_dir / "data" / "shear.data", title="clayflow shear scene")
+        small = build_platelet(replace(self.small,
+                                       rotation_deg=self.small.rotation_deg - self.direction_deg))
+        FaceFaceScene(big=big, small=small, separation_um=self.start_separation_um).write(
+            deck_dir / "data" / "shear.data", title="clayflow shear scene")
         values = {
             **pair_values(self.laws, self.tangential, deck_dir / "tables", self.table_r_min,
                           self.table_points,
@@ -145,23 +149,13 @@ class ShearProtocol(TwoPlatelets):
             "shear_velocity_um_per_us": self.shear_velocity_um_per_us,
             "small_spheres": small.n_spheres, "direction_deg": float(self.direction_deg),
         }
-        paths = []
-        for load in self.loads_nN:
-            tag = load_tag(float(load))
-            text = render("shear_load.lmp", {**values, "tag": tag, "load_nN": float(load)})
-            (deck_dir / f"{tag}.lmp").write_text(text)
-            paths.append(deck_dir / f"{tag}.lmp")
-        includes = "\n".join(f"include         ${{deck}}/{load_tag(float(x))}.lmp\nclear"
-                             for x in self.loads_nN)
-        (deck_dir / "in.shear.lmp").write_text(render("shear_all.lmp", {
-            "n_loads": len(self.loads_nN), "load_includes": includes}))
+        paths = [write_case_deck(deck_dir, "shear_load.lmp", tag, {**values, "load_nN": float(load)})
+                 for load, tag in zip(self.loads_nN, self.case_tags())]
+        write_loop_deck(deck_dir, self.kind, self.case_tags())
         return paths
 
     # ---------------------------------------------------------------- run
     def run(self, run_dir, overwrite: bool = False, progress=None, chunk_steps: int = 2000,
-            analyse: bool = True) -> RunResult:
+            analyse: bool = True, figures: bool = True) -> RunResult:
         """Check, write the deck, run each load in-process, then analyse (class docstring)."""
-        from ..analysis_shear import analyse_shear
-
-        return run_protocol(self, "shear", run_dir, [load_tag(float(x)) for x in self.loads_nN],
-                            analyse_shear, overwrite, progress, chunk_steps, analyse)
+        return run_protocol(self, run_dir, overwrite, progress, chunk_steps, analyse, figures)

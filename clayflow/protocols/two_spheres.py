@@ -9,16 +9,18 @@ F_N. This is how ``docs/tangential.md`` measures the deviation of the granular m
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..deck import pair_values, render
+from ..deck import pair_values, write_case_deck
 from ..errors import ParameterError
 from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, pair_laws
 
 DEFAULT_DISTANCES_UM = (0.040, 0.042, 0.0435, 0.046, 0.050, 0.060)
+#: mass of each sphere (pg): irrelevant to the measured forces (sphere 2's motion is imposed)
+SPHERE_MASS_PG = 1.0e-4
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,7 @@ class TwoSphereCheck:
     n_steps: int = 2000
     sample_every: int = 20
     timestep_us: float = 1.0e-4
+    table_points: int = 4000
 
     def __post_init__(self):
         if not all(0 < d < self.law.cutoff_um for d in self.distances_um):
@@ -40,19 +43,16 @@ class TwoSphereCheck:
 
     def write_deck(self, deck_dir: Path) -> list[Path]:
         deck_dir = Path(deck_dir)
-        values = {**pair_values(pair_laws(self.law),
-                                self.tangential, deck_dir / "tables", 0.5 * min(self.distances_um),
-                                4000, masses={"all": 1.0e-4}),
+        values = {**pair_values(pair_laws(self.law), self.tangential, deck_dir / "tables",
+                                0.5 * min(self.distances_um), self.table_points,
+                                masses={"all": SPHERE_MASS_PG}),
                   "timestep_us": self.timestep_us, "n_steps": self.n_steps,
                   "sample_every": self.sample_every,
-                  "velocity_um_per_us": self.travel_um / (self.n_steps * self.timestep_us)}
-        paths = []
-        for r in self.distances_um:
-            tag = f"r_{r:.4f}"
-            path = deck_dir / f"{tag}.lmp"
-            path.write_text(render("two_spheres.lmp", {**values, "tag": tag, "distance_um": r}))
-            paths.append(path)
-        return paths
+                  "velocity_um_per_us": self.travel_um / (self.n_steps * self.timestep_us),
+                  # a box around both spheres, the whole slide and the law's range
+                  "box_um": 2 * self.law.cutoff_um + self.travel_um}
+        return [write_case_deck(deck_dir, "two_spheres.lmp", f"r_{r:.4f}", {**values, "distance_um": r})
+                for r in self.distances_um]
 
     def run(self, out_dir) -> dict:
         """Run every distance in-process; return per-distance curves and deviations."""
@@ -92,7 +92,3 @@ class TwoSphereCheck:
                 "relative_deviation": float(np.abs(measured - paper).max() / scale),
                 "curve": {"tangential_displacement_um": s.tolist(),
                           "tangential_force_nN": measured.tolist(), "paper_nN": paper.tolist()}}
-
-    def to_dict(self) -> dict:
-        return {"law": self.law.to_dict(), "tangential": self.tangential.to_dict(),
-                **{k: v for k, v in asdict(self).items() if k not in ("law", "tangential")}}

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import read_forces_dat
-from .errors import AnalysisError
-from .report import figure_links, write_report
-from .runfolder import RunFolder, load_tag, write_csv, write_json
+from ..errors import AnalysisError
+from ..report import figure_links, write_report
+from ..runfolder import RunFolder, load_tag, write_csv, write_json
+from .forces import read_forces_dat
 
 SHEAR_COLUMNS = ["load_nN", "step", "shear_displacement_um", "tangential_force_nN",
                  "separation_um", "normal_force_nN"]
@@ -126,7 +126,7 @@ def analyse_shear(run_dir, figures: bool = True) -> ShearAnalysis:
             loads, [result.per_load[x]["steady_tangential_nN"] for x in loads])
     write_csv(folder.path / "curves.csv", SHEAR_COLUMNS, rows)
     if figures:
-        from .plots import envelope_figure, shear_curves_figure
+        from ..plots import envelope_figure, shear_curves_figure
 
         result.figures = [shear_curves_figure(result.curves, folder.figures / "shear_curves.png"),
                           envelope_figure({folder.path.name: result}, folder.figures / "envelope.png")]

@@ -23,7 +23,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .errors import ParameterError, require_positive
+from ..errors import ParameterError, require_positive
+from .arrangements import jitter_offsets, lattice_sites
 
 KAOLINITE_DENSITY_PG_PER_UM3 = 2.6
 PAPER_SPHERE_COUNTS = {2.0: 5219, 1.0: 1409}
@@ -68,8 +69,8 @@ class PlateletSpec:
         if self.rim_offset_um is not None and not (0.0 <= self.rim_offset_um < self.diameter_um / 2):
             raise ParameterError("rim_offset_um", self.rim_offset_um,
                                  f"0 <= rim_offset_um < diameter_um/2 ({self.diameter_um / 2})")
-        estimate = 3.5 * (self.diameter_um / 2 / self.spacing_um + 2) ** 2
-        if estimate > MAX_SPHERES:
+        rings = math.ceil((self.diameter_um / 2 + self.rim_offset) / self.spacing_um)
+        if 3 * rings * (rings + 1) + 1 > MAX_SPHERES:  # centred hexagonal number of the sites
             raise ParameterError("spacing_um", self.spacing_um,
                                  f"a spacing giving fewer than {MAX_SPHERES} spheres per platelet")
 
@@ -144,16 +145,6 @@ def hexagon_distance_inside(uv: np.ndarray, circumradius: float, rotation_rad: f
     return apothem - (uv @ normals.T).max(axis=1)
 
 
-def lattice_sites(spacing: float, reach: float) -> np.ndarray:
-    """Hexagonal lattice sites (um) within a square of half-side ``reach`` around 0."""
-    n = int(math.ceil(reach / spacing / (math.sqrt(3.0) / 2.0))) + 2
-    i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1), indexing="ij")
-    i, j = i.ravel().astype(float), j.ravel().astype(float)
-    u = (i + 0.5 * j) * spacing
-    v = (math.sqrt(3.0) / 2.0) * j * spacing
-    return np.stack([u, v], axis=1)
-
-
 def build_platelet(spec: PlateletSpec) -> Platelet:
     """Build the spheres of a platelet from its spec (deterministic for a given seed)."""
     circumradius = spec.diameter_um / 2.0 + spec.rim_offset
@@ -165,9 +156,7 @@ def build_platelet(spec: PlateletSpec) -> Platelet:
     # rim spheres: the outermost row, within half a row spacing of the boundary
     is_edge = depth < spec.spacing_um * math.sqrt(3.0) / 4.0
 
-    rng = np.random.default_rng(spec.seed)
-    half_width = 0.5 * spec.jitter * spec.spacing_um
-    offsets = rng.uniform(-half_width, half_width, size=sites.shape)
+    offsets = jitter_offsets(sites.shape[0], spec.jitter * spec.spacing_um, spec.seed)
     theta = math.radians(spec.rotation_deg)
     rot = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
     return Platelet(spec=spec, uv=(sites + offsets) @ rot.T, site_uv=sites @ rot.T,

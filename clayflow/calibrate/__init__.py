@@ -1,0 +1,6 @@
+"""Calibrations: inverse problems on top of the protocols (sphere laws for platelet laws)."""
+
+from .friction import FrictionCalibration, calibrate_friction
+from .solvers import illinois
+
+__all__ = ["FrictionCalibration", "calibrate_friction", "illinois"]

@@ -1,0 +1,93 @@
+"""Run a deck in-process through the LAMMPS Python module, in chunks.
+
+A deck file is executed command by command; each plain ``run N`` (N > 0) is split into chunks
+(``run n pre no post no`` after the first) so progress can be reported and the run interrupted
+between chunks. Chunking does not change the trajectory: no setup is repeated between chunks.
+Every other line, ``run 0`` and ``run N`` with keywords included, is passed through unchanged,
+so the same file runs identically under ``lmp -in``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from .failures import translate_error
+from .session import new_lammps
+
+
+def logical_lines(path: Path) -> list[str]:
+    """Deck lines with '&' continuations joined, as LAMMPS reads them."""
+    lines, pending = [], ""
+    for raw in Path(path).read_text().splitlines():
+        stripped = raw.rstrip()
+        if stripped.endswith("&"):
+            pending += stripped[:-1] + " "
+            continue
+        lines.append(pending + stripped)
+        pending = ""
+    if pending:
+        lines.append(pending)
+    return lines
+
+
+_RUN = re.compile(r"^\s*run\s+(\d+)\s*$")
+
+
+@dataclass
+class Progress:
+    """What the engine knows between two chunks."""
+
+    step: int
+    total_steps: int
+    watched: dict
+
+
+def run_deck(deck_file: Path, variables: dict, log_file: Path, chunk_steps: int = 1000,
+             watch: tuple[str, ...] = (), on_chunk: Callable[[Progress], None] | None = None,
+             run_dir: Path | None = None) -> None:
+    """Execute a deck file in-process; ``run N`` lines are split into chunks.
+
+    ``variables`` become ``-var name value`` (index variables in the deck yield to them).
+    After each chunk the equal-style variables named in ``watch`` are read and passed with
+    the step count to ``on_chunk``, which may raise to stop the run. LAMMPS errors are
+    translated into :class:`SimulationError` naming the cause, the run folder and a fix.
+    """
+    log_file = Path(log_file)
+    log_file.parent.mkdir(parents=True, exist_ok=True)
+    cmdargs = ["-log", str(log_file), "-screen", "none"]
+    for name, value in variables.items():
+        cmdargs += ["-var", name, str(value)]
+    lmp = new_lammps(cmdargs)
+    try:
+        for line in logical_lines(deck_file):
+            match = _RUN.match(line)
+            if not match:
+                send_command(lmp, line, run_dir)
+                continue
+            total = int(match.group(1))
+            if total == 0:  # a static evaluation: nothing to chunk
+                send_command(lmp, line, run_dir)
+                continue
+            done = 0
+            while done < total:
+                n = min(chunk_steps, total - done)
+                pre = "yes" if done == 0 else "no"
+                post = "yes" if done + n == total else "no"
+                send_command(lmp, f"run {n} pre {pre} post {post}", run_dir)
+                done += n
+                if on_chunk is not None:
+                    watched = {name: lmp.extract_variable(name) for name in watch}
+                    on_chunk(Progress(step=done, total_steps=total, watched=watched))
+    finally:
+        lmp.close()
+
+
+def send_command(lmp, line: str, run_dir=None) -> None:
+    """One LAMMPS command; a LAMMPS error becomes a clayflow error (cause, run folder, fix)."""
+    try:
+        lmp.command(line)
+    except Exception as exc:  # LAMMPS raises a plain Exception whose text starts with ERROR
+        raise translate_error(str(exc), run_dir) from None
