@@ -88,7 +88,7 @@ def main(argv=None) -> None:
         started = time.perf_counter()
         result = protocol.run(args.out / f"j{jitter:.2f}", overwrite=True, progress=lambda s: None)
         wall = time.perf_counter() - started
-        per = {a: result.analysis.per_rotation[rotation_tag(a)] for a in ROTATIONS_DEG}
+        per = {a: result.analysis.per_case[rotation_tag(a)] for a in ROTATIONS_DEG}
         amp = bragg_amplitude(jitter, protocol.small.spacing_um)
         cells = [f"{jitter:.1f}", f"{amp:.3f}", f"{amp ** 2:.3f}"]
         for key in METRICS:

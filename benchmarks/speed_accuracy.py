@@ -9,7 +9,7 @@ forces nN, wall times s (time.perf_counter); relative errors are dimensionless.
    rotations in one ``protocol.run``; wall per rotation = that run's time (checks, deck,
    LAMMPS, analysis) / 2, median of --repeats. Reference = 40000 steps. Per metric
    (zero-force separation h0, peak attraction F_att, peak repulsion F_rep; from
-   result.analysis.per_rotation) the error is max over rotations of |value - reference|,
+   result.analysis.per_case) the error is max over rotations of |value - reference|,
    relative = divided by |reference|. Curve error = max over rotations and samples of
    |F(h) - F_ref(h)| (F_ref interpolated at the run's separations, forces.dat), divided by
    the reference's max |F| over h > 0.002 um.
@@ -129,7 +129,7 @@ def main(argv=None) -> None:
             wall, result = timed(lambda: protocol_for(n).run(
                 args.out / "steps" / f"n{n}", overwrite=True, progress=lambda s: None))
             walls[n].append(wall / len(ROTATIONS_DEG))
-            per[n] = result.analysis.per_rotation
+            per[n] = result.analysis.per_case
             print(f"repeat {repeat + 1}: n_steps {n}: {walls[n][-1]:.2f} s per rotation", flush=True)
 
     ref_dat = {t: args.out / "steps" / f"n{REFERENCE_STEPS}" / "raw" / t / "forces.dat" for t in tags}

@@ -95,14 +95,36 @@ def _platelets(args):
 
 
 def _add_approach_args(p):
-    from .protocols.approach import CONTROLS, ApproachProtocol as A
+    from .protocols.approach import CONTROLS, METHODS, ApproachProtocol as A
+    from .scenes import INTERACTIONS
 
     _add_scene_args(p, A)
+    p.add_argument("--interaction", choices=INTERACTIONS, default=_default(A, "interaction"),
+                   help="which parts approach: faces (the paper's), an edge onto a face, two edges")
     p.add_argument("--rotations", type=_floats, default=None,
-                   help="rotations about the normal, deg, comma-separated (default 0,15,...,165)")
+                   help="rotations about the approach axis, deg, comma-separated (default "
+                        "0,15,...,165; edge-edge: the cross angle, 0 coplanar, 90 crossed)")
+    p.add_argument("--offsets", type=_floats, default=_default(A, "offsets_um"),
+                   help="lateral offsets of the driven platelet, um, comma-separated")
     p.add_argument("--control", choices=CONTROLS, default=_default(A, "control"))
-    p.add_argument("--steps", type=int, default=_default(A, "n_steps"), help="steps per rotation")
-    p.add_argument("--timestep", type=float, default=_default(A, "timestep_us"), help="timestep, us")
+    p.add_argument("--method", choices=METHODS, default=_default(A, "method"),
+                   help="auto: static scan where registry cannot matter, dynamic elsewhere "
+                        "(recorded with the reason); dynamic: quasi-static drive; static: forces "
+                        "at set separations")
+    p.add_argument("--no-crop", dest="crop", action="store_false",
+                   help="keep the whole fixed platelet (default: only what the driven one reaches)")
+    p.add_argument("--crop-margin", type=float, default=_default(A, "crop_margin_um"),
+                   help="dynamic: in-plane drift allowed before the run stops, um")
+    p.add_argument("--steps", type=int, default=None,
+                   help="dynamic: steps per case (default: from the quasi-static drive velocity)")
+    p.add_argument("--drive-velocity", type=float, default=None,
+                   help="strain control: drive velocity, um/us (default: quasi-static rule)")
+    p.add_argument("--timestep", type=float, default=None,
+                   help="timestep, us (default: a safe fraction of the critical one)")
+    p.add_argument("--scan-points", type=int, default=_default(A, "scan_points"),
+                   help="static: number of set separations")
+    p.add_argument("--relax-steps", type=int, default=_default(A, "relax_steps"),
+                   help="static: damped in-plane relaxation steps at each separation")
     p.add_argument("--end-separation", type=float, default=_default(A, "end_separation_um"),
                    help="strain control: separation h where the drive stops, um")
     p.add_argument("--load", type=_floats, default=(_default(A, "load_start_nN"),
@@ -118,8 +140,12 @@ def _approach(args):
         raise ParameterError("--load", args.load, "two numbers START,END in nN")
     big, small = _platelets(args)
     return ApproachProtocol(
-        big=big, small=small, law=_law(args), rotations_deg=args.rotations or PAPER_ROTATIONS_DEG,
-        control=args.control, n_steps=args.steps, timestep_us=args.timestep,
+        big=big, small=small, law=_law(args), interaction=args.interaction,
+        rotations_deg=args.rotations or PAPER_ROTATIONS_DEG, offsets_um=args.offsets,
+        control=args.control, method=args.method, crop=args.crop,
+        crop_margin_um=args.crop_margin, n_steps=args.steps,
+        drive_velocity_um_per_us=args.drive_velocity, timestep_us=args.timestep,
+        scan_points=args.scan_points, relax_steps=args.relax_steps,
         end_separation_um=args.end_separation, load_start_nN=args.load[0],
         load_end_nN=args.load[1])
 
@@ -155,8 +181,10 @@ def _add_shear_args(p):
                    help="rotation of the small platelet about the normal, deg")
     p.add_argument("--travel", type=float, default=_default(S, "shear_travel_um"),
                    help="shear travel, um")
-    p.add_argument("--steps", type=int, default=_default(S, "shear_steps"),
-                   help="shear steps per load")
+    p.add_argument("--steps", type=int, default=None,
+                   help="shear steps per load (default: travel / (shear velocity x timestep))")
+    p.add_argument("--timestep", type=float, default=None,
+                   help="timestep, us (default: a safe fraction of the critical one)")
 
 
 def _shear(args):
@@ -166,7 +194,7 @@ def _shear(args):
     return ShearProtocol(
         big=big, small=dataclasses.replace(small, rotation_deg=args.rotation), law=_law(args),
         tangential=_tangential(args), loads_nN=args.loads, direction_deg=args.direction,
-        shear_travel_um=args.travel, shear_steps=args.steps)
+        shear_travel_um=args.travel, shear_steps=args.steps, timestep_us=args.timestep)
 
 
 # ---------------------------------------------------------------- commands
@@ -324,6 +352,8 @@ def _print_summary(run_dir, analyses):
             print(f"zero-force separation {z['mean']:.5f} um (spread {z['spread']:.2e} um)")
         if a["mean"] is not None:
             print(f"peak attraction {a['mean']:.4g} nN (CV {a['cv']:.3f})")
+        for flag in analysis.flags:
+            print(f"warning: {flag.kind}: {flag}")
     print(f"run folder: {run_dir} (curves.csv, summary.json, figures/, report.md)")
 
 

@@ -58,24 +58,40 @@ def approach_report_lines(folder: Path, inputs: dict, analyses: dict, figures=No
     """The approach report: metrics table, notes per arrangement, figures."""
     folder = Path(folder)
     figures = figures or [p for a in analyses.values() for p in a.figures]
+    plan = inputs.get("plan", {})
+    methods = sorted({c["method"] for c in plan.get("cases", [])})
     lines = ["# clayflow approach report", "",
-             f"Control: {inputs.get('control', '?')}; rotations: "
-             f"{', '.join(f'{a:g}' for a in inputs.get('rotations_deg', []))} deg.", "",
-             "Metrics across rotations (forces on the small platelet, + repulsive):", "",
+             f"Interaction: {inputs.get('interaction', 'face-face')}; control: "
+             f"{inputs.get('control', '?')}; method: {', '.join(methods) or '?'}; rotations: "
+             f"{', '.join(f'{a:g}' for a in inputs.get('rotations_deg', []))} deg; offsets: "
+             f"{', '.join(f'{a:g}' for a in inputs.get('offsets_um', [0.0]))} um.", "",
+             "Metrics across cases (forces on the driven platelet, + repulsive):", "",
              metrics_table(analyses), ""]
     for label, analysis in analyses.items():
-        flagged = analysis.across.get("interpenetrating_rotations", 0)
-        missing = analysis.across.get("missing_rotations", [])
-        partial = analysis.across.get("incomplete_rotations", [])
-        odd = analysis.across.get("outlier_rotations", [])
-        worst = max(analysis.cross_check.values(), default=0.0)
-        lines.append(f"- {label}: {len(analysis.per_rotation)} rotations analysed"
+        flagged = analysis.across.get("interpenetrating_cases", 0)
+        missing = analysis.across.get("missing_cases", [])
+        partial = analysis.across.get("incomplete_cases", [])
+        odd = analysis.across.get("outlier_cases", [])
+        worst = max((c["force"] for c in analysis.cross_check.values()), default=None)
+        check = ("no dumps (static cases)" if worst is None
+                 else f"max relative force difference {worst:.1e}")
+        lines.append(f"- {label}: {len(analysis.per_case)} cases analysed"
                      f"{', missing ' + ', '.join(missing) if missing else ''}"
                      f"{', INCOMPLETE (run stopped) ' + ', '.join(partial) if partial else ''}; "
                      f"zero-force separation more than 5 % from the median: "
                      f"{', '.join(odd) if odd else 'none'}; "
                      f"{flagged} reached negative separation (interpenetration); "
-                     f"dump vs LAMMPS reduction: max relative difference {worst:.1e}.")
+                     f"MDAnalysis dump vs LAMMPS record: {check}.")
+        for flag in analysis.flags:
+            lines.append(f"  - FLAG {flag.kind}: {flag}")
+    if plan.get("reasons"):
+        lines += ["", "Method choices (recorded in statepoint.json):", ""]
+        lines += [f"- {key}: {why}" for key, why in plan["reasons"].items()]
+        by_reason = {}
+        for case in plan.get("cases", []):
+            by_reason.setdefault((case["method"], case["reason"]), []).append(case["tag"])
+        lines += [f"- {method} for {', '.join(tags)}: {reason}"
+                  for (method, reason), tags in by_reason.items()]
     if extra:
         lines += ["", extra]
     return lines + [""] + figure_links(folder, figures)

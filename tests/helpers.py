@@ -1,5 +1,20 @@
 """Helpers shared by the tests."""
 
+from dataclasses import replace
+
+from clayflow.geometry import PlateletSpec
+from clayflow.protocols.approach import ApproachProtocol
+
+
+def small_approach(jitter=0.4, rotations=(0.0, 30.0), n_steps=3000, method="dynamic", **changes):
+    """An approach protocol on small platelets (0.4 and 0.2 um), cheap to run."""
+    base = ApproachProtocol(
+        big=PlateletSpec(diameter_um=0.4, seed=11, jitter=jitter),
+        small=PlateletSpec(diameter_um=0.2, seed=12, jitter=jitter),
+        rotations_deg=tuple(rotations), n_steps=n_steps, sample_every=50, dump_every=150,
+        method=method)
+    return replace(base, **changes)
+
 
 def load_deck(deck_file, deck_dir, out_dir, skip_run=True):
     """A LAMMPS instance that has executed a clayflow deck up to (not including) its run.

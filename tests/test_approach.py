@@ -21,7 +21,7 @@ def finished_run(tmp_path_factory):
     """One small jittered approach at two rotations (module-scoped: several tests read it)."""
     protocol = ApproachProtocol(
         big=PlateletSpec(diameter_um=0.4, seed=11), small=PlateletSpec(diameter_um=0.2, seed=12),
-        rotations_deg=(0.0, 45.0), n_steps=3000, sample_every=50, dump_every=150)
+        rotations_deg=(0.0, 45.0), n_steps=3000, sample_every=50, dump_every=150, method="dynamic")
     run_dir = tmp_path_factory.mktemp("runs") / "approach"
     lines = []
     result = protocol.run(run_dir, progress=lines.append)
@@ -51,16 +51,20 @@ def test_run_folder_holds_everything_a_user_needs(finished_run):
 def test_curve_has_the_paper_shape_and_agrees_with_lammps_reduction(finished_run):
     protocol, run_dir, result, _ = finished_run
     analysis = result.analysis
-    for tag, metrics in analysis.per_rotation.items():
+    for tag, metrics in analysis.per_case.items():
         assert metrics["peak_repulsion_nN"] > 0 and metrics["peak_attraction_nN"] < 0
         assert 0.0 < metrics["zero_force_separation_um"] < 0.005
         assert metrics["peak_repulsion_separation_um"] > metrics["peak_attraction_separation_um"]
         assert not metrics["interpenetration"]
-        # forces from the MDAnalysis dump vs LAMMPS's own reduction (float32 in the dump)
-        assert analysis.cross_check[tag] < 1e-5
+        # the MDAnalysis dump vs LAMMPS's own record (float32 in the dump)
+        check = analysis.cross_check[tag]
+        assert check["frames"] > 10
+        assert check["force"] < 1e-5 and check["separation_um"] < 1e-6 and check["twist_deg"] < 1e-3
     # strain control: the drive is exact, the separation falls linearly
     lammps_side = read_forces_dat(run_dir / "raw/rot_000.0/forces.dat")
-    expected = protocol.start_separation + protocol.normal_velocity_um_per_us * lammps_side["time_us"]
+    plan = protocol.plan
+    travelled = plan.drive_velocity_um_per_us * lammps_side["step"] * plan.timestep_us
+    expected = protocol.start_separation - travelled
     np.testing.assert_allclose(lammps_side["separation_um"], expected, atol=1e-12)
 
 
@@ -71,7 +75,7 @@ def test_analyze_recomputes_the_same_curves_without_lammps(finished_run, tmp_pat
     for name in ("curves.csv", "summary.json", "report.md"):
         (copy / name).unlink()
     again = analyse_approach(copy)
-    assert again.per_rotation == result.analysis.per_rotation
+    assert again.per_case == result.analysis.per_case
     assert (copy / "curves.csv").read_text() == (run_dir / "curves.csv").read_text()
 
 
@@ -126,7 +130,7 @@ def test_failure_mid_run_keeps_what_was_measured(small_protocol, tmp_path):
     # centres inside the table, and LAMMPS stops
     protocol = small_protocol(rotations=(0.0, 30.0), control="load", load_start_nN=0.0,
                               load_end_nN=400.0, table_r_min_um=0.039, n_steps=4000,
-                              sample_every=5)
+                              sample_every=1)
     with pytest.raises(SimulationError) as info:
         protocol.run(tmp_path / "fails")
     message = str(info.value)

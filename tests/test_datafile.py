@@ -6,15 +6,14 @@ import numpy as np
 import pytest
 
 from clayflow import engine
-from clayflow.geometry import PlateletSpec, build_platelet
-from clayflow.scenes import MDANALYSIS_ATOM_STYLE, FaceFaceScene
+from clayflow.geometry import PlateletSpec
+from clayflow.scenes import INTERACTIONS, MDANALYSIS_ATOM_STYLE, pair_scene
 
 
-@pytest.fixture
-def scene(tmp_path):
-    big = build_platelet(PlateletSpec(diameter_um=0.4, seed=1))
-    small = build_platelet(PlateletSpec(diameter_um=0.2, seed=2, rotation_deg=15.0))
-    scene = FaceFaceScene(big=big, small=small, separation_um=0.01)
+@pytest.fixture(params=INTERACTIONS)
+def scene(tmp_path, request):
+    scene = pair_scene(request.param, PlateletSpec(diameter_um=0.4, seed=1),
+                       PlateletSpec(diameter_um=0.2, seed=2), 0.01, 15.0)
     return scene, scene.write(tmp_path / "two.data")
 
 
@@ -59,3 +58,18 @@ def test_mdanalysis_reads_the_data_file(scene):
     np.testing.assert_allclose(u.atoms.positions, xyz, atol=1e-5)  # float32
     np.testing.assert_array_equal(u.atoms.resids, m)
     np.testing.assert_array_equal(u.atoms.types.astype(int), t)
+
+
+def test_cropped_scene_keeps_the_driven_platelet_and_an_anchor_first(tmp_path):
+    full = pair_scene("face-face", PlateletSpec(diameter_um=0.6, seed=1),
+                      PlateletSpec(diameter_um=0.2, seed=2), 0.01)
+    cropped = full.cropped(0.1, 0.0)
+    assert 0 < cropped.n_big < full.n_big
+    xyz, _, mol, _, _ = cropped.arrays()
+    assert mol[0] == 1 and (mol == 2).sum() == full.small.n_spheres
+    # every kept fixed sphere is within reach of the driven platelet at the closest approach
+    closest = full.at(0.0).small_xyz
+    d = np.linalg.norm(xyz[mol == 1][:, None] - closest[None], axis=-1).min(axis=1)
+    assert d.max() <= 0.1 + 1e-12
+    left_out = np.linalg.norm(full.big_xyz[:, None] - closest[None], axis=-1).min(axis=1)
+    assert (left_out <= 0.1).sum() == cropped.n_big  # and none within reach was dropped

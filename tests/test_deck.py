@@ -13,7 +13,7 @@ GOLDEN = Path(__file__).parent / "golden"
 
 
 def test_render_fails_loudly_on_a_missing_value():
-    with pytest.raises(TemplateError, match="needs a value for 'thickness_um'"):
+    with pytest.raises(TemplateError, match="needs a value for 'separation_offset_um'"):
         render("blocks/measure.lmp", {"small_y0_um": 0.0})
 
 
@@ -25,13 +25,15 @@ def test_render_substitutes_values_and_includes_blocks(tmp_path):
     assert text == "units micro\nfix move all nve\nrun ${n}\n"  # LAMMPS variables untouched
 
 
-def test_rendered_approach_deck_matches_the_golden_file(small_protocol, tmp_path):
+@pytest.mark.parametrize("method", ["dynamic", "static"])
+def test_rendered_approach_deck_matches_the_golden_file(small_protocol, tmp_path, method):
     """Golden files made by writing this protocol's deck once and reading it line by line."""
-    small_protocol(rotations=(0.0, 30.0)).write_deck(tmp_path)
+    small_protocol(rotations=(0.0, 30.0), method=method, scan_points=6).write_deck(tmp_path)
     for name in ("rot_030.0.lmp", "in.approach.lmp"):
         rendered = (tmp_path / name).read_text()
         assert "{{" not in rendered and "[control]" not in rendered
-        assert rendered == (GOLDEN / name).read_text(), f"{name} differs from tests/golden/{name}"
+        golden = GOLDEN / method / name
+        assert rendered == golden.read_text(), f"{name} differs from {golden}"
 
 
 def test_templates_and_potentials_ship_with_the_installed_package(tmp_path):

@@ -70,7 +70,7 @@ def test_strain_control_keeps_velocity_exact_platelets_parallel_and_in_plane_mot
         mol = lmp.numpy.extract_atom("molecule")[:n][order]
         small, big = mol == 2, mol == 1
         x0 = lmp.numpy.extract_atom("x")[:n][order].copy()
-        v_target = protocol.normal_velocity_um_per_us
+        v_target = -protocol.plan.drive_velocity_um_per_us
         worst_v, worst_tilt = 0.0, 0.0
         for _ in range(6):
             lmp.command("run 500")

@@ -47,10 +47,10 @@ def test_sheared_pair_balances_momentum_and_carries_the_load(tmp_path):
     protocol = cheap(loads_nN=(1.0,))
     run = protocol.run(tmp_path / "shear", progress=lambda line: None)
     data = read_forces_dat(tmp_path / "shear" / "raw" / load_tag(1.0) / "forces.dat")
-    shearing = data["step"] > protocol.settle_steps
+    shearing = data["step"] > protocol.timing["settle_steps"]
     # the drive: displacement grows at the imposed velocity
     slope = np.polyfit(data["time_us"][shearing], data["shear_displacement_um"][shearing], 1)[0]
-    assert slope == pytest.approx(protocol.shear_velocity_um_per_us, rel=1e-9)
+    assert slope == pytest.approx(protocol.shear_velocity, rel=1e-9)
     # quasi-static: the interaction carries the load while shearing
     assert np.abs(data["normal_force_nN"][shearing] - 1.0).max() < 0.05
     assert run.analysis.per_load[1.0]["strength_nN"] > 0
@@ -61,7 +61,7 @@ def test_sheared_pair_balances_momentum_and_carries_the_load(tmp_path):
                     tmp_path / "shear" / "deck", tmp_path / "again")
     try:
         lmp.command("run 1500")
-        lmp.command(f"velocity small set NULL {protocol.shear_velocity_um_per_us} NULL units box")
+        lmp.command(f"velocity small set NULL {protocol.shear_velocity} NULL units box")
         lmp.command("run 1500")
         n = lmp.get_natoms()
         f = lmp.numpy.extract_atom("f")[:n]

@@ -31,7 +31,8 @@ def test_coulomb_law_is_exact_in_contact_zero_in_tension_missing_at_long_range(t
     for r in COMPRESSIVE:
         res = results[r]
         # the full limit mu_s * F_N is reached, and the spring k_t * s before it
-        assert res["measured_final_tangential_nN"] == pytest.approx(0.3 * res["paper_normal_force_nN"], rel=1e-4)
+        limit = 0.3 * res["paper_normal_force_nN"]
+        assert res["measured_final_tangential_nN"] == pytest.approx(limit, rel=1e-4)
         assert res["relative_deviation"] < 1e-3
         assert res["normal_deviation_nN"] < 1e-9  # granular + table = the normal law
     for r in TENSILE:

@@ -25,16 +25,16 @@ def open_dump(dump_file, timestep_us: float):
 
 
 class PlateletCurve(AnalysisBase):
-    """Per-frame platelet quantities of the small platelet (molecule 2), in the
-    MDAnalysis ``AnalysisBase`` pattern: separation h (um) to the anchor sphere of the fixed
-    platelet, net normal force (nN, the applied load taken out), drift (um), twist about
-    the normal x (deg) and tilt of the platelet normal from x (rad). ``run()`` returns self;
-    rows are in ``results.rows``.
+    """Per-frame quantities of the driven platelet (molecule 2), in the MDAnalysis
+    ``AnalysisBase`` pattern: separation along the approach axis x to the anchor sphere of the
+    fixed platelet minus ``offset_um`` (um), net normal force (nN, the applied load taken out),
+    drift (um), twist about x (deg) and tilt of its plane normal from where it started (rad).
+    ``run()`` returns self; rows are in ``results.rows``.
     """
 
-    def __init__(self, trajectory, thickness_um: float, applied_force_nN=None, **kwargs):
+    def __init__(self, trajectory, offset_um: float, applied_force_nN=None, **kwargs):
         super().__init__(trajectory, **kwargs)
-        self.thickness_um = thickness_um
+        self.offset_um = offset_um
         self.applied_force_nN = applied_force_nN
 
     def _prepare(self):
@@ -44,6 +44,7 @@ class PlateletCurve(AnalysisBase):
         ref = self._trajectory.ts.positions[self.small].astype(float)
         self.ref_yz = ref[:, 1:] - ref[:, 1:].mean(axis=0)
         self.ref_centre = ref.mean(axis=0)
+        self.ref_normal = _plane_normal(ref)
         self.rows = []
 
     def _single_frame(self):
@@ -57,22 +58,27 @@ class PlateletCurve(AnalysisBase):
         yz = small[:, 1:] - centre[1:]
         twist = math.atan2(float(np.sum(self.ref_yz[:, 0] * yz[:, 1] - self.ref_yz[:, 1] * yz[:, 0])),
                            float(np.sum(self.ref_yz[:, 0] * yz[:, 0] + self.ref_yz[:, 1] * yz[:, 1])))
-        normal = np.linalg.svd(small - centre, full_matrices=False)[2][-1]
+        normal = _plane_normal(small)
         self.rows.append({
             "step": step, "time_us": float(ts.time),
-            "separation_um": float(centre[0] - pos[self.anchor, 0] - self.thickness_um),
+            "separation_um": float(centre[0] - pos[self.anchor, 0] - self.offset_um),
             # the dump's forces include the applied load (addforce): take it out
             "normal_force_nN": float(force[0] + load),
             "drift_y_um": float(centre[1] - self.ref_centre[1]),
             "drift_z_um": float(centre[2] - self.ref_centre[2]),
             "twist_deg": math.degrees(twist),
-            "tilt_rad": float(math.acos(min(1.0, abs(normal[0])))),
+            "tilt_rad": float(math.acos(min(1.0, abs(float(normal @ self.ref_normal))))),
         })
 
     def _conclude(self):
         self.results.rows = self.rows
 
 
-def platelet_curve(universe, thickness_um: float, applied_force_nN=None) -> PlateletCurve:
+def platelet_curve(universe, offset_um: float, applied_force_nN=None) -> PlateletCurve:
     """Run :class:`PlateletCurve` over a dump's Universe (``applied_force_nN(step)``: the load)."""
-    return PlateletCurve(universe.trajectory, thickness_um, applied_force_nN).run()
+    return PlateletCurve(universe.trajectory, offset_um, applied_force_nN).run()
+
+
+def _plane_normal(points: np.ndarray) -> np.ndarray:
+    """Unit normal of the best plane through a platelet's spheres (smallest singular vector)."""
+    return np.linalg.svd(points - points.mean(axis=0), full_matrices=False)[2][-1]

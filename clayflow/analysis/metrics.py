@@ -42,11 +42,11 @@ def curve_metrics(separation_um, force_nN) -> dict:
             "interpenetration": bool(h.min() < -INTERPENETRATION_TOLERANCE_UM)}
 
 
-def spread_metrics(per_rotation: list[dict]) -> dict:
-    """Across rotations: mean, std, spread (max - min) and CV = std/|mean| of each metric."""
+def spread_metrics(per_case: list[dict]) -> dict:
+    """Across cases (rotations, offsets): mean, std, spread (max - min) and CV = std/|mean| of each metric."""
     out = {}
     for name in METRICS:
-        values = np.array([m[name] for m in per_rotation], float)
+        values = np.array([m[name] for m in per_case], float)
         finite = values[np.isfinite(values)]
         if finite.size == 0:
             out[name] = {"mean": None, "std": None, "spread": None, "cv": None, "n": 0}
@@ -54,14 +54,14 @@ def spread_metrics(per_rotation: list[dict]) -> dict:
         mean, std = float(finite.mean()), float(finite.std(ddof=1)) if finite.size > 1 else 0.0
         out[name] = {"mean": mean, "std": std, "spread": float(finite.max() - finite.min()),
                      "cv": std / abs(mean) if mean != 0 else None, "n": int(finite.size)}
-    out["interpenetrating_rotations"] = int(sum(m["interpenetration"] for m in per_rotation))
+    out["interpenetrating_cases"] = int(sum(m["interpenetration"] for m in per_case))
     return out
 
 
-def outliers(per_rotation: dict, metric: str = "zero_force_separation_um",
+def outliers(per_case: dict, metric: str = "zero_force_separation_um",
              relative: float = 0.05) -> list[str]:
-    """Rotations whose metric differs from the median over rotations by more than ``relative``."""
-    values = {tag: m[metric] for tag, m in per_rotation.items() if math.isfinite(m[metric])}
+    """Cases whose metric differs from the median over cases by more than ``relative``."""
+    values = {tag: m[metric] for tag, m in per_case.items() if math.isfinite(m[metric])}
     if not values:
         return []
     median = float(np.median(list(values.values())))

@@ -107,7 +107,7 @@ def analyse_shear(run_dir, figures: bool = True) -> ShearAnalysis:
         path = folder.raw / load_tag(float(load)) / "forces.dat"
         if not path.exists():
             continue
-        data = shear_phase(read_forces_dat(path), int(inputs["settle_steps"]))
+        data = shear_phase(read_forces_dat(path), int(inputs["timing"]["settle_steps"]))
         result.curves[float(load)] = data
         metrics = shear_metrics(data["shear_displacement_um"], data["tangential_force_nN"],
                                 steady_from_um=float(inputs["big"]["spacing_um"]))

@@ -11,20 +11,27 @@ counts fit N = 3m(m+1)+1 with l = 0.025 um and m = D/(2l) + 1.2 (so the paper's 
 hexagon reaches about 1.2 l beyond D/2). Whole rings give 5167 (-1.0 %) and 1387 (-1.6 %),
 the closest a single spacing with straight rims allows; see ``docs/geometry.md``.
 
-Jitter j moves each sphere by a uniform random offset inside a square of side j*l in the
-platelet plane (paper j = 0.4), from a seeded generator: the same spec gives the same
-platelet. All lengths are in um, masses in pg, densities in pg/um^3.
+Arrangements: ``jitter`` moves each lattice sphere by a uniform random offset inside a square
+of side j*l in the platelet plane (paper j = 0.4; j = 0 is the regular lattice), from a seeded
+generator: the same spec gives the same platelet. ``poisson-disk`` keeps the rim row of the
+lattice (jittered the same way) and places the face spheres, as many as the lattice has, by
+random sequential addition with no two closer than 0.6 l: the same density with no residual
+lattice order (``clayflow.geometry.order``). All lengths are in um, masses in pg, densities
+in pg/um^3.
 """
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
 from ..errors import ParameterError, require_positive
-from .arrangements import jitter_offsets, lattice_sites
+from .arrangements import POISSON_MIN_DISTANCE_FRACTION, jitter_offsets, lattice_sites, poisson_disk
+
+ARRANGEMENTS = ("jitter", "poisson-disk")
 
 KAOLINITE_DENSITY_PG_PER_UM3 = 2.6
 PAPER_SPHERE_COUNTS = {2.0: 5219, 1.0: 1409}
@@ -47,6 +54,7 @@ class PlateletSpec:
     thickness_um: float = 0.04
     spacing_um: float = 0.025
     jitter: float = 0.4
+    arrangement: str = "jitter"
     seed: int = 1
     rotation_deg: float = 0.0
     rim_offset_um: float | None = None  # None: one lattice spacing
@@ -62,6 +70,8 @@ class PlateletSpec:
                                  f"0 < spacing_um < diameter_um ({self.diameter_um})")
         if not (isinstance(self.jitter, (int, float)) and 0.0 <= self.jitter <= 1.0):
             raise ParameterError("jitter", self.jitter, "a fraction of the spacing in [0, 1]")
+        if self.arrangement not in ARRANGEMENTS:
+            raise ParameterError("arrangement", self.arrangement, "one of " + ", ".join(ARRANGEMENTS))
         if not isinstance(self.seed, int) or self.seed < 0:
             raise ParameterError("seed", self.seed, "an integer >= 0")
         if not math.isfinite(self.rotation_deg):
@@ -147,6 +157,17 @@ def hexagon_distance_inside(uv: np.ndarray, circumradius: float, rotation_rad: f
 
 def build_platelet(spec: PlateletSpec) -> Platelet:
     """Build the spheres of a platelet from its spec (deterministic for a given seed)."""
+    uv, sites, is_edge = _layout(replace(spec, rotation_deg=0.0))
+    theta = math.radians(spec.rotation_deg)
+    rot = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
+    return Platelet(spec=spec, uv=_frozen(uv @ rot.T), site_uv=_frozen(sites @ rot.T),
+                    is_edge=is_edge)
+
+
+@functools.lru_cache(maxsize=64)
+def _layout(spec: PlateletSpec):
+    """(sphere centres, sites, is_edge) of an unrotated platelet; cached, as protocols build the
+    same platelet once per case."""
     circumradius = spec.diameter_um / 2.0 + spec.rim_offset
     sites = lattice_sites(spec.spacing_um, circumradius)
     tol = 1e-9 * spec.spacing_um
@@ -154,13 +175,26 @@ def build_platelet(spec: PlateletSpec) -> Platelet:
     keep = depth >= -tol
     sites, depth = sites[keep], depth[keep]
     # rim spheres: the outermost row, within half a row spacing of the boundary
-    is_edge = depth < spec.spacing_um * math.sqrt(3.0) / 4.0
+    rim_band = spec.spacing_um * math.sqrt(3.0) / 4.0
+    is_edge = depth < rim_band
+    uv = sites + jitter_offsets(sites.shape[0], spec.jitter * spec.spacing_um, spec.seed)
+    if spec.arrangement == "poisson-disk":
+        sites = sites.copy()
+        half = circumradius
+        face = poisson_disk(
+            int((~is_edge).sum()),
+            lambda p: hexagon_distance_inside(p, circumradius, 0.0) >= rim_band,
+            (-half, half, -half, half), POISSON_MIN_DISTANCE_FRACTION * spec.spacing_um,
+            spec.seed, fixed=uv[is_edge])
+        uv = uv.copy()
+        uv[~is_edge] = face
+        sites[~is_edge] = face  # no lattice sites on the face: the spheres are where they are
+    return _frozen(uv), _frozen(sites), _frozen(is_edge)
 
-    offsets = jitter_offsets(sites.shape[0], spec.jitter * spec.spacing_um, spec.seed)
-    theta = math.radians(spec.rotation_deg)
-    rot = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
-    return Platelet(spec=spec, uv=(sites + offsets) @ rot.T, site_uv=sites @ rot.T,
-                    is_edge=is_edge)
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
 
 
 def count_report() -> list[dict]:

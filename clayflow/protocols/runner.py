@@ -45,7 +45,7 @@ def run_protocol(protocol, run_dir, overwrite=False, progress=None, chunk_steps:
     with open_run_folder(protocol, run_dir, overwrite) as folder:
         if not (folder.deck / f"in.{protocol.kind}.lmp").exists() or overwrite:
             protocol.write_deck(folder.deck)
-        done = run_cases(folder, protocol.case_tags(), say, chunk_steps, overwrite)
+        done = run_cases(folder, protocol, say, chunk_steps, overwrite)
         result = RunResult(folder=folder, checks=checks)
         if analyse:
             result.analysis = lookup(protocol.kind).analyse(folder.path, figures=figures)
@@ -53,15 +53,17 @@ def run_protocol(protocol, run_dir, overwrite=False, progress=None, chunk_steps:
     return result
 
 
-def run_cases(folder: RunFolder, tags: list[str], say, chunk_steps: int = 2000,
+def run_cases(folder: RunFolder, protocol, say, chunk_steps: int = 2000,
               overwrite: bool = False) -> list[str]:
-    """Run ``deck/<tag>.lmp`` for each tag not yet complete; return the completed tags.
+    """Run ``deck/<tag>.lmp`` for each case not yet complete; return the completed tags.
 
     Every case deck defines equal-style variables ``sep`` (um) and ``fn`` (nN): they are
-    watched between chunks, reported, and a NaN stops the run with a clear error.
+    watched between chunks, reported, and a NaN stops the run with a clear error. A protocol
+    may watch more (``protocol.watch``) and stop a case itself (``protocol.check_progress``).
     """
     from .. import engine  # the only route to LAMMPS
 
+    tags = protocol.case_tags()
     done = [] if overwrite else list(folder.status.get("completed", []))
     folder.set_status("running", done)
     try:
@@ -70,7 +72,7 @@ def run_cases(folder: RunFolder, tags: list[str], say, chunk_steps: int = 2000,
             if tag in done:
                 say(f"{label}: already complete, kept")
                 continue
-            _run_case(engine, folder, tag, label, say, chunk_steps)
+            _run_case(engine, folder, protocol, tag, label, say, chunk_steps)
             done.append(tag)
             folder.set_status("running", done)
     except KeyboardInterrupt:
@@ -82,7 +84,8 @@ def run_cases(folder: RunFolder, tags: list[str], say, chunk_steps: int = 2000,
     return done
 
 
-def _run_case(engine, folder: RunFolder, tag: str, label: str, say, chunk_steps: int) -> None:
+def _run_case(engine, folder: RunFolder, protocol, tag: str, label: str, say,
+              chunk_steps: int) -> None:
     raw = folder.raw / tag
     raw.mkdir(parents=True, exist_ok=True)
     for stale in raw.glob("*"):
@@ -91,9 +94,13 @@ def _run_case(engine, folder: RunFolder, tag: str, label: str, say, chunk_steps:
 
     def on_chunk(p):
         sep, fn = p.watched["sep"], p.watched["fn"]
-        if not (math.isfinite(sep) and math.isfinite(fn)):
-            raise SimulationError(f"{tag}: the platelet force became NaN at step {p.step}",
-                                  run_dir=folder.path, fix="reduce timestep_us or raise damping")
+        if not all(math.isfinite(v) for v in p.watched.values()):
+            raise SimulationError(f"{tag}: the platelet force or position became NaN at step "
+                                  f"{p.step} (the run blew up)", run_dir=folder.path,
+                                  fix="reduce timestep_us (or let clayflow choose it) or raise "
+                                      "the damping")
+        if hasattr(protocol, "check_progress"):
+            protocol.check_progress(tag, p.watched, folder.path)
         if p.step == p.total_steps or p.step % (5 * chunk_steps) == 0:
             say(f"{label}: step {p.step}/{p.total_steps}  h = {sep:.5f} um  "
                 f"F = {fn:.4g} nN  ({time.perf_counter() - started:.1f} s)")
@@ -101,4 +108,6 @@ def _run_case(engine, folder: RunFolder, tag: str, label: str, say, chunk_steps:
     engine.run_deck(folder.deck / f"{tag}.lmp",
                     variables={"deck": folder.deck.resolve(), "out": folder.raw.resolve()},
                     log_file=raw / "log.lammps", chunk_steps=chunk_steps,
-                    watch=("sep", "fn"), on_chunk=on_chunk, run_dir=folder.path)
+                    watch=getattr(protocol, "watch", ("sep", "fn")), on_chunk=on_chunk,
+                    run_dir=folder.path)
+    say(f"{label}: done ({time.perf_counter() - started:.1f} s)")

@@ -10,6 +10,7 @@ strength envelope, whose slope is mu_p.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -19,13 +20,22 @@ import numpy as np
 from ..deck import pair_values, write_case_deck, write_loop_deck
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
-from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_laws, contact_spring
+from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, contact_spring
 from ..runfolder import load_tag
-from ..scenes import FaceFaceScene
+from ..scenes import face_face
 from .base import TwoPlatelets
+from .records import SHEAR_RECORD, record_values
 from .runner import RunResult, run_protocol
+from .timestep import choose_timestep, stiffest_mode
 
 DEFAULT_LOADS_NN = (-10.0, 0.0, 10.0, 20.0, 40.0)
+#: the shear velocity (um/us) of the paper study, quasi-static for the default scene
+#: (mu_p unchanged to 1e-3 at half of it: benchmarks/results/shear_directions.md)
+DEFAULT_SHEAR_VELOCITY_UM_PER_US = 0.05
+#: settling time under the load before shearing (us): 150 drag times at the default drag
+DEFAULT_SETTLE_TIME_US = 0.3
+#: the deepest the load may push the platelets (um); the fixed platelet is cropped for it
+CLOSEST_SEPARATION_UM = -0.01
 
 
 @dataclass(frozen=True)
@@ -47,11 +57,15 @@ class ShearProtocol(TwoPlatelets):
     direction_deg: float = 0.0  # the small platelet's own rotation_deg turns it against the large
     start_separation_um: float = 0.002
     shear_travel_um: float = 0.1
-    settle_steps: int = 3000
-    shear_steps: int = 20000
-    timestep_us: float = 1.0e-4
+    shear_velocity_um_per_us: float = DEFAULT_SHEAR_VELOCITY_UM_PER_US
+    settle_time_us: float = DEFAULT_SETTLE_TIME_US
+    settle_steps: int | None = None  # None: settle_time_us / timestep
+    shear_steps: int | None = None  # None: shear_travel_um / (velocity * timestep)
+    timestep_us: float | None = None  # None: from the stiffest mode, tangential spring included
     damping_time_us: float = 0.002
-    sample_every: int = 100
+    sample_every: int | None = None  # None: about 400 samples per load
+    crop: bool = True
+    crop_margin_um: float = 0.05
     table_points: int = 4000
     skin_um: float = 0.005
     seed: int = 12345
@@ -66,10 +80,13 @@ class ShearProtocol(TwoPlatelets):
             raise ParameterError("loads_nN", self.loads_nN, "distinct loads (1e-3 nN apart)")
         for name in ("settle_steps", "shear_steps", "sample_every"):
             value = getattr(self, name)
-            if not (isinstance(value, int) and value > 0):
+            if value is not None and not (isinstance(value, int) and value > 0):
                 raise ParameterError(name, value, "an integer > 0")
-        for name in ("timestep_us", "damping_time_us", "skin_um", "shear_travel_um"):
+        for name in ("damping_time_us", "skin_um", "shear_travel_um", "shear_velocity_um_per_us",
+                     "settle_time_us", "crop_margin_um"):
             require_positive(name, getattr(self, name))
+        if self.timestep_us is not None:
+            require_positive("timestep_us", self.timestep_us)
         if self.shear_travel_um < self.big.spacing_um:
             raise ParameterError("shear_travel_um", self.shear_travel_um,
                                  f">= one sphere spacing ({self.big.spacing_um} um), or the shear "
@@ -95,9 +112,27 @@ class ShearProtocol(TwoPlatelets):
                                      "estimate), or the load pulls the platelets apart")
 
     # ---------------------------------------------------------------- derived
+    @functools.cached_property
+    def timing(self) -> dict:
+        """Timestep, step counts and velocity (us, um/us), resolved, with the timestep record."""
+        small = build_platelet(self.small)
+        n_big = build_platelet(self.big).n_spheres / self.big.area_um2
+        k_t = self.tangential.stiffness_nN_per_um if self.tangential.active else 0.0
+        mode = stiffest_mode(self.laws, n_big, self.thickness_um + CLOSEST_SEPARATION_UM,
+                             self.table_r_min, self.table_points, k_t)
+        dt, record = choose_timestep(mode, small.sphere_mass_pg, self.timestep_us)
+        shear_steps = self.shear_steps or max(int(math.ceil(
+            self.shear_travel_um / (self.shear_velocity_um_per_us * dt))), 10)
+        settle = self.settle_steps or max(int(math.ceil(self.settle_time_us / dt)), 10)
+        return {"timestep_us": dt, "timestep": record, "shear_steps": shear_steps,
+                "settle_steps": settle,
+                "shear_velocity_um_per_us": self.shear_travel_um / (shear_steps * dt),
+                "sample_every": self.sample_every or max((settle + shear_steps) // 400, 1)}
+
     @property
-    def shear_velocity_um_per_us(self) -> float:
-        return self.shear_travel_um / (self.shear_steps * self.timestep_us)
+    def shear_velocity(self) -> float:
+        """The imposed tangential velocity (um/us)."""
+        return self.timing["shear_velocity_um_per_us"]
 
     @property
     def table_r_min(self) -> float:
@@ -120,9 +155,13 @@ class ShearProtocol(TwoPlatelets):
         for law in self.laws.values():
             if self.tangential.active:
                 contact_spring(law)
-        checks = check_pair_laws(self.laws, self.tangential, self.table_r_min, self.table_points,
-                                 None, build_platelet(self.small).sphere_mass_pg, self.timestep_us)
-        return {**checks, "attraction_estimate_nN": self.attraction_estimate_nN()}
+        tables = check_pair_tables(self.laws, self.tangential, self.table_r_min, self.table_points,
+                                   None)
+        return {"tables": tables, "timing": self.timing,
+                "attraction_estimate_nN": self.attraction_estimate_nN()}
+
+    def to_dict(self) -> dict:
+        return {**super().to_dict(), "timing": self.timing}
 
     def case_tags(self) -> list[str]:
         return [load_tag(float(x)) for x in self.loads_nN]
@@ -131,23 +170,26 @@ class ShearProtocol(TwoPlatelets):
     def write_deck(self, deck_dir) -> list[Path]:
         """Standalone deck: one data file and deck per load, the tables, the loop deck."""
         deck_dir = Path(deck_dir)
-        big = build_platelet(replace(self.big, rotation_deg=self.big.rotation_deg - self.direction_deg))
-        small = build_platelet(replace(self.small,
-                                       rotation_deg=self.small.rotation_deg - self.direction_deg))
-        FaceFaceScene(big=big, small=small, separation_um=self.start_separation_um).write(
-            deck_dir / "data" / "shear.data", title="clayflow shear scene")
+        big = replace(self.big, rotation_deg=self.big.rotation_deg - self.direction_deg)
+        small = replace(self.small, rotation_deg=self.small.rotation_deg - self.direction_deg)
+        scene = face_face(big, small, self.start_separation_um)
+        if self.crop:
+            scene = scene.cropped(self.max_cutoff_um + self.skin_um + self.crop_margin_um,
+                                  CLOSEST_SEPARATION_UM, shear_path_um=self.shear_travel_um)
+        scene.write(deck_dir / "data" / "shear.data", title="clayflow shear scene")
+        timing = self.timing
         values = {
             **pair_values(self.laws, self.tangential, deck_dir / "tables", self.table_r_min,
                           self.table_points,
-                          masses={"big": big.sphere_mass_pg, "small": small.sphere_mass_pg}),
-            "data_name": "shear", "skin_um": self.skin_um, "thickness_um": self.thickness_um,
-            "small_y0_um": float(small.uv[:, 0].mean()), "small_z0_um": float(small.uv[:, 1].mean()),
-            "timestep_us": self.timestep_us, "damping_time_us": self.damping_time_us,
-            "seed": self.seed, "sample_every": self.sample_every,
-            "thermo_every": max((self.settle_steps + self.shear_steps) // 10, 1),
-            "settle_steps": self.settle_steps, "shear_steps": self.shear_steps,
-            "shear_velocity_um_per_us": self.shear_velocity_um_per_us,
-            "small_spheres": small.n_spheres, "direction_deg": float(self.direction_deg),
+                          masses={"big": scene.big.sphere_mass_pg, "small": scene.small.sphere_mass_pg}),
+            **record_values(SHEAR_RECORD), **scene.deck_values(),
+            "data_name": "shear", "skin_um": self.skin_um,
+            "timestep_us": timing["timestep_us"], "damping_time_us": self.damping_time_us,
+            "seed": self.seed, "sample_every": timing["sample_every"],
+            "thermo_every": max((timing["settle_steps"] + timing["shear_steps"]) // 10, 1),
+            "settle_steps": timing["settle_steps"], "shear_steps": timing["shear_steps"],
+            "shear_velocity_um_per_us": timing["shear_velocity_um_per_us"],
+            "direction_deg": float(self.direction_deg),
         }
         paths = [write_case_deck(deck_dir, "shear_load.lmp", tag, {**values, "load_nN": float(load)})
                  for load, tag in zip(self.loads_nN, self.case_tags())]

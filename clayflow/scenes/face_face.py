@@ -1,58 +1,43 @@
-"""Two parallel platelets face to face, written as a LAMMPS data file.
+"""Face to face: two parallel platelets, the driven one facing the fixed one (paper Fig. 4a).
 
-The large platelet (molecule 1) lies in the plane x = 0; the small one (molecule 2) lies in
-the plane x = thickness + h, so h is the surface-to-surface separation (um). Sphere types:
-1 = face, 2 = edge.
+The fixed platelet lies in the plane x = 0, the driven one in x = thickness + h; it stays
+parallel: free to translate in y, z and to twist about x. Its rotation about x is its own
+``rotation_deg`` (lattice and outline turn together); ``offset_um`` shifts it along y.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..geometry import Platelet
-from .datafile import sphere_density, write_atoms
-
-BIG, SMALL = 1, 2  # molecule ids
+from ..geometry import Platelet, PlateletSpec, build_platelet
+from .pair import PairScene
 
 
-@dataclass(frozen=True)
-class FaceFaceScene:
-    """A fixed large platelet and a parallel small platelet at separation h (um)."""
+def in_plane(platelet: Platelet, x_um: float) -> np.ndarray:
+    """Sphere centres (um) of a platelet lying in the plane x = x_um, (u, v) -> (y, z)."""
+    xyz = np.empty((platelet.n_spheres, 3))
+    xyz[:, 0] = x_um
+    xyz[:, 1:] = platelet.uv
+    return xyz
 
-    big: Platelet
-    small: Platelet
-    separation_um: float
 
-    def __post_init__(self):
-        if not math.isclose(self.big.spec.thickness_um, self.small.spec.thickness_um):
-            raise ParameterError("small thickness_um", self.small.spec.thickness_um,
-                                 f"the large platelet's thickness ({self.big.spec.thickness_um} um)")
-    @property
-    def thickness_um(self) -> float:
-        return self.big.spec.thickness_um
+def check_same_thickness(big: PlateletSpec, small: PlateletSpec) -> None:
+    """Both platelets of a pair scene must be equally thick (the separation assumes it)."""
+    if not math.isclose(big.thickness_um, small.thickness_um):
+        raise ParameterError("small thickness_um", small.thickness_um,
+                             f"the fixed platelet's thickness ({big.thickness_um} um)")
 
-    @property
-    def small_plane_x_um(self) -> float:
-        return self.thickness_um + self.separation_um
 
-    @property
-    def n_atoms(self) -> int:
-        return self.big.n_spheres + self.small.n_spheres
-
-    def arrays(self):
-        """(positions um, types, molecule ids, diameters um, densities pg/um^3)."""
-        xyz = np.vstack([self.big.positions(0.0), self.small.positions(self.small_plane_x_um)])
-        types = np.concatenate([self.big.types, self.small.types])
-        mol = np.concatenate([np.full(self.big.n_spheres, BIG), np.full(self.small.n_spheres, SMALL)])
-        dens = np.concatenate([np.full(self.big.n_spheres, sphere_density(self.big)),
-                               np.full(self.small.n_spheres, sphere_density(self.small))])
-        return xyz, types, mol, np.full(xyz.shape[0], self.thickness_um), dens
-
-    def write(self, path, title: str = "clayflow face-face scene") -> Path:
-        """Write the scene as a LAMMPS data file."""
-        return write_atoms(path, *self.arrays(), title=title)
+def face_face(big: PlateletSpec, small: PlateletSpec, separation_um: float,
+              offset_um: float = 0.0) -> PairScene:
+    """The face-face scene at separation h (um)."""
+    check_same_thickness(big, small)
+    fixed, driven = build_platelet(big), build_platelet(small)
+    small_xyz = in_plane(driven, big.thickness_um + separation_um)
+    small_xyz[:, 1] += offset_um
+    return PairScene(kind="face-face", big=fixed, small=driven, big_xyz=in_plane(fixed, 0.0),
+                     small_xyz=small_xyz, separation_um=float(separation_um),
+                     free_force=(True, True), free_torque=(True, False, False))

@@ -1,0 +1,72 @@
+"""Timesteps from the stiffest mode a scene can excite, with a stated safety factor.
+
+Velocity Verlet integrates an oscillator of angular frequency omega stably only while
+omega * dt < 2, so the critical timestep is 2 / omega. In a platelet scene the stiffest mode is
+a driven platelet pressed face-on into the other: every sphere sits on a sheet of density n and
+the mode's stiffness per sphere is the sheet stiffness 2 pi n (D F(D) - E(D)) (nN/um), its mass
+per sphere the sphere's share m (pg); a single sphere pair (|dF/dr|) bounds it from below when
+few pairs are in range. A tangential spring k_t adds to both. Times in us.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..laws import SphereLaw
+from ..laws.continuum import sheet_stiffness
+from ..laws.pairs import max_stiffness
+
+#: dt = TIMESTEP_SAFETY * critical timestep (omega dt = 0.8: about 8 steps per period of the
+#: stiffest mode; measured errors against smaller steps in benchmarks/results/tradeoff.md)
+TIMESTEP_SAFETY = 0.4
+#: a timestep above this fraction of the critical one is refused before LAMMPS starts
+TIMESTEP_REFUSED_ABOVE = 0.5
+
+
+def critical_timestep_us(stiffness_nN_per_um: float, mass_pg: float) -> float:
+    """2 / omega with omega = sqrt(k / m): the largest stable velocity Verlet step (us).
+
+    >>> round(critical_timestep_us(1.0, 1.0), 6)
+    2.0
+    """
+    return 2.0 / math.sqrt(stiffness_nN_per_um / mass_pg)
+
+
+def stiffest_mode(laws: dict[str, SphereLaw], sheet_density_per_um2: float,
+                  closest_distance_um: float, r_min_um: float, table_points: int,
+                  tangential_stiffness_nN_per_um: float = 0.0) -> dict:
+    """Stiffness per sphere (nN/um) of the stiffest mode over the reachable centre distances
+    (from ``closest_distance_um`` to the longest cutoff), and which bound set it."""
+    cutoff = max(law.cutoff_um for law in laws.values())
+    d = np.linspace(max(closest_distance_um, r_min_um), cutoff, 400)
+    sheet = max(float(np.max(sheet_stiffness(law, d, sheet_density_per_um2))) for law in laws.values())
+    pair = max(max_stiffness(law, r_min_um, table_points) for law in laws.values())
+    k = max(sheet, pair) + tangential_stiffness_nN_per_um
+    return {"stiffness_nN_per_um": k, "sheet_stiffness_nN_per_um": sheet,
+            "pair_stiffness_nN_per_um": pair,
+            "tangential_stiffness_nN_per_um": tangential_stiffness_nN_per_um,
+            "set_by": "sheet" if sheet >= pair else "sphere pair"}
+
+
+def choose_timestep(mode: dict, sphere_mass_pg: float, given_us: float | None) -> tuple[float, dict]:
+    """(timestep us, the record of why): the given one (refused above the limit) or the safe one."""
+    critical = critical_timestep_us(mode["stiffness_nN_per_um"], sphere_mass_pg)
+    record = {**mode, "sphere_mass_pg": sphere_mass_pg, "critical_timestep_us": critical,
+              "safety": TIMESTEP_SAFETY}
+    if given_us is None:
+        dt = TIMESTEP_SAFETY * critical
+        record["reason"] = (f"{TIMESTEP_SAFETY:g} x the critical timestep 2/omega = "
+                            f"{critical:.3g} us of the stiffest mode ({mode['set_by']}, "
+                            f"{mode['stiffness_nN_per_um']:.3g} nN/um per {sphere_mass_pg:.3g} pg)")
+        return dt, record
+    if given_us > TIMESTEP_REFUSED_ABOVE * critical:
+        raise ParameterError("timestep_us", given_us,
+                             f"<= {TIMESTEP_REFUSED_ABOVE * critical:.3g} us ({TIMESTEP_REFUSED_ABOVE:g} x "
+                             f"the critical timestep {critical:.3g} us of the stiffest mode: "
+                             f"{mode['stiffness_nN_per_um']:.3g} nN/um per sphere of "
+                             f"{sphere_mass_pg:.3g} pg)")
+    record["reason"] = f"given ({given_us / critical:.3g} x the critical timestep)"
+    return given_us, record
