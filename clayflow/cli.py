@@ -324,6 +324,40 @@ def cmd_analyze(args):
         _print_summary(run_dir, {"run": analysis})
 
 
+def cmd_tradeoff(args):
+    from .tradeoff.charts import repeatability_map, tradeoff_chart
+
+    base = _approach(args)
+    out = _run_dir(args)
+    if args.repeatability:
+        summary = repeatability_map(base, out, progress=print)
+        for row in summary["points"]:
+            print(f"{row['arrangement']:12s} jitter {row['jitter']:<4g} width x{row['law_width']:g}: "
+                  f"attraction spread {row['spread_attraction']:.3g}")
+    else:
+        summary = tradeoff_chart(base, out, tolerance=args.tolerance, progress=print)
+        best = summary["cheapest_within_tolerance"]
+        print(f"Pareto front: {', '.join(summary['pareto_front'])}")
+        if best:
+            print(f"cheapest within {args.tolerance:g}: {best['label']} ({best['wall_s']:.2f} s, "
+                  f"error {best['curve_error']:.3g}; reference {summary['reference']['wall_s']:.1f} s)")
+        else:
+            print(f"no setting is within {args.tolerance:g} of the reference")
+    print(f"report: {out / 'report.md'}")
+
+
+def cmd_stability(args):
+    from .tradeoff.charts import stability_map
+    from .tradeoff.stability import small_load_scene, small_strain_scene
+
+    out = _run_dir(args)
+    summary = stability_map(small_load_scene(), small_strain_scene(), out, progress=print)
+    for k, m in summary["timestep"].items():
+        print(f"contact stiffness {k} nN/um: predicted critical dt {m['predicted_critical_us']:.3g} us; "
+              f"runs fail between {m['largest_stable']:.3g} and {m['smallest_failing']:.3g} of it")
+    print(f"report: {out / 'report.md'}")
+
+
 def cmd_reproduce(args):
     from .study import quick_protocols, reproduce
 
@@ -430,6 +464,24 @@ def build_parser() -> argparse.ArgumentParser:
                        help="recompute curves, metrics, figures from a run's raw outputs")
     p.add_argument("run_dir")
     p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("tradeoff", help="chart error against cost of the approach's method knobs "
+                                        "(Pareto front), or the repeatability map")
+    _add_approach_args(p)
+    p.set_defaults(rotations=(0.0, 30.0))
+    p.add_argument("--tolerance", type=float, default=0.01,
+                   help="accepted curve error against the slow reference (relative)")
+    p.add_argument("--repeatability", action="store_true",
+                   help="instead: spread across rotations over arrangement x law width")
+    p.add_argument("--name", default="tradeoff")
+    p.add_argument("--runs-dir", default="runs")
+    p.set_defaults(func=cmd_tradeoff)
+
+    p = sub.add_parser("stability", help="map where methods fail: timestep x contact stiffness, "
+                                         "drive speed, load ramp rate (small built-in scenes)")
+    p.add_argument("--name", default="stability")
+    p.add_argument("--runs-dir", default="runs")
+    p.set_defaults(func=cmd_stability)
 
     p = sub.add_parser("reproduce", help="the paper study: approach (Fig. 5), shear and friction "
                                          "(Fig. 6b, 8)")

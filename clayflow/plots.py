@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
@@ -115,4 +116,102 @@ def envelope_figure(analyses: dict, path) -> Path:
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def tradeoff_figure(points: list[dict], front: list[int], path, chosen: int | None = None,
+                    tolerance: float | None = None, title: str = "") -> Path:
+    """Error against cost on log axes, one marker per setting, the Pareto front joined.
+
+    ``points``: rows with ``lammps_s`` (or ``wall_s``), ``curve_error`` and ``label``.
+    """
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(7.2, 4.8))
+    cost = np.array([p["wall_s"] for p in points], float)
+    error = np.array([max(p["curve_error"], 1e-6) for p in points], float)
+    ok = np.isfinite(cost) & np.isfinite(error)
+    ax.scatter(cost[ok], error[ok], s=18, color="0.45", zorder=2)
+    for i in np.flatnonzero(ok):
+        ax.annotate(points[i]["label"], (cost[i], error[i]), fontsize=5.5, xytext=(3, 2),
+                    textcoords="offset points", color="0.3")
+    if front:
+        ax.plot(cost[front], error[front], "-o", color="C3", ms=4, lw=1.2, label="Pareto front",
+                zorder=3)
+    if chosen is not None:
+        ax.plot(cost[chosen], error[chosen], "*", color="C2", ms=14, zorder=4,
+                label=f"cheapest within {tolerance:g}" if tolerance else "chosen")
+    if tolerance:
+        ax.axhline(tolerance, color="C2", lw=0.8, ls="--")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("Cost: wall time of the run (s)")
+    ax.set_ylabel("Error: max |F - F_ref| / max |F_ref| (outside contact)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def timestep_map_figure(runs: list, measured: dict, path) -> Path:
+    """Stable / unsettled / blown-up runs over timestep fraction x contact stiffness."""
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    styles = {"stable": ("o", "C2"), "unsettled": ("s", "C1"), "blew up": ("x", "C3")}
+    seen = set()
+    for run in runs:
+        marker, color = styles[run.outcome]
+        ax.plot(run.fraction, run.stiffness_nN_per_um, marker, color=color, ms=7,
+                label=run.outcome if run.outcome not in seen else None)
+        seen.add(run.outcome)
+    for k, m in measured.items():
+        if math.isfinite(m["largest_stable"]) and math.isfinite(m["smallest_failing"]):
+            ax.plot([m["largest_stable"], m["smallest_failing"]], [k, k], "-", color="k", lw=2)
+    ax.axvline(1.0, color="0.4", ls="--", lw=0.8, label="predicted critical")
+    ax.set_yscale("log")
+    ax.set_xlabel("Timestep / predicted critical timestep 2/omega")
+    ax.set_ylabel("Contact stiffness (nN/um)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def drive_map_figure(rows: list[dict], path, x: str, xlabel: str, y: str, ylabel: str) -> Path:
+    """A knob against an error (log-log), e.g. curve error over drive velocity factor."""
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(5.4, 3.8))
+    xs = np.array([r[x] for r in rows], float)
+    ys = np.array([max(r[y], 1e-7) for r in rows], float)
+    ax.plot(xs, ys, "o-")
+    for r, xv, yv in zip(rows, xs, ys):
+        if r.get("flags"):
+            ax.annotate(str(r["flags"]).replace(";", "\n"), (xv, yv), fontsize=5, xytext=(3, 3),
+                        textcoords="offset points", color="C3")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, path)
+
+
+def repeatability_figure(rows: list[dict], path) -> Path:
+    """Spread of the peak attraction across rotations per arrangement, over law width."""
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(5.6, 3.9))
+    groups = {}
+    for r in rows:
+        key = (r["arrangement"] if r["arrangement"] != "jitter" or r["jitter"] > 0 else "lattice",
+               r["jitter"], r["spacing_um"])
+        groups.setdefault(key, []).append(r)
+    for (arrangement, jitter, spacing), members in groups.items():
+        members.sort(key=lambda r: r["law_width"])
+        label = arrangement if arrangement != "jitter" else f"jitter {jitter:g}"
+        ax.plot([r["law_width"] for r in members],
+                [max(r["spread_attraction"], 1e-4) for r in members], "o-",
+                label=f"{label}, l = {spacing:g} um")
+    ax.set_yscale("log")
+    ax.set_xlabel("Law feature width / default width (spacing fixed)")
+    ax.set_ylabel("Spread of peak attraction across rotations (relative)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
     return _save(fig, path)

@@ -189,5 +189,12 @@ class RunFolder:
     def set_status(self, state: str, completed: list[str], message: str = "") -> None:
         if state not in STATES:
             raise ValueError(f"run state {state!r} is not one of {STATES}")
-        write_json(self.path / "status.json",
-                   {"state": state, "completed": list(completed), "message": message})
+        times = self.status.get("case_wall_s", {}) if (self.path / "status.json").exists() else {}
+        write_json(self.path / "status.json", {"state": state, "completed": list(completed),
+                                               "message": message, "case_wall_s": times})
+
+    def record_case_time(self, tag: str, wall_s: float) -> None:
+        """Keep a case's wall time (s, in-process LAMMPS run) in status.json."""
+        status = self.status
+        status.setdefault("case_wall_s", {})[tag] = wall_s
+        write_json(self.path / "status.json", status)

@@ -130,3 +130,20 @@ def test_run_0_runs_in_process_as_under_lmp(tmp_path):
     engine.run_deck(deck, {}, tmp_path / "log.lammps")
     assert (tmp_path / "printed.txt").read_text().strip() == "ran 0 steps"
     assert "Loop time of" in (tmp_path / "log.lammps").read_text()  # the run happened
+
+
+def test_a_load_ramp_in_chunks_is_the_ramp_lmp_runs(small_protocol, tmp_path):
+    """In-process runs are chunked; the load ramp must still span the whole run (run start/stop)."""
+    from clayflow import engine
+    from clayflow.analysis import read_forces_dat
+
+    protocol = small_protocol(rotations=(0.0,), control="load", load_start_nN=0.0,
+                              load_end_nN=2.0, n_steps=1200, sample_every=20)
+    protocol.run(tmp_path / "run", chunk_steps=300, progress=lambda s: None, analyse=False)
+    ours = read_forces_dat(tmp_path / "run/raw/rot_000.0/forces.dat")
+    expected = 2.0 * ours["step"] / 1200
+    np.testing.assert_allclose(ours["applied_force_nN"], expected, atol=1e-9)
+    engine.run_lmp(tmp_path / "run/deck/rot_000.0.lmp", cwd=tmp_path / "run/deck",
+                   variables={"out": tmp_path / "lmp"}, log_file=tmp_path / "log.lammps")
+    theirs = read_forces_dat(tmp_path / "lmp/rot_000.0/forces.dat")
+    np.testing.assert_allclose(theirs["separation_um"], ours["separation_um"], atol=1e-12)

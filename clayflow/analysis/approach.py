@@ -101,7 +101,7 @@ def _flags(tag: str, data: dict, case: dict, control: str) -> list:
     else:
         found.append(failures.inplane_imbalance(tag, data, tuple(case["free_force"]),
                                                 case["free_twist"], case["radius_um"],
-                                                case["method"]))
+                                                case["method"], case["registry_sensitive"]))
     return [f for f in found if f is not None]
 
 

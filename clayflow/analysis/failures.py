@@ -51,15 +51,18 @@ def interpenetration(case: str, data: dict) -> Flag | None:
 
 
 def inplane_imbalance(case: str, data: dict, free_force: tuple, free_torque_x: bool,
-                      radius_um: float, method: str) -> Flag | None:
-    """The driven platelet feels an in-plane force (or twist torque) it is free to follow.
+                      radius_um: float, method: str, registry_sensitive: bool) -> Flag | None:
+    """The driven platelet feels an in-plane force (or twist torque) it is free to follow, and
+    its normal force depends on where it is in-plane (``registry_sensitive``: the planner's
+    registry index above its tolerance, or unknown, as for edge scenes).
 
     In a static scan it would move there, so the scan misses whatever that motion does (the
     platelets sliding into registry); in a dynamic run it is the drag of a platelet that lags
-    its equilibrium (the drive is too fast to be quasi-static).
+    its equilibrium (the drive is too fast to be quasi-static). A jittered platelet without
+    lattice order drifts under random in-plane forces too, but its normal force does not care.
     """
     index, where = imbalance_index(data, free_force, free_torque_x, radius_um)
-    if index <= INPLANE_TOLERANCE:
+    if index <= INPLANE_TOLERANCE or not registry_sensitive:
         return None
     if method == "static":
         return Flag("static-misses-registry", case,
@@ -93,23 +96,33 @@ def imbalance_index(data: dict, free_force: tuple, free_torque_x: bool,
 
 
 def load_jump(case: str, data: dict) -> Flag | None:
-    """Load control: the separation jumps (snap-in to the well, snap-out of it), or the
-    interaction force lags the applied load (the ramp is too fast)."""
+    """Load control: the platelet leaves a branch where the interaction carried the load and
+    jumps (snap-in to the well, snap-out of it), or the interaction force lags the applied
+    load along the curve (the ramp is too fast).
+
+    Only samples where the platelets interact (|F| above 1 % of the load range) count: a
+    platelet falling freely towards the other under its load is not on any branch.
+    """
     h, f, load = data["separation_um"], data["normal_force_nN"], data["applied_force_nN"]
+    span = max(float(np.ptp(load)), float(np.abs(load).max()), 1e-300)
+    interacting = np.abs(f) > 0.01 * span
+    balanced = interacting & (np.abs(f - load) <= LOAD_LAG_TOLERANCE * span)
     dh = np.abs(np.diff(h))
-    typical = float(np.median(dh)) if dh.size else 0.0
-    if dh.size and typical > 0 and dh.max() > JUMP_FACTOR * typical:
-        i = int(np.argmax(dh))
+    typical = float(np.median(dh[interacting[:-1]])) if interacting[:-1].any() else 0.0
+    jumps = np.flatnonzero(balanced[:-1] & (dh > JUMP_FACTOR * typical)) if typical > 0 else []
+    if len(jumps):
+        i = int(jumps[0])
         return Flag("load-control-jump", case,
                     f"the separation jumped from {h[i]:.4g} to {h[i + 1]:.4g} um at a load of "
                     f"{load[i]:.3g} nN: load control skipped an unstable branch of the curve "
                     "(snap-in/snap-out), so that part is not measured",
                     "measure the full curve under strain control (control='strain')")
-    span = max(float(np.ptp(load)), 1e-300)
-    lag = float(np.abs(f - load).max() / span)
-    if lag > LOAD_LAG_TOLERANCE:
-        return Flag("drive-too-fast", case,
-                    f"the interaction force differs from the applied load by {lag:.2g} of the "
-                    "load range: the load ramp is not quasi-static",
-                    "ramp slower (more n_steps) or strengthen the drag (smaller damping_time_us)")
+    if interacting.sum() >= 5:
+        lag = float(np.percentile(np.abs(f - load)[interacting], 90) / span)
+        if lag > LOAD_LAG_TOLERANCE:
+            return Flag("drive-too-fast", case,
+                        f"the interaction force differs from the applied load by {lag:.2g} of "
+                        "the load range (90th percentile): the load ramp is not quasi-static",
+                        "ramp slower (more n_steps) or strengthen the drag (smaller "
+                        "damping_time_us)")
     return None

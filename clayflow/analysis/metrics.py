@@ -66,3 +66,46 @@ def outliers(per_case: dict, metric: str = "zero_force_separation_um",
         return []
     median = float(np.median(list(values.values())))
     return [tag for tag, v in values.items() if abs(v - median) > relative * abs(median)]
+
+
+def curve_difference(separation_um, force_nN, ref_separation_um, ref_force_nN,
+                     beyond_um: float | None = None, scale_nN: float | None = None) -> float:
+    """max |F - F_ref(h)| / scale over the samples with h >= ``beyond_um`` (default: the
+    reference's zero-force separation, i.e. outside the steep contact branch, where a tiny
+    shift in h changes F by orders of magnitude more than the features a user compares);
+    the scale defaults to the reference's largest |F| there.
+
+    The reference is interpolated linearly at the curve's separations; samples outside its
+    range are ignored.
+    """
+    h, f = np.asarray(separation_um, float), np.asarray(force_nN, float)
+    hr, fr = np.asarray(ref_separation_um, float), np.asarray(ref_force_nN, float)
+    order = np.argsort(hr)
+    hr, fr = hr[order], fr[order]
+    if beyond_um is None:
+        beyond_um = _outside_contact(hr, fr)
+    keep = (h >= beyond_um) & (h >= hr.min()) & (h <= hr.max())
+    ref_keep = hr >= beyond_um
+    if not keep.any() or not ref_keep.any():
+        return math.nan
+    scale = scale_nN or max(float(np.abs(fr[ref_keep]).max()), 1e-300)
+    return float(np.abs(f[keep] - np.interp(h[keep], hr, fr)).max() / scale)
+
+
+def curve_distance(separation_um, force_nN, ref_separation_um, ref_force_nN) -> float:
+    """Symmetric :func:`curve_difference`: the larger of curve-vs-reference and
+    reference-vs-curve outside the reference's contact branch, relative to the reference's
+    largest force there, so a coarsely sampled curve that misses a feature counts as far."""
+    hr, fr = np.asarray(ref_separation_um, float), np.asarray(ref_force_nN, float)
+    beyond = _outside_contact(hr, fr)
+    scale = max(float(np.abs(fr[hr >= beyond]).max(initial=0.0)), 1e-300)
+    both = [curve_difference(separation_um, force_nN, hr, fr, beyond, scale),
+            curve_difference(hr, fr, separation_um, force_nN, beyond, scale)]
+    finite = [v for v in both if math.isfinite(v)]
+    return max(finite) if finite else math.nan
+
+
+def _outside_contact(h: np.ndarray, f: np.ndarray) -> float:
+    """Where the contact branch ends: the zero-force separation, or the smallest h."""
+    zero = curve_metrics(h, f)["zero_force_separation_um"] if h.size > 1 else math.nan
+    return zero if math.isfinite(zero) else float(np.min(h))

@@ -1,8 +1,10 @@
 """Run a deck in-process through the LAMMPS Python module, in chunks.
 
 A deck file is executed command by command; each plain ``run N`` (N > 0) is split into chunks
-(``run n pre no post no`` after the first) so progress can be reported and the run interrupted
-between chunks. Chunking does not change the trajectory: no setup is repeated between chunks.
+(``run n start S stop S+N pre no post no`` after the first) so progress can be reported and the
+run interrupted between chunks. Chunking does not change the trajectory: no setup is repeated
+between chunks, and start/stop keep ``ramp()`` and every run-relative quantity spanning the
+whole run, as under ``lmp -in``.
 Every other line, ``run 0`` and ``run N`` with keywords included, is passed through unchanged,
 so the same file runs identically under ``lmp -in``.
 """
@@ -72,11 +74,15 @@ def run_deck(deck_file: Path, variables: dict, log_file: Path, chunk_steps: int 
                 send_command(lmp, line, run_dir)
                 continue
             done = 0
+            first = int(lmp.extract_global("ntimestep"))
             while done < total:
                 n = min(chunk_steps, total - done)
                 pre = "yes" if done == 0 else "no"
                 post = "yes" if done + n == total else "no"
-                send_command(lmp, f"run {n} pre {pre} post {post}", run_dir)
+                # start/stop: ramp() and other run-relative quantities span the whole run N,
+                # as under lmp -in, not each chunk
+                send_command(lmp, f"run {n} start {first} stop {first + total} pre {pre} post {post}",
+                             run_dir)
                 done += n
                 if on_chunk is not None:
                     watched = {name: lmp.extract_variable(name) for name in watch}

@@ -13,11 +13,13 @@ The case list is every rotation about the approach axis times every lateral offs
 ``method="auto"`` (the default) each case is planned before anything runs, and the plan and
 its reasons go into the statepoint:
 
-- static where the platelets cannot lock into registry: the registry index (the two layers'
-  structure-factor coupling at the first reciprocal shell x the law's share of force at that
-  wave vector x 6 shell vectors, :mod:`clayflow.geometry.order`) is at most
-  ``REGISTRY_TOLERANCE`` of the force scale; dynamic elsewhere (a free platelet slides into
-  registry, which a static scan would miss);
+- static for strain control: measured, a static scan equals the quasi-static limit of the
+  dynamic approach (its slowest drives), while intermediate drive speeds let the
+  underdamped in-plane motion slide into registry (docs/speed.md); dynamic for load control.
+  Each case also records its registry index (the two layers' structure-factor coupling at the
+  first reciprocal shell x the law's share of force at that wave vector x 6 shell vectors,
+  :mod:`clayflow.geometry.order`): whether its normal force depends on the in-plane position,
+  which the failure detectors use;
 - the timestep from the stiffest mode with a safety factor (:mod:`.timestep`);
 - the drive velocity so that in one drag time the platelet moves a small fraction of the
   narrowest feature of the continuum platelet curve;
@@ -46,12 +48,13 @@ from ..scenes import INTERACTIONS, PairScene, pair_scene
 from .base import TwoPlatelets
 from .records import APPROACH_RECORD, record_values
 from .runner import RunResult, run_protocol
-from .timestep import choose_timestep, stiffest_mode
+from .timestep import TIMESTEP_REFUSED_ABOVE, choose_timestep, stiffest_mode
 
 PAPER_ROTATIONS_DEG = tuple(15.0 * k for k in range(12))
 CONTROLS = ("strain", "load")
 METHODS = ("auto", "dynamic", "static")
-#: largest registry index (relative force modulation by lattice registry) a static scan accepts
+#: registry index (relative force modulation by lattice registry) above which a case's normal
+#: force counts as depending on the driven platelet's in-plane position
 REGISTRY_TOLERANCE = 0.01
 #: the drive moves the platelet by at most this fraction of the narrowest platelet-curve
 #: feature during one drag time (quasi-static; measured in benchmarks/results/tradeoff.md)
@@ -70,7 +73,8 @@ class CasePlan:
     rotation_deg: float
     offset_um: float
     method: str
-    registry_index: float
+    registry_index: float | None  # None: not defined for the scene (edge scenes)
+    registry_sensitive: bool  # the normal force depends on the in-plane position
     reason: str
     free_force: tuple  # translations y, z of the driven platelet
     free_twist: bool  # rotation about the approach axis x
@@ -131,10 +135,12 @@ class ApproachProtocol(TwoPlatelets):
     n_steps: int | None = None  # dynamic: None from the drive velocity
     drive_velocity_um_per_us: float | None = None  # strain control: None quasi-static
     timestep_us: float | None = None  # None: from the stiffest mode
+    timestep_limit: float = TIMESTEP_REFUSED_ABOVE  # a given timestep above this x critical is refused
     damping_time_us: float = 0.01
     sample_every: int | None = None
     dump_every: int | None = None
     scan_points: int = STATIC_POINTS  # static: set separations, placed along the continuum curve
+    separations_um: tuple | None = None  # static: the set separations themselves (um)
     relax_steps: int = 0  # static: damped in-plane relaxation steps at each point
     table_points: int = 4000
     table_r_min_um: float | None = None  # None: half the sphere diameter
@@ -165,6 +171,11 @@ class ApproachProtocol(TwoPlatelets):
                 raise ParameterError(name, value, "an integer > 0")
         if not (isinstance(self.scan_points, int) and self.scan_points >= 4):
             raise ParameterError("scan_points", self.scan_points, "an integer >= 4")
+        if self.separations_um is not None and not (
+                len(self.separations_um) >= 2
+                and all(-0.5 * self.thickness_um <= float(h) < self.max_cutoff_um for h in self.separations_um)):
+            raise ParameterError("separations_um", self.separations_um,
+                                 "two or more separations in [-thickness/2, cutoff) um")
         if not (isinstance(self.relax_steps, int) and self.relax_steps >= 0):
             raise ParameterError("relax_steps", self.relax_steps, "an integer >= 0")
         for name in ("damping_time_us", "skin_um", "crop_margin_um"):
@@ -231,7 +242,8 @@ class ApproachProtocol(TwoPlatelets):
         n_big = big.n_spheres / self.big.area_um2
         mode = stiffest_mode(self.laws, n_big, self._closest_for_stiffness(small),
                              self.table_r_min, self.table_points)
-        dt, dt_record = choose_timestep(mode, small.sphere_mass_pg, self.timestep_us)
+        dt, dt_record = choose_timestep(mode, small.sphere_mass_pg, self.timestep_us,
+                                        self.timestep_limit)
         h_curve, f_curve = self._continuum_curve(n_big)
         width = _narrowest_feature(h_curve, f_curve)
         reasons = {"timestep": dt_record["reason"]}
@@ -251,6 +263,7 @@ class ApproachProtocol(TwoPlatelets):
                     f"platelet curve ({width:.3g} um) per drag time ({self.damping_time_us:g} us)")
             if n_steps is None:
                 n_steps = max(int(math.ceil(travel / (velocity * dt))), 10)
+                velocity = travel / (n_steps * dt)  # end exactly at end_separation_um
         elif n_steps is None:
             n_steps = max(int(math.ceil(2.0 * travel / (QUASI_STATIC_FRACTION * width
                                                         / self.damping_time_us) / dt)), 10)
@@ -260,8 +273,14 @@ class ApproachProtocol(TwoPlatelets):
         dump_every = self.dump_every or sample_every * max(DYNAMIC_SAMPLES // DUMP_FRAMES, 1)
         cases = tuple(self._case_plan(r, o) for r, o in
                       itertools.product(self.rotations_deg, self.offsets_um))
-        separations = _scan_separations(h_curve, f_curve, self.start_separation,
-                                        self.end_separation_um, self.scan_points)
+        if self.separations_um is not None:
+            separations = sorted((float(h) for h in self.separations_um), reverse=True)
+            reasons["static_separations"] = "given"
+        else:
+            separations = _scan_separations(h_curve, f_curve, self.start_separation,
+                                            self.end_separation_um, self.scan_points)
+            reasons["static_separations"] = (f"{self.scan_points} points spread along the arc "
+                                             "length of the continuum platelet curve")
         reach = None
         if self.crop:
             dynamic = any(c.method == "dynamic" for c in cases) or self.relax_steps > 0
@@ -292,32 +311,33 @@ class ApproachProtocol(TwoPlatelets):
 
     def _case_plan(self, rotation: float, offset: float) -> CasePlan:
         scene = self.scene(rotation, offset)
-        common = dict(tag=self._tag(rotation, offset), rotation_deg=float(rotation),
-                      offset_um=float(offset), free_force=tuple(scene.free_force),
-                      free_twist=bool(scene.free_torque[0]), radius_um=scene.small_extent_um)
-        if self.method != "auto":
-            return CasePlan(method=self.method, registry_index=math.nan, reason="given", **common)
-        if self.control == "load":
-            return CasePlan(method="dynamic", registry_index=math.nan,
-                            reason="load control needs the dynamic approach", **common)
         index = self.registry_index(rotation, offset)
-        static = index <= REGISTRY_TOLERANCE
-        reason = (f"registry index {index:.3g} {'<=' if static else '>'} {REGISTRY_TOLERANCE:g}: "
-                  + ("the platelets cannot lock into registry, a static scan is exact enough"
-                     if static else "the free platelet can slide into registry, which a static "
-                     "scan would miss"))
-        return CasePlan(method="static" if static else "dynamic", registry_index=index,
-                        reason=reason, **common)
+        sensitive = index is None or index > REGISTRY_TOLERANCE
+        common = dict(tag=self._tag(rotation, offset), rotation_deg=float(rotation),
+                      offset_um=float(offset), registry_index=index, registry_sensitive=sensitive,
+                      free_force=tuple(scene.free_force), free_twist=bool(scene.free_torque[0]),
+                      radius_um=scene.small_extent_um)
+        if self.method != "auto":
+            return CasePlan(method=self.method, reason="given", **common)
+        if self.control == "load":
+            return CasePlan(method="dynamic", reason="load control needs the dynamic approach",
+                            **common)
+        note = ("" if index is None else
+                f" (registry index {index:.3g}: the normal force "
+                + ("depends" if sensitive else "does not depend") + " on the in-plane position)")
+        return CasePlan(method="static", reason="a static scan is the quasi-static limit: it equals "
+                        "the slowest dynamic drives, while faster ones add inertial slides into "
+                        "registry (docs/speed.md)" + note, **common)
 
-    def registry_index(self, rotation_deg: float = 0.0, offset_um: float = 0.0) -> float:
+    def registry_index(self, rotation_deg: float = 0.0, offset_um: float = 0.0) -> float | None:
         """Relative force modulation by lattice registry for one case (0: none, ~0.3: lattice).
 
         Structure-factor coupling of the two interacting layers at the fixed platelet's first
         reciprocal shell, times the law's share of force at that wave vector, times the 6
-        vectors of the shell. Face-face only; edge scenes (rows, not sheets) always run dynamic.
+        vectors of the shell. Face-face only: None for edge scenes (rows, not sheets).
         """
         if self.interaction != "face-face":
-            return math.inf
+            return None
         scene = self.scene(rotation_deg, offset_um)
         coupling = registry_coupling(scene.big_xyz[:, 1:], scene.small_xyz[:, 1:],
                                      self.big.spacing_um, self.big.rotation_deg)
@@ -378,9 +398,11 @@ class ApproachProtocol(TwoPlatelets):
         h = np.asarray(self.plan.separations_um)
         steps = np.concatenate([[0.0], np.diff(h)])
         relax = self.relax_steps > 0
-        points = "\n".join(render("blocks/scan_point.lmp", {**values, "dx_um": float(dx),
-                                                             "relax_steps": self.relax_steps})
-                           .rstrip("\n") for dx in steps)
+        # the last point prints LAMMPS's run summary (timings, neighbour pairs) to the log
+        points = "\n".join(render("blocks/scan_point.lmp", {
+            **values, "dx_um": float(dx), "relax_steps": self.relax_steps,
+            "post": "yes" if k == steps.size - 1 else "no"}).rstrip("\n")
+            for k, dx in enumerate(steps))
         return {"scan_points": points, "n_points": h.size, "relax": "on" if relax else "off",
                 "relax_note": f", after {self.relax_steps} steps of damped in-plane relaxation"
                 if relax else "", "thermo_every": 0}

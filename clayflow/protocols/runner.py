@@ -72,8 +72,9 @@ def run_cases(folder: RunFolder, protocol, say, chunk_steps: int = 2000,
             if tag in done:
                 say(f"{label}: already complete, kept")
                 continue
-            _run_case(engine, folder, protocol, tag, label, say, chunk_steps)
+            wall = _run_case(engine, folder, protocol, tag, label, say, chunk_steps)
             done.append(tag)
+            folder.record_case_time(tag, wall)
             folder.set_status("running", done)
     except KeyboardInterrupt:
         folder.set_status("interrupted", done, "interrupted by the user; rerun to resume")
@@ -85,7 +86,8 @@ def run_cases(folder: RunFolder, protocol, say, chunk_steps: int = 2000,
 
 
 def _run_case(engine, folder: RunFolder, protocol, tag: str, label: str, say,
-              chunk_steps: int) -> None:
+              chunk_steps: int) -> float:
+    """Run one case; return its wall time (s)."""
     raw = folder.raw / tag
     raw.mkdir(parents=True, exist_ok=True)
     for stale in raw.glob("*"):
@@ -110,4 +112,6 @@ def _run_case(engine, folder: RunFolder, protocol, tag: str, label: str, say,
                     log_file=raw / "log.lammps", chunk_steps=chunk_steps,
                     watch=getattr(protocol, "watch", ("sep", "fn")), on_chunk=on_chunk,
                     run_dir=folder.path)
-    say(f"{label}: done ({time.perf_counter() - started:.1f} s)")
+    wall = time.perf_counter() - started
+    say(f"{label}: done ({wall:.1f} s)")
+    return wall

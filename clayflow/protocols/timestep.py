@@ -51,8 +51,10 @@ def stiffest_mode(laws: dict[str, SphereLaw], sheet_density_per_um2: float,
             "set_by": "sheet" if sheet >= pair else "sphere pair"}
 
 
-def choose_timestep(mode: dict, sphere_mass_pg: float, given_us: float | None) -> tuple[float, dict]:
-    """(timestep us, the record of why): the given one (refused above the limit) or the safe one."""
+def choose_timestep(mode: dict, sphere_mass_pg: float, given_us: float | None,
+                    refused_above: float = TIMESTEP_REFUSED_ABOVE) -> tuple[float, dict]:
+    """(timestep us, the record of why): the given one (refused above ``refused_above`` x the
+    critical one: a stability map raises it to find where runs really fail) or the safe one."""
     critical = critical_timestep_us(mode["stiffness_nN_per_um"], sphere_mass_pg)
     record = {**mode, "sphere_mass_pg": sphere_mass_pg, "critical_timestep_us": critical,
               "safety": TIMESTEP_SAFETY}
@@ -62,9 +64,9 @@ def choose_timestep(mode: dict, sphere_mass_pg: float, given_us: float | None) -
                             f"{critical:.3g} us of the stiffest mode ({mode['set_by']}, "
                             f"{mode['stiffness_nN_per_um']:.3g} nN/um per {sphere_mass_pg:.3g} pg)")
         return dt, record
-    if given_us > TIMESTEP_REFUSED_ABOVE * critical:
+    if given_us > refused_above * critical:
         raise ParameterError("timestep_us", given_us,
-                             f"<= {TIMESTEP_REFUSED_ABOVE * critical:.3g} us ({TIMESTEP_REFUSED_ABOVE:g} x "
+                             f"<= {refused_above * critical:.3g} us ({refused_above:g} x "
                              f"the critical timestep {critical:.3g} us of the stiffest mode: "
                              f"{mode['stiffness_nN_per_um']:.3g} nN/um per sphere of "
                              f"{sphere_mass_pg:.3g} pg)")

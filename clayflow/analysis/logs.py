@@ -1,0 +1,35 @@
+"""What a LAMMPS log says about cost: loop time, steps, neighbour pairs, the timing breakdown."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
+_LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+_NEIGH = re.compile(r"^Total # of neighbors = (\d+)")
+_ROW = re.compile(r"^(\w+)\s+\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)")
+_OTHER = re.compile(r"^Other\s+\|\s*\|\s*(\S+)")
+
+
+def read_log(path) -> dict:
+    """Sums over every run in a log: loop time (s), steps; the last run's atoms, neighbour
+    pairs (at the end of the last run with a summary) and average time per section (s)."""
+    out = {"loop_s": 0.0, "steps": 0, "atoms": 0, "neighbor_pairs": None, "procs": 1,
+           "sections_s": {name: 0.0 for name in SECTIONS}}
+    try:
+        lines = Path(path).read_text().splitlines()
+    except OSError:
+        return out
+    for line in lines:
+        if m := _LOOP.match(line):
+            out["loop_s"] += float(m.group(1))
+            out["procs"], out["steps"] = int(m.group(2)), out["steps"] + int(m.group(3))
+            out["atoms"] = int(m.group(4))
+        elif m := _NEIGH.match(line):
+            out["neighbor_pairs"] = int(m.group(1))
+        elif (m := _ROW.match(line)) and m.group(1) in SECTIONS:
+            out["sections_s"][m.group(1)] += float(m.group(3))  # average over ranks
+        elif m := _OTHER.match(line):
+            out["sections_s"]["Other"] += float(m.group(1))
+    return out
