@@ -16,7 +16,7 @@ from .metrics import INTERPENETRATION_TOLERANCE_UM
 
 #: in-plane force (or twist torque / radius) the driven platelet may feel, as a fraction of
 #: the largest normal force, before a static point or a quasi-static sample is suspect
-INPLANE_TOLERANCE = 0.01
+INPLANE_TOLERANCE = 1e-3
 #: a separation change this many times the median change between samples is a jump
 JUMP_FACTOR = 20.0
 #: load control: interaction force this far (fraction of the load range) from the load

@@ -95,6 +95,12 @@ class PlateletSpec:
         return 3.0 * math.sqrt(3.0) / 2.0 * (self.diameter_um / 2.0) ** 2
 
     @property
+    def face_density_per_um2(self) -> float:
+        """Spheres per um^2 inside the platelet: the lattice's 2 / (sqrt(3) l^2), which every
+        arrangement keeps (the rim ring beyond D/2 makes N / area a little larger)."""
+        return 2.0 / (math.sqrt(3.0) * self.spacing_um ** 2)
+
+    @property
     def mass_pg(self) -> float:
         """Platelet mass rho * area * thickness, in pg (overlaps do not inflate it)."""
         return self.density_pg_per_um3 * self.area_um2 * self.thickness_um

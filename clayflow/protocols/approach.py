@@ -277,7 +277,7 @@ class ApproachProtocol(TwoPlatelets):
             separations = sorted((float(h) for h in self.separations_um), reverse=True)
             reasons["static_separations"] = "given"
         else:
-            separations = _scan_separations(h_curve, f_curve, self.start_separation,
+            separations = scan_separations(h_curve, f_curve, self.start_separation,
                                             self.end_separation_um, self.scan_points)
             reasons["static_separations"] = (f"{self.scan_points} points spread along the arc "
                                              "length of the continuum platelet curve")
@@ -451,7 +451,7 @@ def _narrowest_feature(h: np.ndarray, f: np.ndarray, significant: float = 0.01) 
     return float(gaps.min()) if gaps.size else float(np.ptp(h) / 4.0)
 
 
-def _scan_separations(h: np.ndarray, f: np.ndarray, start: float, end: float, n: int) -> np.ndarray:
+def scan_separations(h: np.ndarray, f: np.ndarray, start: float, end: float, n: int) -> np.ndarray:
     """n separations from start down to end, spaced evenly along the arc length of the
     continuum curve (h / range, F / feature scale) so that peaks and the zero crossing get
     points; the steep contact branch is clipped at twice the feature scale."""
