@@ -58,22 +58,41 @@ def _add_geometry_args(p):
     p.add_argument("--lattice", action="store_true", help="regular lattice (same as --jitter 0)")
 
 
-def _add_law_args(p):
+def _add_law_args(p, pairs: bool = True):
     p.add_argument("--law", default="barrier-well",
-                   help="law family (barrier-well, linear-spring) or a CSV file with columns "
-                        "r_um, force_nN")
+                   help="face-face law (and every pair without its own): a family "
+                        "(barrier-well, linear-spring), a library law (clayflow law --list) or "
+                        "a CSV file with columns r_um, force_nN")
     p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
                    help="law parameter, e.g. --param well_depth_nN=0.012 (repeatable)")
+    if pairs:
+        p.add_argument("--edge-face-law", default=None,
+                       help="law between edge and face spheres (family, library law or CSV)")
+        p.add_argument("--edge-edge-law", default=None,
+                       help="law between edge spheres (family, library law or CSV)")
+
+
+def _named_law(text: str, params: dict | None = None, option: str = "--law"):
+    from .laws import TabulatedLaw, make_law
+    from .laws.library import entries, load
+
+    if text.lower().endswith(".csv"):
+        if not Path(text).is_file():
+            raise ParameterError(option, text, "a law family, a library law or an existing CSV file")
+        return TabulatedLaw.from_csv(text)
+    if text in entries():
+        return load(text)
+    return make_law(text, **(params or {}))
 
 
 def _law(args):
-    from .laws import TabulatedLaw, make_law
+    return _named_law(args.law, dict(args.param))
 
-    if args.law.lower().endswith(".csv"):
-        if not Path(args.law).is_file():
-            raise ParameterError("--law", args.law, "a law family name or an existing CSV file")
-        return TabulatedLaw.from_csv(args.law)
-    return make_law(args.law, **dict(args.param))
+
+def _pair_laws(args) -> dict:
+    """edge_face_law / edge_edge_law keyword arguments from the command line."""
+    return {key: _named_law(getattr(args, key), option="--" + key.replace("_", "-"))
+            for key in ("edge_face_law", "edge_edge_law") if getattr(args, key, None)}
 
 
 def _add_scene_args(p, protocol_cls):
@@ -140,7 +159,7 @@ def _approach(args):
         raise ParameterError("--load", args.load, "two numbers START,END in nN")
     big, small = _platelets(args)
     return ApproachProtocol(
-        big=big, small=small, law=_law(args), interaction=args.interaction,
+        big=big, small=small, law=_law(args), **_pair_laws(args), interaction=args.interaction,
         rotations_deg=args.rotations or PAPER_ROTATIONS_DEG, offsets_um=args.offsets,
         control=args.control, method=args.method, crop=args.crop,
         crop_margin_um=args.crop_margin, n_steps=args.steps,
@@ -193,6 +212,7 @@ def _shear(args):
     big, small = _platelets(args)
     return ShearProtocol(
         big=big, small=dataclasses.replace(small, rotation_deg=args.rotation), law=_law(args),
+        **_pair_laws(args),
         tangential=_tangential(args), loads_nN=args.loads, direction_deg=args.direction,
         shear_travel_um=args.travel, shear_steps=args.steps, timestep_us=args.timestep)
 
@@ -218,6 +238,12 @@ def cmd_law(args):
     from .laws import check_table, tabulate, write_table
     from .plots import law_figure
 
+    if args.list:
+        from .laws.library import entries
+
+        for name, entry in entries().items():
+            print(f"{name:28s} {entry['interaction']:10s} {entry['description']}")
+        return
     law = _law(args)
     r_min = args.r_min if args.r_min is not None else 0.5 * args.thickness
     table = tabulate(law, r_min, args.points)
@@ -296,6 +322,50 @@ def cmd_calibrate(args):
     print(f"mu_s = {result.mu_s:.4f} gives mu_p = {result.mu_p:.4f} +- {result.mu_p_std_error:.4f} "
           f"(target {args.target_mu}; ratio mu_p/mu_s = {result.mu_p / result.mu_s:.3f}); "
           f"iterates in {out / 'calibration.csv'}")
+
+
+def cmd_calibrate_normal(args):
+    from .calibrate.normal import calibrate_normal
+
+    base = _approach(args)
+    target = _target(args, base)
+    out = _run_dir(args)
+    result = calibrate_normal(base, target, out, tolerance=args.tolerance,
+                              max_iterations=args.max_iterations, progress=print)
+    best = result.best
+    print(f"{result.message}: error {best['error_max']:.3g} of max |F| (first guess "
+          f"{result.iterations[0]['error_max']:.3g}), spread across cases {best['spread']:.3g}")
+    print(f"sphere law ({', '.join(result.pairs)}): {result.law_csv}  (use --law {result.law_csv}"
+          + "; a tangential law on it needs the plugin backend)")
+
+
+def _target(args, base):
+    """The target platelet law of ``calibrate normal``: a shape, DLVO or a CSV file."""
+    from .laws.targets import PlateletTarget, dlvo_target, shape_target
+
+    params = dict(args.target_param)
+    if args.target == "shape":
+        return shape_target(base.interaction, **params)
+    area = _interaction_area(base)
+    if args.target == "dlvo":
+        if "potential_mV" in params:
+            params["potentials_mV"] = (params.pop("potential_mV"),) * 2
+        for key in ("potential_1_mV", "potential_2_mV"):
+            if key in params:
+                first, second = params.pop("potential_1_mV", -40.0), params.pop("potential_2_mV", -40.0)
+                params["potentials_mV"] = (first, second)
+        return dlvo_target(base.interaction, area, thickness_um=base.thickness_um, **params)
+    if not Path(args.target).is_file():
+        raise ParameterError("--target", args.target, "shape, dlvo or an existing CSV file")
+    return PlateletTarget.from_csv(args.target, base.interaction, area)
+
+
+def _interaction_area(base) -> float:
+    """Interaction area (um^2) for pressures: the small platelet's face (face-face) or its
+    edge strip, edge length x thickness (edge-face, edge-edge)."""
+    if base.interaction == "face-face":
+        return base.small.area_um2
+    return (base.small.diameter_um / 2.0) * base.thickness_um
 
 
 def cmd_tangential_check(args):
@@ -403,7 +473,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_platelet)
 
     p = sub.add_parser("law", aliases=["potential"], help="tabulate and check a sphere law")
-    _add_law_args(p)
+    _add_law_args(p, pairs=False)
+    p.add_argument("--list", action="store_true", help="list the library of known-good laws")
     p.add_argument("--thickness", type=float, default=0.04,
                    help="sphere diameter = platelet thickness, um (the table starts at half of it)")
     p.add_argument("--r-min", type=float, default=None, help="table start, um (default thickness/2)")
@@ -453,8 +524,25 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--runs-dir", default="runs")
     q.set_defaults(func=cmd_calibrate)
 
+    q = cal_sub.add_parser("normal", help="find the sphere law giving a target platelet law "
+                                          "(face-face, edge-face or edge-edge)")
+    _add_approach_args(q)
+    q.add_argument("--target", default="shape",
+                   help="shape (the Fig. 5b family), dlvo, or a CSV file of h_um and force_nN "
+                        "(or pressure_nN_per_um2)")
+    q.add_argument("--target-param", type=_param, action="append", default=[],
+                   metavar="NAME=VALUE",
+                   help="target parameter, e.g. attraction_nN=30 (shape) or debye_length_um=0.005, "
+                        "hamaker_J=2e-20, potential_mV=-40 (dlvo)")
+    q.add_argument("--tolerance", type=float, default=0.005,
+                   help="accepted max |mean - target| / max |target| outside contact")
+    q.add_argument("--max-iterations", type=int, default=6)
+    q.add_argument("--name", default="calibrate-normal")
+    q.add_argument("--runs-dir", default="runs")
+    q.set_defaults(func=cmd_calibrate_normal)
+
     p = sub.add_parser("tangential-check", help="two-sphere test of the tangential law on LAMMPS")
-    _add_law_args(p)
+    _add_law_args(p, pairs=False)
     _add_tangential_args(p)
     p.add_argument("--distances", type=_floats, default=None, help="centre distances, um")
     p.add_argument("--out", default="runs/tangential-check")

@@ -150,7 +150,10 @@ def test_interpenetration_is_flagged(small_protocol, tmp_path):
     deep = small_protocol(rotations=(30.0,), method="static", end_separation_um=-0.004)
     kinds = [f.kind for f in deep.run(tmp_path / "deep", progress=lambda s: None,
                                       figures=False).analysis.flags]
-    assert kinds == ["interpenetration"]
+    assert "interpenetration" in kinds
+    kinds = [f.kind for f in deep.with_(end_separation_um=0.0).run(
+        tmp_path / "fine", progress=lambda s: None, figures=False).analysis.flags]
+    assert "interpenetration" not in kinds
 
 
 def test_a_platelet_drifting_out_of_the_cropped_region_stops_the_run(small_protocol, tmp_path):

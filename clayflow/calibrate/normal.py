@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CalibrationError, ParameterError
+from ..errors import CalibrationError, LawError, ParameterError
 from ..geometry import build_platelet
 from ..laws.inverse import Group, invert, tabulated
 from ..laws.tables import tabulate, write_table
@@ -160,8 +160,17 @@ def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0
                            edge_face_law=laws.get("edge-face", base.edge_face_law),
                            edge_edge_law=laws.get("edge-edge", base.edge_edge_law),
                            start_separation_um=None)
-        run = protocol.run(out_dir / "iterations" / f"iter_{k:02d}", overwrite=True,
-                           progress=lambda line: None, figures=False)
+        try:
+            run = protocol.run(out_dir / "iterations" / f"iter_{k:02d}", overwrite=True,
+                               progress=lambda line: None, figures=False)
+        except LawError as exc:
+            if not result.iterations:
+                raise CalibrationError(f"the continuum first guess for this target cannot be "
+                                       f"tabulated ({exc}): the target has features too sharp "
+                                       "for a sphere law; smooth it") from None
+            result.message = (f"the corrected law of iteration {k} cannot be tabulated ({exc}): "
+                              "the target needs sharper features than a sphere law can carry")
+            break
         h, mean, spread = _mean_curve(run.analysis.curves)
         record = _measure(k, h, mean, spread, target, run.folder.path)
         law_csv = out_dir / "iterations" / f"iter_{k:02d}" / "law.csv"
@@ -196,6 +205,7 @@ def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0
     _save(result, out_dir)
     if not result.converged:
         limit = ("the spread across rotations and offsets" if best["spread"] > 0.5 * best["error_max"]
+                 else "what the sphere law can resolve" if "tabulated" in result.message
                  else "the continuum inverse")
         result.message = (f"{result.message or 'iterations used up'}: best error {best['error_max']:.3g} "
                           f"(iteration {best['iteration']}) > {tolerance:g}, limited by {limit} "

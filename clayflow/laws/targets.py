@@ -173,7 +173,8 @@ def shape_target(interaction: str = "face-face", zero_force_um: float = 0.002,
         require_positive(name, value)
     well_half = attraction_um - zero_force_um
     barrier_half = range_um - barrier_um
-    if not (well_half > 0 and barrier_half > 0 and attraction_um + well_half <= barrier_um - barrier_half + 1e-12):
+    separate = attraction_um + well_half <= barrier_um - barrier_half + 1e-12
+    if not (well_half > 0 and barrier_half > 0 and separate):
         raise ParameterError("attraction_um", attraction_um,
                              "zero_force_um < attraction_um, the attraction ending before the "
                              "barrier begins, barrier_um < range_um")
@@ -196,7 +197,8 @@ def dlvo_pressure(h_um, hamaker_J: float, debye_length_um: float, potentials_mV:
     t = thickness_um * 1e-6
     kT = BOLTZMANN_J_PER_K * temperature_K
     kappa = 1.0 / (debye_length_um * 1e-6)
-    n0 = relative_permittivity * VACUUM_PERMITTIVITY_F_PER_M * kT * kappa ** 2 / (2 * ELEMENTARY_CHARGE_C ** 2)
+    eps = relative_permittivity * VACUUM_PERMITTIVITY_F_PER_M
+    n0 = eps * kT * kappa ** 2 / (2 * ELEMENTARY_CHARGE_C ** 2)
     gamma = [math.tanh(ELEMENTARY_CHARGE_C * psi * 1e-3 / (4 * kT)) for psi in potentials_mV]
     edl = 64.0 * n0 * kT * gamma[0] * gamma[1] * np.exp(-kappa * h)
     vdw = -(hamaker_J / (6 * math.pi)) * (1 / h ** 3 - 2 / (h + t) ** 3 + 1 / (h + 2 * t) ** 3)

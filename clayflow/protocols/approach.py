@@ -171,9 +171,10 @@ class ApproachProtocol(TwoPlatelets):
                 raise ParameterError(name, value, "an integer > 0")
         if not (isinstance(self.scan_points, int) and self.scan_points >= 4):
             raise ParameterError("scan_points", self.scan_points, "an integer >= 4")
+        lowest = -0.5 * self.thickness_um
         if self.separations_um is not None and not (
                 len(self.separations_um) >= 2
-                and all(-0.5 * self.thickness_um <= float(h) < self.max_cutoff_um for h in self.separations_um)):
+                and all(lowest <= float(h) < self.max_cutoff_um for h in self.separations_um)):
             raise ParameterError("separations_um", self.separations_um,
                                  "two or more separations in [-thickness/2, cutoff) um")
         if not (isinstance(self.relax_steps, int) and self.relax_steps >= 0):

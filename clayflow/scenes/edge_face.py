@@ -3,9 +3,12 @@
 The fixed platelet lies in the plane x = 0. The driven one lies in a plane containing x, with
 one flat edge of its hexagon facing the fixed face; h is the gap between that face and the
 row of rim lattice sites (h = x_rim - thickness). It stays perpendicular: free to translate in
-y, z and to turn about x. ``rotation_deg`` turns it about x (the rim direction in the yz
-plane), ``offset_um`` shifts it across its rim direction. The driven platelet's own
-``rotation_deg`` must be 0: the scene sets which edge faces the other platelet.
+y and z, not to turn. ``rotation_deg`` turns it about x (the rim direction in the yz plane: a
+case parameter, so every case keeps its orientation), ``offset_um`` shifts it across its rim
+direction. A free turn about x would not keep it perpendicular exactly: jitter makes its
+in-plane inertia slightly anisotropic, x is then no principal axis, and a torque about x alone
+tilts it (measured 1e-5 rad in 2000 steps). The driven platelet's own ``rotation_deg`` must be
+0: the scene sets which edge faces the other platelet.
 """
 
 from __future__ import annotations
@@ -38,4 +41,4 @@ def edge_face(big: PlateletSpec, small: PlateletSpec, separation_um: float,
         u * math.sin(phi) + offset_um * math.cos(phi)])
     return PairScene(kind="edge-face", big=fixed, small=driven, big_xyz=in_plane(fixed, 0.0),
                      small_xyz=small_xyz, separation_um=float(separation_um),
-                     free_force=(True, True), free_torque=(True, False, False))
+                     free_force=(True, True), free_torque=(False, False, False))

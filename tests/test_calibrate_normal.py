@@ -1,0 +1,182 @@
+"""Normal-law calibration: targets, continuum inverses, refinement, type pairs, edge scenes."""
+
+import math
+
+import numpy as np
+import pytest
+
+from clayflow.calibrate.normal import calibrate_normal, continuum_groups
+from clayflow.deck import pair_values
+from clayflow.errors import CalibrationError, LawError
+from clayflow.geometry import PlateletSpec
+from clayflow.laws import BarrierWellLaw, LinearSpringLaw, TangentialLaw
+from clayflow.laws.inverse import Group, cell_centres, invert, platelet_force
+from clayflow.laws.targets import (PlateletTarget, dlvo_pressure, grahame_potential_mV,
+                                   shape_target)
+from helpers import load_deck
+
+K, R0, T = 20.0, 0.05, 0.04
+SPRING = LinearSpringLaw(contact_distance_um=R0, stiffness_nN_per_um=K)
+
+
+def _closed_form(kernel: str, d: np.ndarray, density: float) -> np.ndarray:
+    """Platelet-level force of the linear spring F = k (r0 - r), in closed form."""
+    if kernel == "row":  # 2 lambda D k [r0 acosh(r0/D) - sqrt(r0^2 - D^2)]
+        return 2 * density * d * K * (R0 * np.arccosh(R0 / d) - np.sqrt(R0 ** 2 - d ** 2))
+    return 2 * math.pi * density * d * K * (R0 - d) ** 2 / 2  # 2 pi n D E(D)
+
+
+@pytest.mark.parametrize("kernel,density", [("sheet", 1848.0), ("row", 40.0), ("cross", 1600.0)])
+def test_continuum_forward_and_inverse_against_a_closed_form(kernel, density):
+    grid = np.linspace(0.02, R0, 801)
+    h = grid[:-1] - T
+    exact = _closed_form(kernel, h + T, density)
+    group = [Group(3.0, 0.0, "ff", kernel, density)]
+    forward = platelet_force(group, {"ff": SPRING}, h, T, grid)
+    np.testing.assert_allclose(forward, 3.0 * exact, atol=2e-4 * np.abs(3.0 * exact).max())
+    recovered = invert(group, "ff", 3.0 * exact, h, T, grid)
+    np.testing.assert_allclose(recovered, SPRING.force(cell_centres(grid)), atol=1e-3 * K * R0)
+
+
+def test_the_inverse_subtracts_the_known_pairs():
+    grid = np.linspace(0.02, 0.064, 601)
+    h = grid[:-1] - T
+    groups = [Group(200.0, 0.0, "face-face", "sheet", 1848.0),
+              Group(30.0, 0.0, "edge-face", "sheet", 1848.0),
+              Group(20.0, 0.0217, "face-face", "sheet", 1848.0)]
+    laws = {"face-face": BarrierWellLaw(), "edge-face": BarrierWellLaw(well_depth_nN=0.02)}
+    total = platelet_force(groups, laws, h, T, grid)
+    ef = invert(groups, "edge-face", total, h, T, grid, known={"face-face": laws["face-face"]})
+    ref = laws["edge-face"].force(cell_centres(grid))
+    inside = cell_centres(grid) < 0.063
+    np.testing.assert_allclose(ef[inside], ref[inside], atol=2e-3 * np.abs(ref).max())
+
+
+def test_targets_vanish_at_their_range_and_dlvo_follows_its_formulas():
+    shape = shape_target()
+    assert shape.force(shape.range_um) == 0 and shape.zero_force_um() == pytest.approx(0.002, abs=2e-5)
+    assert min(shape.force_nN) == pytest.approx(-34.0, rel=0.01)
+    # DLVO: a pure van der Waals term between thick plates approaches -A / (6 pi h^3)
+    h = 0.002
+    p = dlvo_pressure([h], 1e-20, 1.0, (0.0, 0.0), thickness_um=100.0)[0]
+    assert p == pytest.approx(-1e-20 / (6 * math.pi * (h * 1e-6) ** 3) / 1e3, rel=1e-6)
+    # opposite surface potentials turn the double layer attractive
+    same = dlvo_pressure([0.01], 0.0, 0.005, (-40.0, -40.0), 0.04)[0]
+    opposite = dlvo_pressure([0.01], 0.0, 0.005, (40.0, -40.0), 0.04)[0]
+    assert same > 0 and opposite == pytest.approx(-same)
+    # the Grahame equation: a potential's charge gives back the potential
+    sigma = 0.01
+    psi = grahame_potential_mV(sigma, 0.005)
+    assert 0 < psi < 200
+    assert grahame_potential_mV(-sigma, 0.005) == pytest.approx(-psi)
+    with pytest.raises(LawError, match="must be 0"):
+        PlateletTarget("face-face", (0.0, 0.01, 0.02, 0.03), (1.0, -1.0, 0.5, 0.2))
+
+
+@pytest.mark.lammps
+def test_refinement_reduces_the_error_of_the_continuum_guess(small_protocol, tmp_path):
+    base = small_protocol(jitter=0.8, rotations=(0.0, 40.0), big=PlateletSpec(0.6, seed=11))
+    area = base.small.area_um2 / PlateletSpec(1.0).area_um2
+    target = shape_target(attraction_nN=34 * area, barrier_nN=15.5 * area,
+                          contact_stiffness_nN_per_um=30000 * area)
+    result = calibrate_normal(base, target, tmp_path / "cal", tolerance=0.01, max_iterations=4)
+    first, best = result.iterations[0], result.best
+    assert result.converged and best["error_max"] <= 0.01
+    assert best["error_max"] < 0.5 * first["error_max"]
+    assert best["zero_force_um"] == pytest.approx(best["target_zero_force_um"], abs=5e-5)
+    law_csv = tmp_path / "cal" / "law.csv"
+    assert law_csv.read_text().startswith("r_um,force_nN") and (tmp_path / "cal" / "law.table").is_file()
+
+
+@pytest.mark.lammps
+def test_an_unreachable_target_stops_with_its_cause(small_protocol, tmp_path):
+    # regular lattices at an aligned and a misaligned rotation: their curves differ by more
+    # than any single law can fix
+    base = small_protocol(jitter=0.0, rotations=(0.0, 30.0), big=PlateletSpec(0.6, seed=11))
+    area = base.small.area_um2 / PlateletSpec(1.0).area_um2
+    target = shape_target(attraction_nN=34 * area, barrier_nN=15.5 * area,
+                          contact_stiffness_nN_per_um=30000 * area)
+    with pytest.raises(CalibrationError, match="limited by the spread.*out of reach"):
+        calibrate_normal(base, target, tmp_path / "no", tolerance=1e-3, max_iterations=2)
+    assert (tmp_path / "no" / "calibration.json").is_file()
+    # a target sharper than any sphere law can carry
+    sharp = shape_target(attraction_nN=3.0, attraction_um=0.0025, barrier_nN=1.0,
+                         barrier_um=0.0035, range_um=0.004, contact_stiffness_nN_per_um=3000.0)
+    with pytest.raises(CalibrationError, match="too sharp"):
+        calibrate_normal(base, sharp, tmp_path / "sharp")
+
+
+@pytest.mark.lammps
+def test_each_type_pair_law_acts_on_its_own_sphere_pair(tmp_path):
+    laws = {"face-face": LinearSpringLaw(0.05, 10.0), "edge-face": LinearSpringLaw(0.05, 20.0),
+            "edge-edge": LinearSpringLaw(0.05, 40.0)}
+    values = pair_values(laws, TangentialLaw(), tmp_path / "tables", 0.02, 2000)
+    deck = tmp_path / "pairs.lmp"
+    lines = ["units micro", "atom_style sphere", "boundary f f f", "atom_modify map array",
+             "region box block -1 1 -1 1 -1 1", "create_box 2 box"]
+    # three far-apart pairs of spheres at r = 0.04 um: types (1,1), (1,2), (2,2)
+    for k, (ti, tj) in enumerate([(1, 1), (1, 2), (2, 2)]):
+        lines += [f"create_atoms {ti} single {0.5 * k - 0.5} 0 0 units box",
+                  f"create_atoms {tj} single {0.5 * k - 0.46} 0 0 units box"]
+    lines += ["pair_style table linear 2000"]
+    lines += [line.replace("${deck}", str(tmp_path)) for line in values["pair_coeffs"].splitlines()]
+    lines += ["neighbor 0.005 bin"]
+    deck.write_text("\n".join(lines) + "\n")
+    lmp = load_deck(deck, tmp_path, tmp_path / "out")
+    try:
+        lmp.command("run 0")
+        f = lmp.numpy.extract_atom("f")[:6]
+        order = np.argsort(lmp.numpy.extract_atom("id")[:6])
+        fx = f[order, 0]
+    finally:
+        lmp.close()
+    for k, pair in enumerate(laws):
+        expected = float(laws[pair].force(0.04))
+        assert fx[2 * k + 1] == pytest.approx(expected, rel=1e-4), pair  # repelled along +x
+        assert fx[2 * k] == pytest.approx(-expected, rel=1e-4)
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize("interaction,rotation", [("edge-face", 30.0), ("edge-edge", 0.0),
+                                                  ("edge-edge", 90.0)])
+def test_edge_scenes_keep_their_constraints(small_protocol, tmp_path, interaction, rotation):
+    """The driven platelet stays perpendicular (edge-face) or coplanar / crossed (edge-edge)."""
+    protocol = small_protocol(interaction=interaction, rotations=(rotation,), jitter=0.4,
+                              method="dynamic", n_steps=2000, offsets_um=(0.003,))
+    tag = protocol.case_tags()[0]
+    protocol.write_deck(tmp_path / "deck")
+    lmp = load_deck(tmp_path / "deck" / f"{tag}.lmp", tmp_path / "deck", tmp_path / "raw")
+    try:
+        n = lmp.get_natoms()
+        order = np.argsort(lmp.numpy.extract_atom("id")[:n])
+        small = lmp.numpy.extract_atom("molecule")[:n][order] == 2
+        x0 = lmp.numpy.extract_atom("x")[:n][order][small].copy()
+        normal0 = np.linalg.svd(x0 - x0.mean(axis=0))[2][-1]
+        for _ in range(4):
+            lmp.command("run 500")
+        order = np.argsort(lmp.numpy.extract_atom("id")[:n])
+        x = lmp.numpy.extract_atom("x")[:n][order][small]
+        fn = lmp.extract_variable("fn")
+    finally:
+        lmp.close()
+    assert abs(fn) > 1e-3, "the platelets never interacted: the test would prove nothing"
+    normal = np.linalg.svd(x - x.mean(axis=0))[2][-1]
+    # no rotation at all: edge-face stays perpendicular to the fixed face (normal in yz)
+    np.testing.assert_allclose(abs(normal @ normal0), 1.0, atol=1e-12)
+    if interaction == "edge-face":
+        assert abs(normal[0]) < 1e-12
+    elif rotation == 0.0:  # coplanar: it also stays in the fixed platelet's plane
+        np.testing.assert_allclose(x[:, 2], x0[:, 2], atol=1e-12)
+    moved = np.abs((x - x0)[:, 1:]).max()
+    assert moved > 1e-9 or interaction == "edge-edge", "no in-plane freedom was used"
+    # the normal (x) motion is the drive, exactly
+    shift = (x - x0)[:, 0]
+    assert np.ptp(shift) < 1e-9 and shift.mean() < 0
+
+
+def test_continuum_groups_of_edge_scenes_count_every_interacting_row(small_protocol):
+    for interaction in ("edge-face", "edge-edge"):
+        groups = continuum_groups(small_protocol(interaction=interaction, rotations=(0.0,)))
+        rim = [g for g in groups if g.height_um == 0.0]
+        assert rim and all(g.count > 0 for g in groups)
+        assert {g.pair for g in rim} == ({"edge-face"} if interaction == "edge-face" else {"edge-edge"})
