@@ -39,9 +39,11 @@ from clayflow.tradeoff.charts import machine  # noqa: E402
 
 POTENTIALS = ROOT / "potentials"
 RESULTS = ROOT / "benchmarks" / "results" / "calibration.md"
-#: kaolinite in a dilute electrolyte: negative faces, positive edges (low pH), Debye length 4 nm
-FACE_MV, EDGE_MV = -40.0, 20.0
-DLVO = dict(hamaker_J=2.2e-20, debye_length_um=0.004)
+#: kaolinite in about 10 mM of 1:1 salt (Debye length 3 nm): negative faces, positive edges
+#: (low pH), a 4 nm hydration contact (a sharper van der Waals minimum cannot be carried by
+#: 40 nm spheres: its law fails the table check)
+FACE_MV, EDGE_MV = -35.0, 20.0
+DLVO = dict(hamaker_J=2.2e-20, debye_length_um=0.003, contact_um=0.004)
 
 
 def scene(arrangement="poisson-disk", jitter=0.4, spacing=0.025, **changes) -> ApproachProtocol:
@@ -132,8 +134,8 @@ def main() -> None:
             protocol = replace(base, big=replace(base.big, arrangement=arrangement, jitter=jitter),
                                small=replace(base.small, arrangement=arrangement, jitter=jitter),
                                law=ff_law, edge_face_law=ef_law, edge_edge_law=ee_law)
-            result = protocol.run(out / "spreads" / f"{interaction.replace(' ', '-')}-{arrangement}-{jitter:g}",
-                                  overwrite=True, progress=lambda line: None, figures=True)
+            folder = out / "spreads" / f"{interaction.replace(' ', '-')}-{arrangement}-{jitter:g}"
+            result = protocol.run(folder, overwrite=True, progress=lambda line: None, figures=True)
             a = result.analysis.across
             spread_rows.append({"interaction": interaction, "arrangement": arrangement, "jitter": jitter,
                                 "cases": len(result.analysis.per_case),
@@ -147,8 +149,8 @@ def main() -> None:
              "calibrated to the Fig. 5b shape (zero force 0.002 um, -34 nN at 0.005 um, 15.5 nN at "
              "0.0165 um, range 0.024 um) on the default scene, Poisson disks; plugin tangential"),
             ("dlvo-face-face", dlvo_ff["dir"], "face-face", ["face-face"],
-             f"DLVO face-face (A = 2.2e-20 J, Debye length 4 nm, faces {FACE_MV:g} mV, hydration "
-             "contact 1.5 nm) on the default scene, Poisson disks; plugin tangential"),
+             f"DLVO face-face (A = 2.2e-20 J, Debye length 3 nm, faces {FACE_MV:g} mV, hydration "
+             "contact 4 nm) on the default scene, Poisson disks; plugin tangential"),
             ("dlvo-edge-face", dlvo_ef["dir"], "edge-face", ["edge-face"],
              f"DLVO edge-face (edges +{EDGE_MV:g} mV, faces {FACE_MV:g} mV: attractive double layer) "
              "with dlvo-face-face as face-face law; plugin tangential"),
@@ -165,7 +167,8 @@ def main() -> None:
 
 def write_results(rows, spacing_rows, spread_rows, wall, args) -> None:
     lines = ["# Normal-law calibration on the default scene", "",
-             f"- command: `.venv/bin/python benchmarks/calibrate_library.py{' --quick' if args.quick else ''}`",
+             "- command: `.venv/bin/python benchmarks/calibrate_library.py"
+             f"{' --quick' if args.quick else ''}`",
              f"- date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
              f"- machine: {machine()}",
              f"- total wall time: {wall:.0f} s", "",

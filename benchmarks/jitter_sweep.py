@@ -1,8 +1,8 @@
 """Jitter sweep: does residual lattice (Bragg) order explain the aligned-rotation outliers?
 
 Runs the default face-to-face approach scene (ApproachProtocol defaults: D = 2 and 1 um
-platelets, spacing l = 0.025 um, strain control; here n_steps = 10000, dump_every = 200,
-sample_every = 100) for each jitter j at rotations 0, 30 and 60 deg of the small platelet.
+platelets, spacing l = 0.025 um, strain control) as static scans (the quasi-static limit:
+docs/speed.md) for each jitter j at rotations 0, 30 and 60 deg of the small platelet.
 At 0 and 60 deg the two hexagonal lattices are in registry ("aligned"); at 30 deg they are not.
 
 For each j and each metric (zero-force separation h0 in um, peak attraction and peak
@@ -10,7 +10,9 @@ repulsion in nN) it reports the aligned-vs-misaligned difference
 
     delta = mean(metric at 0 and 60 deg) - metric at 30 deg,   rel = delta / |metric at 30 deg|
 
-next to the predicted residual Bragg amplitude of one jittered platelet. Uniform jitter in a
+next to the predicted residual Bragg amplitude of one jittered platelet and the planner's
+registry index of the 0 deg case (measured structure factors x the law's share at |G|, x 6).
+Uniform jitter in a
 square of side j*l (axes u along the lattice rows, v normal to them) multiplies the lattice
 structure factor at a reciprocal vector G by
 
@@ -26,10 +28,8 @@ Run folders go to ``--out/j<jitter>/`` (default /tmp/jitter_sweep, outside the r
 from __future__ import annotations
 
 import argparse
-import importlib.metadata as md
 import math
 import os
-import platform
 import shlex
 import sys
 import time
@@ -41,6 +41,7 @@ import numpy as np
 
 from clayflow.protocols.approach import ApproachProtocol
 from clayflow.runfolder import rotation_tag
+from clayflow.tradeoff.charts import machine
 
 ROTATIONS_DEG = (0.0, 30.0, 60.0)
 ALIGNED_DEG, MISALIGNED_DEG = (0.0, 60.0), 30.0
@@ -58,17 +59,8 @@ def bragg_amplitude(jitter: float, spacing_um: float) -> float:
 
 
 def protocol_for(jitter: float) -> ApproachProtocol:
-    base = ApproachProtocol(rotations_deg=ROTATIONS_DEG, n_steps=10000, dump_every=200,
-                            sample_every=100)
+    base = ApproachProtocol(rotations_deg=ROTATIONS_DEG, method="static", scan_points=200)
     return replace(base, big=replace(base.big, jitter=jitter), small=replace(base.small, jitter=jitter))
-
-
-def machine() -> str:
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.processor() or "unknown")
-    return (f"{os.cpu_count()} cores (nproc {len(os.sched_getaffinity(0))}), {cpu}; "
-            f"Python {platform.python_version()}, lammps {md.version('lammps')}, "
-            f"clayflow {md.version('clayflow')}, numpy {md.version('numpy')}")
 
 
 def main(argv=None) -> None:
@@ -79,7 +71,8 @@ def main(argv=None) -> None:
                         default=Path(__file__).resolve().parent / "results" / "jitter_sweep.md")
     args = parser.parse_args(argv)
 
-    header = ["j", "A", "A^2"] + [f"{s} delta ({u}) [rel]" for s, u in METRICS.values()] + ["wall (s)"]
+    header = (["j", "A", "A^2", "registry index (0 deg)"]
+              + [f"{s} delta ({u}) [rel]" for s, u in METRICS.values()] + ["wall (s)"])
     rows = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     raw = ["| j | rotation (deg) | " + " | ".join(f"{s} ({u})" for s, u in METRICS.values()) + " |",
            "|" + "---|" * (2 + len(METRICS))]
@@ -90,7 +83,8 @@ def main(argv=None) -> None:
         wall = time.perf_counter() - started
         per = {a: result.analysis.per_case[rotation_tag(a)] for a in ROTATIONS_DEG}
         amp = bragg_amplitude(jitter, protocol.small.spacing_um)
-        cells = [f"{jitter:.1f}", f"{amp:.3f}", f"{amp ** 2:.3f}"]
+        index = protocol.plan.cases[0].registry_index
+        cells = [f"{jitter:.1f}", f"{amp:.3f}", f"{amp ** 2:.3f}", f"{index:.3g}"]
         for key in METRICS:
             ref = per[MISALIGNED_DEG][key]
             delta = np.mean([per[a][key] for a in ALIGNED_DEG]) - ref
@@ -109,11 +103,12 @@ def main(argv=None) -> None:
         "# Jitter sweep: aligned (0, 60 deg) vs misaligned (30 deg) rotations\n\n"
         f"- command: `{command}`\n- date: {datetime.now().astimezone():%Y-%m-%d %H:%M %Z}\n"
         f"- machine: {machine()}\n- run folders: `{args.out}/j<jitter>/`\n\n"
-        "Default scene (D = 2 and 1 um, l = 0.025 um, strain control), n_steps = 10000, "
-        "dump_every = 200, sample_every = 100. delta = mean(0, 60 deg) - value at 30 deg; "
+        "Default scene (D = 2 and 1 um, l = 0.025 um), static scans of 200 separations. "
+        "delta = mean(0, 60 deg) - value at 30 deg; "
         "rel = delta / |value at 30 deg|. A = predicted residual Bragg amplitude of one "
         "platelet (mean |sinc(G_u j l/2) sinc(G_v j l/2)| over the first reciprocal shell); "
-        "A^2 = two-platelet coupling. wall = time of the 3 rotations incl. analysis.\n\n"
+        "A^2 = two-platelet coupling; registry index = the planner's measured coupling x law "
+        "factor x 6 at 0 deg. wall = time of the 3 rotations incl. analysis.\n\n"
         f"{table}\n\nPer-rotation values:\n\n{raw_table}\n")
     print(f"\nwritten {args.results}")
 

@@ -1,235 +1,200 @@
-"""Speed vs accuracy of the approach protocol: drive speed (n_steps) and engine mode.
+"""Speed against accuracy of the Fig. 5 study and of the engine modes, side by side.
 
-Default scene (ApproachProtocol defaults: D = 2 and 1 um platelets, spacing l = 0.025 um,
-jitter 0.4, strain control, timestep 1e-4 us) at rotations 0 and 30 deg. Units: lengths um,
-forces nN, wall times s (time.perf_counter); relative errors are dimensionless.
+    .venv/bin/python benchmarks/speed_accuracy.py [--out /tmp/speed_accuracy] [--quick]
 
-1. Drive speed. For each n_steps (dump_every = n_steps // 50, sample_every = n_steps // 200,
-   so every run has ~50 dump frames and ~200 samples) the protocol is run in-process, both
-   rotations in one ``protocol.run``; wall per rotation = that run's time (checks, deck,
-   LAMMPS, analysis) / 2, median of --repeats. Reference = 40000 steps. Per metric
-   (zero-force separation h0, peak attraction F_att, peak repulsion F_rep; from
-   result.analysis.per_case) the error is max over rotations of |value - reference|,
-   relative = divided by |reference|. Curve error = max over rotations and samples of
-   |F(h) - F_ref(h)| (F_ref interpolated at the run's separations, forces.dat), divided by
-   the reference's max |F| over h > 0.002 um.
-2. Engine mode, rotation 0 deg at 20000 steps: in-process (``protocol.run``, analysis off)
-   vs ``lmp -in`` of the same deck vs ``mpirun -np 2 lmp`` vs ``lmp -sf omp -pk omp 2``
-   (OMP_NUM_THREADS=2). Median wall of --repeats per mode, ratio to in-process, and the curve
-   error of each mode's forces.dat against the in-process one (same definition as above).
+Default scene (D = 2 and 1 um, l = 0.025 um), 12 rotations, four arrangements (lattice,
+jitter 0.4, jitter 0.8, Poisson disks). Wall times are of whole ``protocol.run`` calls
+(checks, deck, LAMMPS, analysis without figures), measured one after the other in this
+process, interleaved by arrangement; errors are curve distances
+(:func:`clayflow.analysis.metrics.curve_distance`: max |F - F_ref| / max |F_ref| outside the
+contact branch, both ways), max over rotations.
 
-Usage: python benchmarks/speed_accuracy.py [--out DIR] [--results FILE] [--repeats N]
-Run folders go to ``--out/steps/n<n_steps>/`` and ``--out/engine/<mode>/``
-(default /tmp/speed_accuracy); the figure is written next to --results as .png.
+1. The Fig. 5 study with the new defaults (each case planned: static scans, cropped) against
+   the old paper-faithful settings (dynamic, 20 000 steps of 1e-4 us, whole platelets) and
+   against a slower dynamic reference (40 000 steps) for the arrangements where a dynamic
+   curve is reproducible; the profile of where the new study's time goes.
+2. Cropped against whole fixed platelet (static scans at the same separations): time ratio and
+   largest force difference.
+3. In-process against ``lmp -in`` and ``mpirun -np 2 lmp -in`` of the same decks (one static
+   and one dynamic rotation): time ratios and curve differences.
+4. Table alone against table + granular (the shear deck with and without a tangential law):
+   pair time per step from the LAMMPS logs.
+
+Results go to benchmarks/results/speed_accuracy.md.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib.metadata as md
-import os
-import platform
-import shlex
-import subprocess
+import json
 import sys
 import time
-from datetime import datetime
+from dataclasses import replace
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 
 from clayflow import engine  # noqa: E402
 from clayflow.analysis import read_forces_dat  # noqa: E402
+from clayflow.analysis.logs import read_log  # noqa: E402
+from clayflow.analysis.metrics import curve_distance  # noqa: E402
+from clayflow.geometry import PlateletSpec  # noqa: E402
+from clayflow.laws import TangentialLaw  # noqa: E402
 from clayflow.protocols.approach import ApproachProtocol  # noqa: E402
-from clayflow.runfolder import rotation_tag  # noqa: E402
+from clayflow.protocols.shear import ShearProtocol  # noqa: E402
+from clayflow.study import arrangement_protocols, paper_settings  # noqa: E402
+from clayflow.tradeoff.charts import machine  # noqa: E402
 
-ROTATIONS_DEG = (0.0, 30.0)
-N_STEPS = (2500, 5000, 10000, 20000, 40000)
-REFERENCE_STEPS = N_STEPS[-1]
-ENGINE_STEPS, ENGINE_ROTATION = 20000, 0.0
-MODES = {"in-process": None, "lmp": "lmp", "mpirun -np 2": "mpirun2",  # mode -> folder
-         "lmp -sf omp (2 threads)": "omp2"}
-METRICS = {"zero_force_separation_um": ("h0", "um"), "peak_attraction_nN": ("F_att", "nN"),
-           "peak_repulsion_nN": ("F_rep", "nN")}
-FORCE_SCALE_MIN_H_UM = 0.002
-TOLERANCE = 0.01
+RESULTS = ROOT / "benchmarks" / "results" / "speed_accuracy.md"
 
 
-def protocol_for(n_steps: int, rotations=ROTATIONS_DEG) -> ApproachProtocol:
-    return ApproachProtocol(rotations_deg=tuple(rotations), n_steps=n_steps,
-                            dump_every=n_steps // 50, sample_every=n_steps // 200)
-
-
-def curve_error(forces_dat: Path, reference_dat: Path) -> float:
-    """max |F - F_ref| at the run's separations / max |F_ref| over h > 0.002 um."""
-    run, ref = read_forces_dat(forces_dat), read_forces_dat(reference_dat)
-    h_ref, f_ref = ref["separation_um"][::-1], ref["normal_force_nN"][::-1]  # h falls in time
-    diff = run["normal_force_nN"] - np.interp(run["separation_um"], h_ref, f_ref)
-    return float(np.abs(diff).max() / np.abs(f_ref[h_ref > FORCE_SCALE_MIN_H_UM]).max())
-
-
-def timed(call) -> tuple[float, object]:
-    """(wall time in s, return value) of ``call()``."""
+def timed_run(protocol, run_dir: Path):
     started = time.perf_counter()
-    value = call()
-    return time.perf_counter() - started, value
+    result = protocol.run(run_dir, overwrite=True, progress=lambda line: None, figures=False)
+    return time.perf_counter() - started, result
 
 
-def run_mode(mode: str, protocol: ApproachProtocol, folder: Path, engine_dir: Path) -> float:
-    """Wall time (s) of one engine-mode run; forces.dat goes to ``<engine_dir>/<MODES[mode]>/<tag>/``."""
-    if mode == "in-process":
-        return timed(lambda: protocol.run(folder, overwrite=True, progress=lambda s: None,
-                                          analyse=False))[0]
-    deck, out = folder / "deck", engine_dir / MODES[mode]
-    deck_file, log = deck / f"{rotation_tag(ENGINE_ROTATION)}.lmp", out / "log.lammps"
-    out.mkdir(parents=True, exist_ok=True)
-    if mode.startswith("lmp -sf omp"):
-        cmd = [engine.lmp_executable(), "-nocite", "-sf", "omp", "-pk", "omp", "2", "-in",
-               str(deck_file), "-var", "out", str(out), "-screen", "none", "-log", str(log)]
-        return timed(lambda: subprocess.run(cmd, cwd=deck, check=True, capture_output=True,
-                                            env={**os.environ, "OMP_NUM_THREADS": "2"}))[0]
-    nprocs = 2 if mode.startswith("mpirun") else 1
-    return timed(lambda: engine.run_lmp(deck_file, cwd=deck, nprocs=nprocs,
-                                        variables={"out": out}, log_file=log))[0]
+def curves(run_dir: Path, tags) -> dict:
+    out = {}
+    for tag in tags:
+        data = read_forces_dat(run_dir / "raw" / tag / "forces.dat")
+        out[tag] = (data["separation_um"], data["normal_force_nN"])
+    return out
 
 
-def table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return "\n".join(lines + ["| " + " | ".join(row) + " |" for row in rows])
+def worst_distance(a: dict, b: dict) -> float:
+    return max(curve_distance(*a[t], *b[t]) for t in a)
 
 
-def machine() -> str:
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.processor() or "unknown")
-    return (f"{os.cpu_count()} cores (nproc {len(os.sched_getaffinity(0))}), {cpu}; "
-            f"Python {platform.python_version()}, lammps {md.version('lammps')}, "
-            f"mpich {md.version('mpich')}, clayflow {md.version('clayflow')}, "
-            f"numpy {md.version('numpy')}")
+def part_study(out: Path, rotations, lines: list) -> None:
+    base = ApproachProtocol(rotations_deg=rotations)
+    new, old, slow = {}, {}, {}
+    for name, protocol in arrangement_protocols(base).items():
+        new[name] = timed_run(protocol, out / "new" / name)
+        old[name] = timed_run(paper_settings(protocol), out / "old" / name)
+        if name in ("jitter-0.8", "poisson-disk"):
+            slower = replace(paper_settings(protocol), n_steps=40000, sample_every=200, dump_every=800)
+            slow[name] = timed_run(slower, out / "slow" / name)
+        print(f"{name}: new {new[name][0]:.1f} s, old {old[name][0]:.1f} s", flush=True)
+    tags = base.case_tags()
+    lines += ["## 1. The Fig. 5 study: new defaults against the old paper-faithful settings", "",
+              f"{len(tags)} rotations per arrangement. Deviation = worst curve distance over the "
+              "rotations.", "",
+              "| arrangement | new (s) | old (s) | old / new | new vs old | new vs 40 000 steps | "
+              "old vs 40 000 steps |", "|---|---|---|---|---|---|---|"]
+    total_new = total_old = 0.0
+    for name in new:
+        wn, wo = new[name][0], old[name][0]
+        total_new, total_old = total_new + wn, total_old + wo
+        cn, co = curves(out / "new" / name, tags), curves(out / "old" / name, tags)
+        row = [f"{worst_distance(cn, co):.4f}"]
+        if name in slow:
+            cs = curves(out / "slow" / name, tags)
+            row += [f"{worst_distance(cn, cs):.4f}", f"{worst_distance(co, cs):.4f}"]
+        else:
+            row += ["n/a (registry)", "n/a (registry)"]
+        lines.append(f"| {name} | {wn:.2f} | {wo:.1f} | {wo / wn:.0f} | " + " | ".join(row) + " |")
+    lines += [f"| all four | {total_new:.2f} | {total_old:.1f} | {total_old / total_new:.0f} | | | |", ""]
+    # profile of the new study: LAMMPS per case against everything around it
+    lammps = sum(sum(json.loads((out / "new" / n / "status.json").read_text())["case_wall_s"].values())
+                 for n in new)
+    lines += [f"Profile of the new study (serial, {total_new:.1f} s): LAMMPS in the cases "
+              f"{lammps:.1f} s ({100 * lammps / total_new:.0f} %), everything else (plan, deck and "
+              f"data files, MDAnalysis-free analysis) {total_new - lammps:.1f} s. `clayflow "
+              "reproduce` runs the four arrangements in two worker processes.", ""]
 
 
-def main(argv=None) -> None:
+def part_crop(out: Path, lines: list) -> None:
+    base = ApproachProtocol(big=PlateletSpec(2.0, seed=1, jitter=0.8),
+                            small=PlateletSpec(1.0, seed=2, jitter=0.8), method="static")
+    rows = {}
+    for crop in (True, False):
+        rows[crop] = timed_run(replace(base, crop=crop), out / "crop" / str(crop))
+    tags = base.case_tags()
+    cropped, whole = curves(out / "crop" / "True", tags), curves(out / "crop" / "False", tags)
+    diff = max(np.abs(cropped[t][1] - whole[t][1]).max() for t in tags)
+    atoms = [read_log(out / "crop" / str(c) / "raw" / tags[0] / "log.lammps")["atoms"]
+             for c in (True, False)]
+    lines += ["## 2. Cropped against whole fixed platelet (static, jitter 0.8, 12 rotations)", "",
+              "| fixed platelet | spheres | wall (s) |", "|---|---|---|",
+              f"| cropped | {atoms[0]} | {rows[True][0]:.2f} |",
+              f"| whole | {atoms[1]} | {rows[False][0]:.2f} |",
+              "", f"Whole / cropped: {rows[False][0] / rows[True][0]:.2f}x; largest force difference "
+              f"{diff:.2e} nN (same separations).", ""]
+
+
+def part_engines(out: Path, lines: list) -> None:
+    lines += ["## 3. In-process against lmp -in and mpirun -np 2 lmp -in (same decks)", "",
+              "| case | in-process (s) | lmp (s) | mpirun -np 2 (s) | lmp / in | mpirun / in | "
+              "curve difference lmp, mpirun |", "|---|---|---|---|---|---|---|"]
+    for method in ("static", "dynamic"):
+        protocol = ApproachProtocol(rotations_deg=(30.0,), method=method)
+        run_dir = out / "engines" / method
+        started = time.perf_counter()
+        protocol.run(run_dir, overwrite=True, progress=lambda line: None, analyse=False)
+        inproc = time.perf_counter() - started
+        tag = protocol.case_tags()[0]
+        times, diffs = [], []
+        for nprocs in (1, 2):
+            target = out / "engines" / f"{method}-np{nprocs}"
+            started = time.perf_counter()
+            engine.run_lmp(run_dir / "deck" / f"{tag}.lmp", cwd=run_dir / "deck", nprocs=nprocs,
+                           variables={"out": target}, log_file=target / "log.lammps")
+            times.append(time.perf_counter() - started)
+            ours = read_forces_dat(run_dir / "raw" / tag / "forces.dat")
+            theirs = read_forces_dat(target / tag / "forces.dat")
+            diffs.append(np.abs(ours["normal_force_nN"] - theirs["normal_force_nN"]).max()
+                         / np.abs(ours["normal_force_nN"]).max())
+        lines.append(f"| {method}, 30 deg | {inproc:.2f} | {times[0]:.2f} | {times[1]:.2f} | "
+                     f"{times[0] / inproc:.2f} | {times[1] / inproc:.2f} | {diffs[0]:.1e}, {diffs[1]:.1e} |")
+    lines += ["", "In-process and lmp times include the deck's own setup; lmp and mpirun include "
+              "starting the processes (the in-process time includes writing the deck).", ""]
+
+
+def part_pair_styles(out: Path, lines: list) -> None:
+    base = ShearProtocol(loads_nN=(10.0,))
+    rows = {}
+    for name, tangential in (("table", TangentialLaw()),
+                             ("table + granular", TangentialLaw("coulomb", 20.0, 0.2))):
+        run_dir = out / "pairs" / name.replace(" ", "")
+        replace(base, tangential=tangential).run(run_dir, overwrite=True, progress=lambda line: None,
+                                                 analyse=False)
+        log = read_log(next((run_dir / "raw").glob("*/log.lammps")))
+        rows[name] = log
+    lines += ["## 4. Table alone against table + granular (shear, 10 nN, default scene)", "",
+              "| pair styles | steps | pair (ms/step) | neighbour (ms/step) | total (ms/step) |",
+              "|---|---|---|---|---|"]
+    for name, log in rows.items():
+        s = log["sections_s"]
+        lines.append(f"| {name} | {log['steps']} | {1e3 * s['Pair'] / log['steps']:.3f} | "
+                     f"{1e3 * s['Neigh'] / log['steps']:.3f} | {1e3 * log['loop_s'] / log['steps']:.3f} |")
+    a, b = rows["table"], rows["table + granular"]
+    lines += ["", f"Pair time, table + granular / table: "
+              f"{(b['sections_s']['Pair'] / b['steps']) / (a['sections_s']['Pair'] / a['steps']):.2f}x.", ""]
+
+
+def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("/tmp/speed_accuracy"))
-    parser.add_argument("--results", type=Path,
-                        default=Path(__file__).resolve().parent / "results" / "speed_accuracy.md")
-    parser.add_argument("--repeats", type=int, default=3)
-    args = parser.parse_args(argv)
-    load_before = os.getloadavg()
-    tags = [rotation_tag(a) for a in ROTATIONS_DEG]
-
-    # 1. drive speed: every n_steps once per repeat, so all see the same machine load
-    walls = {n: [] for n in N_STEPS}
-    per = {}
-    for repeat in range(args.repeats):
-        for n in N_STEPS:
-            wall, result = timed(lambda: protocol_for(n).run(
-                args.out / "steps" / f"n{n}", overwrite=True, progress=lambda s: None))
-            walls[n].append(wall / len(ROTATIONS_DEG))
-            per[n] = result.analysis.per_case
-            print(f"repeat {repeat + 1}: n_steps {n}: {walls[n][-1]:.2f} s per rotation", flush=True)
-
-    ref_dat = {t: args.out / "steps" / f"n{REFERENCE_STEPS}" / "raw" / t / "forces.dat" for t in tags}
-    median = {n: float(np.median(walls[n])) for n in N_STEPS}
-    errors = {}  # n -> metric -> (abs, rel); "curve" -> rel
-    for n in N_STEPS:
-        errors[n] = {}
-        for key in METRICS:
-            pairs = [(per[n][t][key], per[REFERENCE_STEPS][t][key]) for t in tags]
-            errors[n][key] = (max(abs(v - r) for v, r in pairs), max(abs(v - r) / abs(r) for v, r in pairs))
-        errors[n]["curve"] = max(curve_error(args.out / "steps" / f"n{n}" / "raw" / t / "forces.dat",
-                                             ref_dat[t]) for t in tags)
-    speed_table = table(
-        ["n_steps", "dump_every", "sample_every", "wall per rotation (s)", "wall / reference"]
-        + [f"{s} error ({u}) [rel]" for s, u in METRICS.values()] + ["curve error (rel)"],
-        [[str(n), str(n // 50), str(n // 200), f"{median[n]:.2f}",
-          f"{median[n] / median[REFERENCE_STEPS]:.3f}"]
-         + [f"{errors[n][k][0]:.3g} [{errors[n][k][1]:.2e}]" for k in METRICS]
-         + [f"{errors[n]['curve']:.2e}"] for n in N_STEPS])
-    values_table = table(
-        ["n_steps", "rotation (deg)"] + [f"{s} ({u})" for s, u in METRICS.values()],
-        [[str(n), f"{a:g}"] + [f"{per[n][rotation_tag(a)][k]:.5g}" for k in METRICS]
-         for n in N_STEPS for a in ROTATIONS_DEG])
-    within = [n for n in N_STEPS if all(errors[n][k][1] < TOLERANCE for k in METRICS)]
-    cheapest = (f"cheapest n_steps within {TOLERANCE:.0%} of the {REFERENCE_STEPS}-step reference "
-                f"on h0, F_att and F_rep (both rotations): {min(within, key=median.get)}")
-
-    # 2. engine mode: the modes interleaved within each repeat; the deck is the in-process one
-    protocol = protocol_for(ENGINE_STEPS, (ENGINE_ROTATION,))
-    folder = args.out / "engine" / "in-process"
-    tag = rotation_tag(ENGINE_ROTATION)
-    dats = {m: (folder / "raw" if sub is None else args.out / "engine" / sub) / tag / "forces.dat"
-            for m, sub in MODES.items()}
-    mode_walls = {m: [] for m in MODES}
-    for repeat in range(args.repeats):
-        for mode in MODES:
-            mode_walls[mode].append(run_mode(mode, protocol, folder, args.out / "engine"))
-            print(f"repeat {repeat + 1}: {mode}: {mode_walls[mode][-1]:.2f} s", flush=True)
-    mode_median = {m: float(np.median(w)) for m, w in mode_walls.items()}
-    engine_table = table(
-        ["mode", "median wall (s)", "repeats (s)", "ratio to in-process", "curve diff vs in-process (rel)"],
-        [[m, f"{mode_median[m]:.2f}", ", ".join(f"{w:.2f}" for w in mode_walls[m]),
-          f"{mode_median[m] / mode_median['in-process']:.3f}",
-          f"{curve_error(dats[m], dats['in-process']):.2e}"]
-         for m in MODES])
-
-    # 3. figure
-    figure_path = args.results.with_suffix(".png")
-    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.8))
-    shown = [n for n in N_STEPS if n != REFERENCE_STEPS]
-    series = {**{f"{s} (max rel. error)": [errors[n][k][1] for n in shown]
-                 for k, (s, _) in METRICS.items()},
-              "F(h) curve (max diff / max |F_ref|)": [errors[n]["curve"] for n in shown]}
-    for (label, errs), marker in zip(series.items(), "osD^"):
-        left.loglog(errs, [median[n] for n in shown], marker=marker, label=label)
-        for n, err in zip(shown, errs):
-            left.annotate(str(n), (err, median[n]), textcoords="offset points", xytext=(4, 4), fontsize=7)
-    left.axvline(TOLERANCE, color="grey", ls=":", lw=1, label=f"{TOLERANCE:.0%} tolerance")
-    left.set_xlabel(f"relative error vs {REFERENCE_STEPS}-step reference (-)")
-    left.set_ylabel("wall time per rotation (s)")
-    left.set_title("drive speed: labels are n_steps")
-    left.legend(fontsize=8)
-    bars = right.bar(range(len(MODES)), [mode_median[m] for m in MODES], color="tab:blue")
-    right.bar_label(bars, labels=[f"{mode_median[m]:.2f} s" for m in MODES], fontsize=8)
-    right.set_xticks(range(len(MODES)), [m.replace(" (", "\n(") for m in MODES], fontsize=8)
-    right.set_ylabel(f"median wall time, one rotation, {ENGINE_STEPS} steps (s)")
-    right.set_title(f"engine mode (median of {args.repeats})")
-    fig.tight_layout()
-    args.results.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(figure_path, dpi=120)
-
-    # 4. report
-    print("\n" + speed_table + "\n\n" + values_table + "\n\n" + engine_table + "\n\n" + cheapest)
-    command = shlex.join([os.path.relpath(sys.executable), *sys.argv])
-    load = f"{load_before[0]:.2f} before, {os.getloadavg()[0]:.2f} after"
-    args.results.write_text(
-        "# Speed vs accuracy of the approach protocol\n\n"
-        f"- command: `{command}`\n- date: {datetime.now().astimezone():%Y-%m-%d %H:%M %Z}\n"
-        f"- machine: {machine()}\n- load average (1 min): {load}\n"
-        f"- run folders: `{args.out}/steps/n<n_steps>/`, `{args.out}/engine/<mode>/`\n"
-        f"- figure: `{figure_path.name}`\n\n"
-        "The machine was shared (another process may have been running on its 2 cores), so "
-        "wall times are noisy: methods were measured side by side in the same run, interleaved "
-        f"within each of {args.repeats} repeats; read medians and ratios, not absolute times.\n\n"
-        "## Drive speed\n\n"
-        "Default scene (D = 2 and 1 um, l = 0.025 um, jitter 0.4, strain control), rotations "
-        "0 and 30 deg, dump_every = n_steps // 50, sample_every = n_steps // 200. Wall per "
-        "rotation = median over repeats of one protocol.run of both rotations (checks, deck, "
-        "LAMMPS, analysis) / 2. Errors vs the "
-        f"{REFERENCE_STEPS}-step reference, max over both rotations: absolute [relative]. Curve "
-        "error = max |F(h) - F_ref(h)| over all samples (F_ref interpolated at the same h), / "
-        f"the reference's max |F| over h > {FORCE_SCALE_MIN_H_UM} um.\n\n"
-        f"{speed_table}\n\n{cheapest}.\n\nPer-rotation values:\n\n{values_table}\n\n"
-        "## Engine mode\n\n"
-        f"Rotation {ENGINE_ROTATION:g} deg, {ENGINE_STEPS} steps, the same deck. in-process = "
-        "protocol.run with analyse=False (includes checks and writing the deck); the others run "
-        "the written deck as a subprocess (includes process start). lmp -sf omp: "
-        "`-sf omp -pk omp 2`, OMP_NUM_THREADS=2 (pair table/omp). Curve diff = max |F - F_inproc| "
-        f"/ max |F_inproc| over h > {FORCE_SCALE_MIN_H_UM} um.\n\n{engine_table}\n")
-    print(f"\nwritten {args.results} and {figure_path}")
+    parser.add_argument("--out", default="/tmp/speed_accuracy")
+    parser.add_argument("--quick", action="store_true", help="3 rotations instead of 12")
+    args = parser.parse_args()
+    out = Path(args.out)
+    rotations = (0.0, 30.0, 60.0) if args.quick else tuple(15.0 * k for k in range(12))
+    lines = ["# Speed against accuracy: the Fig. 5 study and the engine modes", "",
+             "- command: `.venv/bin/python benchmarks/speed_accuracy.py"
+             f"{' --quick' if args.quick else ''}`",
+             f"- date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
+             f"- machine before: {machine()}", ""]
+    part_study(out, rotations, lines)
+    part_crop(out, lines)
+    part_engines(out, lines)
+    part_pair_styles(out, lines)
+    lines += [f"- machine after: {machine()}"]
+    RESULTS.write_text("\n".join(lines) + "\n")
+    print(f"wrote {RESULTS}")
 
 
 if __name__ == "__main__":

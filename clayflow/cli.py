@@ -433,10 +433,11 @@ def cmd_reproduce(args):
 
     approach, shear = quick_protocols() if args.quick else (None, None)
     summary = reproduce(Path(args.out), approach=approach, shear=shear, jobs=args.jobs,
-                        with_shear=not args.no_shear, overwrite=args.overwrite)
+                        with_shear=not args.no_shear, with_methods=not args.no_methods,
+                        paper=args.paper_settings, overwrite=args.overwrite)
     for name, across in summary["approach"]["arrangements"].items():
         z, a = across["zero_force_separation_um"], across["peak_attraction_nN"]
-        print(f"{name:10s} zero-force h {z['mean']:.5f} um (spread {z['spread']:.2e}), "
+        print(f"{name:12s} zero-force h {z['mean']:.5f} um (spread {z['spread']:.2e}), "
               f"peak attraction {a['mean']:.4g} nN (spread {a['spread']:.3g}, CV {a['cv']:.3f})")
     for name, verdict in summary["approach"]["verdicts"].items():
         print(f"{name}: {verdict['text']}")
@@ -445,6 +446,14 @@ def cmd_reproduce(args):
             print(f"shear, {name}: mu_p = {e['mu_p']:.4f} +- {e['mu_p_std_error']:.4f}, "
                   f"strength at zero load {e['intercept_nN']:.4g} nN")
         print(summary["shear"]["text"])
+    if "methods" in summary:
+        best = summary["methods"]["tradeoff"]["cheapest_within_tolerance"]
+        if best:
+            print(f"tradeoff: cheapest within {summary['methods']['tradeoff']['tolerance']:g}: "
+                  f"{best['label']} ({best['wall_s']:.2f} s)")
+        for k, m in summary["methods"]["stability"]["timestep"].items():
+            print(f"stability: contact stiffness {k} nN/um fails between {m['largest_stable']:.3g} "
+                  f"and {m['smallest_failing']:.3g} of the predicted critical timestep")
     print(f"report: {Path(args.out) / 'report.md'}  ({summary['wall_time_s']:.0f} s)")
 
 
@@ -576,7 +585,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/reproduce")
     p.add_argument("--quick", action="store_true", help="small platelets (about 1 min)")
     p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
-    p.add_argument("--no-shear", action="store_true", help="approach part only")
+    p.add_argument("--no-shear", action="store_true", help="without the shear part")
+    p.add_argument("--no-methods", action="store_true",
+                   help="without the tradeoff chart and the stability map")
+    p.add_argument("--paper-settings", action="store_true",
+                   help="the paper-faithful dynamic settings (20 000 steps of 1e-4 us, whole "
+                        "platelets) instead of the recommended plan")
     p.add_argument("--overwrite", action="store_true")
     p.set_defaults(func=cmd_reproduce)
     return parser

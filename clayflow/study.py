@@ -1,14 +1,22 @@
-"""The paper study (``clayflow reproduce``): Fig. 5 (approach) and Fig. 6b/8 (shear, friction).
+"""The paper study (``clayflow reproduce``): Fig. 5 (approach), Fig. 6b/8 (shear, friction),
+and the methods behind them (speed against accuracy, where methods fail).
 
 Approach: the same scene with the regular lattice (jitter 0), the paper's jitter (0.4) and, as
-an extension, a stronger jitter (0.8), 12 rotations each. The paper's finding is reproduced
-when the jittered curves collapse: spreads of zero-force separation and peak attraction across
-rotations at least 2x smaller than the lattice's. Why 0.8: the residual lattice order after
-uniform jitter j is sinc(G_u j l/2) sinc(G_v j l/2) per platelet (about 0.7 at 0.4, 0.13 at
-0.8); see benchmarks/results/jitter_sweep.md.
+extensions, a stronger jitter (0.8) and Poisson disks (no lattice order at the same density),
+12 rotations each. The paper's finding is reproduced when the jittered curves collapse:
+spreads of zero-force separation and peak attraction across rotations at least 2x smaller than
+the lattice's. Why 0.8: the residual lattice order after uniform jitter j is
+sinc(G_u j l/2) sinc(G_v j l/2) per platelet (about 0.7 at 0.4, 0.13 at 0.8); see
+benchmarks/results/jitter_sweep.md.
 
 Shear: envelopes with no tangential law (jittered and lattice) and with an unlimited linear
 spring (Fig. 6b); then the sphere mu_s that gives mu_p = 0.2 (Fig. 8b, 8c).
+
+Methods: a compact tradeoff chart (error against cost of the approach's method choices) and
+the stability map (:mod:`clayflow.tradeoff`). The runs use the recommended settings (each
+protocol's plan: static scans, cropped fixed platelets, timesteps from the stiffest mode);
+``paper_settings`` restores the paper-faithful dynamic ones (20 000 steps of 1e-4 us, whole
+platelets).
 
 Independent runs go to a pool of worker processes (``jobs``, default 2 on this 2-core
 machine); each run keeps its own run folder under ``out_dir``.
@@ -41,13 +49,36 @@ SPRING_KT = 1.0  # nN/um: the unlimited spring of Fig. 6b (mu_p grows with k_t, 
 COULOMB_KT = DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM  # "suitably high" for Fig. 8
 
 
-def arrangement_protocols(base, jitters=(0.0, PAPER_JITTER, STRONG_JITTER)) -> dict:
-    """One protocol per jitter, named 'lattice' (jitter 0) or 'jitter-<j>'."""
-    out = {}
-    for j in jitters:
-        name = "lattice" if j == 0 else f"jitter-{j:g}"
-        out[name] = replace(base, big=replace(base.big, jitter=j), small=replace(base.small, jitter=j))
-    return out
+#: (name, arrangement, jitter) of the Fig. 5 panels
+ARRANGEMENTS = (("lattice", "jitter", 0.0), (f"jitter-{PAPER_JITTER:g}", "jitter", PAPER_JITTER),
+                (f"jitter-{STRONG_JITTER:g}", "jitter", STRONG_JITTER),
+                ("poisson-disk", "poisson-disk", PAPER_JITTER))
+#: the compact tradeoff of the report: the reference is a dense static scan, the quasi-static
+#: limit of a case without registry (jitter 0.8, 30 deg: docs/speed.md)
+TRADEOFF_REFERENCE = {"method": "static", "scan_points": 400, "crop": False}
+TRADEOFF_SETTINGS = [{"method": "static"}, {"method": "static", "scan_points": 40},
+                     {"method": "static", "scan_points": 160}, {"method": "static", "crop": False},
+                     {"method": "static", "table_points": 1000}, {"method": "dynamic"},
+                     {"method": "dynamic", "velocity_factor": 0.5},
+                     {"method": "dynamic", "velocity_factor": 2.0},
+                     {"method": "dynamic", "crop": False}]
+
+
+def arrangement_protocols(base, arrangements=ARRANGEMENTS) -> dict:
+    """One protocol per arrangement, by name ('lattice', 'jitter-0.4', ...)."""
+    return {name: replace(base, big=replace(base.big, arrangement=kind, jitter=j),
+                          small=replace(base.small, arrangement=kind, jitter=j))
+            for name, kind, j in arrangements}
+
+
+def paper_settings(protocol):
+    """The paper-faithful dynamic settings of the first study: a 20 000-step drive of 1e-4 us
+    with whole platelets (approach), 3000 + 20 000 steps (shear)."""
+    if isinstance(protocol, ApproachProtocol):
+        return replace(protocol, method="dynamic", crop=False, timestep_us=1e-4, n_steps=20000,
+                       sample_every=100, dump_every=400)
+    return replace(protocol, crop=False, timestep_us=1e-4, settle_steps=3000, shear_steps=20000,
+                   sample_every=100)
 
 
 def quick_protocols() -> tuple[ApproachProtocol, ShearProtocol]:
@@ -78,18 +109,40 @@ def _job(kind: str, protocol, run_dir: Path, overwrite: bool, prefix: str):
     if kind == "calibrate":
         return calibrate_friction(protocol, TARGET_MU_P, run_dir, bracket=(0.1, 0.3),
                                   progress=say)
+    if kind == "tradeoff":
+        from .tradeoff.charts import tradeoff_chart
+
+        return tradeoff_chart(protocol, run_dir, TRADEOFF_SETTINGS, TRADEOFF_REFERENCE, progress=say)
+    if kind == "stability":
+        from .tradeoff.charts import stability_map
+        from .tradeoff.stability import small_load_scene, small_strain_scene
+
+        return stability_map(small_load_scene(), small_strain_scene(), run_dir,
+                             velocity_factors=(1.0, 4.0, 16.0), step_factors=(0.25, 1.0),
+                             progress=say)
     return protocol.run(run_dir, overwrite=overwrite, progress=say).analysis
 
 
 def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearProtocol | None = None,
-              jitters=(0.0, PAPER_JITTER, STRONG_JITTER), with_shear: bool = True,
-              jobs: int = 2, overwrite: bool = False) -> dict:
-    """Run the whole study into ``out_dir`` and write its summary, figures and report."""
+              arrangements=ARRANGEMENTS, with_shear: bool = True, with_methods: bool = True,
+              paper: bool = False, jobs: int = 2, overwrite: bool = False) -> dict:
+    """Run the whole study into ``out_dir`` and write its summary, figures and report.
+
+    ``paper``: the paper-faithful dynamic settings (:func:`paper_settings`) instead of each
+    protocol's recommended plan.
+    """
     out_dir = Path(out_dir)
-    arrangements = arrangement_protocols(approach or ApproachProtocol(), jitters)
-    tasks = {f"approach/{n}": ("approach", p) for n, p in arrangements.items()}
+    base = approach or ApproachProtocol()
+    panels = arrangement_protocols(paper_settings(base) if paper else base, arrangements)
+    tasks = {f"approach/{n}": ("approach", p) for n, p in panels.items()}
+    if with_methods:
+        cheap = replace(base, big=replace(base.big, jitter=STRONG_JITTER),
+                        small=replace(base.small, jitter=STRONG_JITTER), rotations_deg=(30.0,))
+        tasks.update({"methods/tradeoff": ("tradeoff", cheap),
+                      "methods/stability": ("stability", None)})
     if with_shear:
         shear = shear or ShearProtocol()
+        shear = paper_settings(shear) if paper else shear
         lattice = replace(shear, big=replace(shear.big, jitter=0.0), small=replace(shear.small, jitter=0.0))
         tasks.update({
             "shear/none": ("shear", shear),
@@ -99,7 +152,7 @@ def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearPro
                                    replace(shear, tangential=TangentialLaw("coulomb", COULOMB_KT, 0.2))),
         })
     for kind, protocol in tasks.values():
-        if kind != "calibrate":
+        if kind in ("approach", "shear"):
             protocol.check()  # everything validated before anything starts
     started = time.perf_counter()
     with ProcessPoolExecutor(max_workers=max(1, jobs),
@@ -109,13 +162,18 @@ def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearPro
         futures = {name: pool.submit(_job, *tasks[name], out_dir / name, overwrite, f"[{name}]")
                    for name in order}
         results = {name: future.result() for name, future in futures.items()}
-    summary = {"wall_time_s": time.perf_counter() - started, "jobs": jobs}
-    summary["approach"] = _approach_part(out_dir, {n: results[f"approach/{n}"] for n in arrangements},
-                                         arrangements)
+    summary = {"wall_time_s": time.perf_counter() - started, "jobs": jobs,
+               "settings": "paper-faithful dynamic" if paper else "recommended (each protocol's plan)"}
+    summary["approach"] = _approach_part(out_dir, {n: results[f"approach/{n}"] for n in panels},
+                                         panels)
     if with_shear:
         summary["shear"] = _shear_part(out_dir, results, shear)
-    lines = [f"# clayflow reproduce ({summary['wall_time_s']:.0f} s, {jobs} worker processes)", ""]
-    for part in ("approach", "shear"):
+    if with_methods:
+        summary["methods"] = _methods_part(out_dir, results["methods/tradeoff"],
+                                           results["methods/stability"])
+    lines = [f"# clayflow reproduce ({summary['wall_time_s']:.0f} s, {jobs} worker processes, "
+             f"{summary['settings']} settings)", ""]
+    for part in ("approach", "shear", "methods"):
         if part in summary:
             lines += ["#" + line if line.startswith("# ") else line
                       for line in summary[part].pop("report_lines")] + [""]
@@ -125,7 +183,7 @@ def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearPro
 
 
 def _approach_part(out_dir: Path, analyses: dict, protocols: dict) -> dict:
-    figure = approach_figure({_title(protocols[n].small.jitter): a.curves for n, a in analyses.items()},
+    figure = approach_figure({_title(protocols[n].small): a.curves for n, a in analyses.items()},
                              out_dir / "figures" / "fig5.png")
     verdicts = {n: compare(analyses["lattice"], analyses[n]) for n in analyses if n != "lattice"}
     for a in analyses.values():
@@ -161,10 +219,41 @@ def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol) -> dict:
             "report_lines": lines}
 
 
-def _title(jitter: float) -> str:
-    if jitter == 0:
+def _methods_part(out_dir: Path, tradeoff: dict, stability: dict) -> dict:
+    """Report lines of the compact tradeoff chart and the stability map."""
+    from .report import figure_links
+
+    best = tradeoff["cheapest_within_tolerance"]
+    ref = tradeoff["reference"]
+    lines = ["# Methods: speed against accuracy, where methods fail", "",
+             f"Tradeoff (default scene, jitter 0.8, 30 deg; reference `{ref['label']}`, "
+             f"{ref['wall_s']:.2f} s): Pareto front "
+             f"{', '.join(f'`{x}`' for x in tradeoff['pareto_front'])}; "
+             + (f"cheapest within {tradeoff['tolerance']:g}: `{best['label']}` ({best['wall_s']:.2f} s, "
+                f"error {best['curve_error']:.3g})." if best else "no setting within the tolerance."),
+             "", "| setting | wall (s) | error | flags |", "|---|---|---|---|"]
+    lines += [f"| `{p['label']}` | {p['wall_s']:.2f} | {p['curve_error']:.3g} | "
+              f"{p['flags'] or p['failed'] or '-'} |" for p in tradeoff["points"]]
+    lines += ["", "Stability (small scenes): load-controlled approaches fail at these fractions of the "
+              "predicted critical timestep:", "",
+              "| contact stiffness (nN/um) | predicted critical dt (us) | largest stable | "
+              "smallest failing |", "|---|---|---|---|"]
+    lines += [f"| {k} | {m['predicted_critical_us']:.3g} | {m['largest_stable']:.3g} | "
+              f"{m['smallest_failing']:.3g} |" for k, m in stability["timestep"].items()]
+    figures = [out_dir / "methods" / "tradeoff" / "tradeoff.png",
+               out_dir / "methods" / "stability" / "timestep_map.png",
+               out_dir / "methods" / "stability" / "drive_map.png"]
+    lines += [""] + figure_links(out_dir, figures)
+    return {"tradeoff": {k: v for k, v in tradeoff.items() if k != "points"},
+            "stability": stability, "report_lines": lines}
+
+
+def _title(spec) -> str:
+    if spec.arrangement == "poisson-disk":
+        return "Poisson disks (no lattice)"
+    if spec.jitter == 0:
         return "regular lattice (jitter 0)"
-    return f"jitter {jitter:g}" + (" (paper)" if jitter == PAPER_JITTER else "")
+    return f"jitter {spec.jitter:g}" + (" (paper)" if spec.jitter == PAPER_JITTER else "")
 
 
 def compare(lattice: ApproachAnalysis, jittered: ApproachAnalysis) -> dict:

@@ -175,8 +175,18 @@ def test_edge_scenes_keep_their_constraints(small_protocol, tmp_path, interactio
 
 
 def test_continuum_groups_of_edge_scenes_count_every_interacting_row(small_protocol):
+    from clayflow.geometry import build_platelet
+
     for interaction in ("edge-face", "edge-edge"):
-        groups = continuum_groups(small_protocol(interaction=interaction, rotations=(0.0,)))
-        rim = [g for g in groups if g.height_um == 0.0]
+        protocol = small_protocol(interaction=interaction, rotations=(0.0,))
+        groups = continuum_groups(protocol)
+        half_row = 0.5 * protocol.small.spacing_um * math.sqrt(3) / 2
+        rim = [g for g in groups if abs(g.height_um) < half_row]
         assert rim and all(g.count > 0 for g in groups)
         assert {g.pair for g in rim} == ({"edge-face"} if interaction == "edge-face" else {"edge-edge"})
+    # edge-face: every driven sphere within reach of the face (heights binned by 2 nm) is in
+    # exactly one group
+    small = build_platelet(protocol.small)
+    binned = np.round((small.uv[:, 1] - small.site_uv[:, 1].min()) / 2e-3) * 2e-3
+    groups = continuum_groups(small_protocol(interaction="edge-face", rotations=(0.0,)))
+    assert sum(g.count for g in groups) == (binned < protocol.max_cutoff_um).sum()

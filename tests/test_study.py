@@ -9,17 +9,20 @@ from clayflow.study import arrangement_protocols, quick_protocols, reproduce
 pytestmark = pytest.mark.lammps
 
 
-def test_arrangements_differ_only_in_jitter(small_protocol):
-    arrangements = arrangement_protocols(small_protocol(), jitters=(0.0, 0.4, 0.8))
-    assert list(arrangements) == ["lattice", "jitter-0.4", "jitter-0.8"]
-    assert [p.small.jitter for p in arrangements.values()] == [0.0, 0.4, 0.8]
+def test_arrangements_differ_only_in_arrangement(small_protocol):
+    arrangements = arrangement_protocols(small_protocol())
+    assert list(arrangements) == ["lattice", "jitter-0.4", "jitter-0.8", "poisson-disk"]
+    assert [p.small.jitter for p in arrangements.values()] == [0.0, 0.4, 0.8, 0.4]
+    assert [p.small.arrangement for p in arrangements.values()][-1] == "poisson-disk"
     assert len({(p.small.seed, p.big.seed, p.n_steps) for p in arrangements.values()}) == 1
 
 
 def test_reproduce_runs_approach_and_shear_in_worker_processes(small_protocol, tmp_path):
     _, shear = quick_protocols()
     summary = reproduce(tmp_path / "study", approach=small_protocol(rotations=(0.0, 30.0, 60.0)),
-                        shear=shear, jitters=(0.0, 0.8), jobs=2)
+                        shear=shear, arrangements=(("lattice", "jitter", 0.0),
+                                                   ("jitter-0.8", "jitter", 0.8)),
+                        with_methods=False, jobs=2)
     verdict = summary["approach"]["verdicts"]["jitter-0.8"]
     ratios = verdict["spread_ratio_lattice_over_jittered"]
     assert verdict["reproduced"] == all(r is not None and r > 2.0 for r in ratios.values())

@@ -89,11 +89,12 @@ def continuum_groups(base) -> list[Group]:
         return [Group(small.n_spheres - n_edge, 0.0, "face-face", "sheet", n_big),
                 Group(n_edge, 0.0, "edge-face", "sheet", n_big)]
     if base.interaction == "edge-face":
-        heights = small.site_uv[:, 1] - small.site_uv[:, 1].min()
+        heights = small.uv[:, 1] - small.site_uv[:, 1].min()  # the spheres, jitter included
         return [Group(float(count), z, pair_of[edge], "sheet", n_big)
                 for (z, edge), count in _rows(heights, small.is_edge, base.max_cutoff_um).items()]
     turned_big = build_platelet(replace(base.big, rotation_deg=FLAT_EDGE_TURN_DEG))
     turned_small = build_platelet(replace(base.small, rotation_deg=FLAT_EDGE_TURN_DEG))
+    # rows of lattice sites (an approximation for jittered rows; the refinement corrects it)
     depth = turned_big.site_uv[:, 0].max() - turned_big.site_uv[:, 0]
     height = turned_small.site_uv[:, 0] - turned_small.site_uv[:, 0].min()
     fixed_rows = _rows(depth, turned_big.is_edge, base.max_cutoff_um)
@@ -165,6 +166,8 @@ def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0
                                progress=lambda line: None, figures=False)
         except LawError as exc:
             if not result.iterations:
+                result.message = f"the continuum first guess cannot be tabulated ({exc})"
+                _save(result, out_dir)
                 raise CalibrationError(f"the continuum first guess for this target cannot be "
                                        f"tabulated ({exc}): the target has features too sharp "
                                        "for a sphere law; smooth it") from None
@@ -256,8 +259,7 @@ def _measure(k: int, h, mean, spread, target: PlateletTarget, run_dir) -> dict:
     wanted = target.force(h)
     scale = max(float(np.abs(wanted[beyond]).max()), 1e-300)
     err = np.abs(mean - wanted)[beyond] / scale
-    dense = np.linspace(h.max(), h.min(), 4000)
-    got, want = curve_metrics(h, mean), curve_metrics(dense, target.force(dense))
+    got, want = curve_metrics(h, mean), curve_metrics(h, wanted)  # both at the scan points
     return {"iteration": k, "error_max": float(err.max()), "error_rms": float(np.sqrt((err ** 2).mean())),
             "spread": float(spread[beyond].max() / scale),
             "zero_force_um": got["zero_force_separation_um"],

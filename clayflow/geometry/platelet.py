@@ -14,9 +14,10 @@ the closest a single spacing with straight rims allows; see ``docs/geometry.md``
 Arrangements: ``jitter`` moves each lattice sphere by a uniform random offset inside a square
 of side j*l in the platelet plane (paper j = 0.4; j = 0 is the regular lattice), from a seeded
 generator: the same spec gives the same platelet. ``poisson-disk`` keeps the rim row of the
-lattice (jittered the same way) and places the face spheres, as many as the lattice has, by
-random sequential addition with no two closer than 0.6 l: the same density with no residual
-lattice order (``clayflow.geometry.order``). All lengths are in um, masses in pg, densities
+lattice, jittered along the rim only (a straight edge: jitter across it would smear every edge
+interaction over j l), and places the face spheres, as many as the lattice has, by random
+sequential addition with no two closer than 0.6 l: the same density with no residual lattice
+order (``clayflow.geometry.order``). All lengths are in um, masses in pg, densities
 in pg/um^3.
 """
 
@@ -183,7 +184,10 @@ def _layout(spec: PlateletSpec):
     # rim spheres: the outermost row, within half a row spacing of the boundary
     rim_band = spec.spacing_um * math.sqrt(3.0) / 4.0
     is_edge = depth < rim_band
-    uv = sites + jitter_offsets(sites.shape[0], spec.jitter * spec.spacing_um, spec.seed)
+    offsets = jitter_offsets(sites.shape[0], spec.jitter * spec.spacing_um, spec.seed)
+    if spec.arrangement == "poisson-disk":
+        offsets = _along_rim(sites, offsets, circumradius)
+    uv = sites + offsets
     if spec.arrangement == "poisson-disk":
         sites = sites.copy()
         half = circumradius
@@ -196,6 +200,15 @@ def _layout(spec: PlateletSpec):
         uv[~is_edge] = face
         sites[~is_edge] = face  # no lattice sites on the face: the spheres are where they are
     return _frozen(uv), _frozen(sites), _frozen(is_edge)
+
+
+def _along_rim(sites: np.ndarray, offsets: np.ndarray, circumradius: float) -> np.ndarray:
+    """Offsets projected on the direction of the hexagon edge nearest to each site."""
+    angles = np.deg2rad(30.0 + 60.0 * np.arange(6))
+    normals = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    nearest = normals[np.argmax(sites @ normals.T, axis=1)]
+    tangents = np.stack([-nearest[:, 1], nearest[:, 0]], axis=1)
+    return tangents * (offsets * tangents).sum(axis=1, keepdims=True)
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
