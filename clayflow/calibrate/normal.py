@@ -46,6 +46,8 @@ SCAN_POINTS = 120
 IMPROVEMENT = 0.9
 #: the target is smoothed over this many law-grid cells (a kink would make the law jump)
 TARGET_SMOOTHING_CELLS = 0.5
+#: penalties tried, in order, on a refinement's correction until the law tabulates
+CORRECTION_SMOOTHING = (1e-6, 1e-4, 1e-3, 1e-2)
 
 
 @dataclass
@@ -94,24 +96,26 @@ def continuum_groups(base) -> list[Group]:
                 for (z, edge), count in _rows(heights, small.is_edge, base.max_cutoff_um).items()]
     turned_big = build_platelet(replace(base.big, rotation_deg=FLAT_EDGE_TURN_DEG))
     turned_small = build_platelet(replace(base.small, rotation_deg=FLAT_EDGE_TURN_DEG))
-    # rows of lattice sites (an approximation for jittered rows; the refinement corrects it)
+    # rows parallel to the facing rims, binned by distance from them; for the fixed platelet a
+    # bin's line density is its count over the hexagon's chord there (s + 2 d / sqrt(3) from a
+    # flat edge of side s): 1 / l for a lattice row, and right for Poisson-disk faces too
     depth = turned_big.site_uv[:, 0].max() - turned_big.site_uv[:, 0]
     height = turned_small.site_uv[:, 0] - turned_small.site_uv[:, 0].min()
+    side = base.big.diameter_um / 2 + base.big.rim_offset
     fixed_rows = _rows(depth, turned_big.is_edge, base.max_cutoff_um)
     driven_rows = _rows(height, turned_small.is_edge, base.max_cutoff_um)
     spacing = base.big.spacing_um
     cross = math.sin(math.radians(base.rotations_deg[0]))
     groups = []
     for (zf, edge_f), count_f in fixed_rows.items():
-        if zf > 0 and edge_f:
-            continue  # the ends of inner fixed rows: counted with their row below
+        density = count_f / (side + 2 * zf / math.sqrt(3))
         for (zd, edge_d), count_d in driven_rows.items():
             pair = {(True, True): "edge-edge", (False, False): "face-face"}.get(
-                (edge_d, zf == 0), "edge-face")
+                (edge_d, edge_f), "edge-face")
             if abs(cross) < 1e-12:
-                groups.append(Group(float(count_d), zd + zf, pair, "row", 1.0 / spacing))
+                groups.append(Group(float(count_d), zd + zf, pair, "row", density))
             elif zd == 0 and zf == 0:
-                groups.append(Group(1.0, 0.0, pair, "cross", 1.0 / (spacing * spacing * abs(cross))))
+                groups.append(Group(1.0, 0.0, pair, "cross", density / (spacing * abs(cross))))
     return groups
 
 
@@ -199,7 +203,7 @@ def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0
             break
         previous = record["error_max"]
         residual = _smooth_residual(h, target.force(h) - mean, h_grid)
-        force = force + step * invert(groups, "calibrated", residual, h_grid, thickness, grid)
+        force = _corrected(force, step, groups, residual, h_grid, thickness, grid, base.table_points)
     best = result.best
     result.law_csv = str(out_dir / "law.csv")
     Path(result.law_csv).write_text(Path(best["law_csv"]).read_text())
@@ -207,19 +211,37 @@ def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0
                 header=f"calibrated sphere law ({', '.join(pairs)}) for {target.source}")
     _save(result, out_dir)
     if not result.converged:
-        limit = ("the spread across rotations and offsets" if best["spread"] > 0.5 * best["error_max"]
-                 else "what the sphere law can resolve" if "tabulated" in result.message
+        limit = ("what a sphere law can resolve" if "tabulated" in result.message
+                 else "the spread across rotations and offsets" if best["spread"] > 0.5 * best["error_max"]
                  else "the continuum inverse")
         result.message = (f"{result.message or 'iterations used up'}: best error {best['error_max']:.3g} "
                           f"(iteration {best['iteration']}) > {tolerance:g}, limited by {limit} "
                           f"(spread {best['spread']:.3g})")
-        if limit.startswith("the spread"):
+        if limit.startswith(("the spread", "what")):
             result.message += ("; the target is out of reach with this sphere density and "
                                "arrangement: use a finer spacing or an arrangement without "
                                "lattice order (jitter 0.8, poisson-disk)")
         _save(result, out_dir)
         raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
     return result
+
+
+def _corrected(force, step, groups, residual, h_grid, thickness, grid, table_points):
+    """The law plus the inverse of the residual, smoothed more and more until it tabulates
+    within the table check (a rough correction would stop the next run); unchanged law plus
+    the least smooth correction if none does (the next run then reports why)."""
+    from ..laws.tables import check_table
+
+    for smoothing in CORRECTION_SMOOTHING:
+        candidate = force + step * invert(groups, "calibrated", residual, h_grid, thickness, grid,
+                                          smoothing=smoothing)
+        law = tabulated(grid, candidate, source="candidate")
+        try:
+            check_table(law, tabulate(law, 0.5 * thickness, table_points))
+            return candidate
+        except LawError:
+            continue
+    return candidate
 
 
 def _scan_separations(target: PlateletTarget, end_um: float) -> np.ndarray:
@@ -231,11 +253,16 @@ def _scan_separations(target: PlateletTarget, end_um: float) -> np.ndarray:
 
 
 def _smooth_residual(h: np.ndarray, residual: np.ndarray, h_grid: np.ndarray) -> np.ndarray:
-    """The residual at the scan points, interpolated onto the law grid and smoothed over the
-    typical scan spacing: a piecewise-linear residual would put jumps into the law."""
+    """The residual at the scan points, interpolated onto the law grid, tapered to zero over
+    the last 5 % before the end of the scanned range (the law must vanish smoothly at its
+    cutoff) and smoothed over the typical scan spacing (a piecewise-linear residual would put
+    jumps into the law)."""
     order = np.argsort(h)
     on_grid = np.interp(h_grid, h[order], residual[order], left=0.0, right=0.0)
-    sigma = float(np.median(np.diff(h[order])))
+    top, span = float(h.max()), float(np.ptp(h))
+    taper = np.clip((top - h_grid) / (0.05 * span), 0.0, 1.0)
+    on_grid *= taper * taper * (3 - 2 * taper)
+    sigma = max(float(np.median(np.diff(h[order]))), 0.01 * float(np.ptp(h)))
     step = float(h_grid[1] - h_grid[0])
     half = max(int(round(3 * sigma / step)), 1)
     x = np.arange(-half, half + 1) * step
