@@ -56,6 +56,10 @@ def _add_geometry_args(p):
     p.add_argument("--jitter", type=float, default=_default(PlateletSpec, "jitter"),
                    help="jitter as a fraction of the spacing, in [0, 1] (paper 0.4)")
     p.add_argument("--lattice", action="store_true", help="regular lattice (same as --jitter 0)")
+    p.add_argument("--arrangement", choices=("jitter", "poisson-disk"),
+                   default=_default(PlateletSpec, "arrangement"),
+                   help="jitter: the lattice with uniform jitter (paper); poisson-disk: face "
+                        "spheres placed at random (no lattice order, same density), straight rims")
 
 
 def _add_law_args(p, pairs: bool = True):
@@ -108,7 +112,7 @@ def _platelets(args):
     from .geometry import PlateletSpec
 
     common = dict(thickness_um=args.thickness, spacing_um=args.spacing,
-                  jitter=0.0 if args.lattice else args.jitter)
+                  jitter=0.0 if args.lattice else args.jitter, arrangement=args.arrangement)
     return (PlateletSpec(diameter_um=args.big_diameter, seed=args.big_seed, **common),
             PlateletSpec(diameter_um=args.small_diameter, seed=args.small_seed, **common))
 
@@ -225,7 +229,7 @@ def cmd_platelet(args):
 
     spec = PlateletSpec(diameter_um=args.diameter, thickness_um=args.thickness,
                         spacing_um=args.spacing, jitter=0.0 if args.lattice else args.jitter,
-                        seed=args.seed, rotation_deg=args.rotation)
+                        arrangement=args.arrangement, seed=args.seed, rotation_deg=args.rotation)
     platelet = build_platelet(spec)
     path = write_single_platelet(platelet, args.out)
     print(f"{path}: {platelet.n_spheres} spheres ({platelet.n_edge} edge, type 2), "

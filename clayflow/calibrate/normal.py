@@ -202,7 +202,7 @@ def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0
             result.message = "the error stopped improving"
             break
         previous = record["error_max"]
-        residual = _smooth_residual(h, target.force(h) - mean, h_grid)
+        residual = _smooth_residual(h, target.force(h) - mean, h_grid, target.zero_force_um())
         force = _corrected(force, step, groups, residual, h_grid, thickness, grid, base.table_points)
     best = result.best
     result.law_csv = str(out_dir / "law.csv")
@@ -252,15 +252,19 @@ def _scan_separations(target: PlateletTarget, end_um: float) -> np.ndarray:
     return scan_separations(h, target.force(h), target.range_um, end_um, SCAN_POINTS)
 
 
-def _smooth_residual(h: np.ndarray, residual: np.ndarray, h_grid: np.ndarray) -> np.ndarray:
+def _smooth_residual(h: np.ndarray, residual: np.ndarray, h_grid: np.ndarray,
+                     zero_um: float) -> np.ndarray:
     """The residual at the scan points, interpolated onto the law grid, tapered to zero over
     the last 5 % before the end of the scanned range (the law must vanish smoothly at its
-    cutoff) and smoothed over the typical scan spacing (a piecewise-linear residual would put
-    jumps into the law)."""
+    cutoff) and inside the target's zero-force separation (the contact branch, where the error
+    is not measured: a steep residual there would reshape the whole law), then smoothed over
+    the typical scan spacing (a piecewise-linear residual would put jumps into the law)."""
     order = np.argsort(h)
     on_grid = np.interp(h_grid, h[order], residual[order], left=0.0, right=0.0)
     top, span = float(h.max()), float(np.ptp(h))
     taper = np.clip((top - h_grid) / (0.05 * span), 0.0, 1.0)
+    if math.isfinite(zero_um):
+        taper *= np.clip((h_grid - zero_um) / (0.05 * span) + 1.0, 0.0, 1.0)
     on_grid *= taper * taper * (3 - 2 * taper)
     sigma = max(float(np.median(np.diff(h[order]))), 0.01 * float(np.ptp(h)))
     step = float(h_grid[1] - h_grid[0])
