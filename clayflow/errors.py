@@ -71,6 +71,11 @@ class AnalysisError(ClayflowError, OSError):
     """Raw outputs of a run are missing or unreadable."""
 
 
+class PluginBuildError(ClayflowError, RuntimeError):
+    """The clayflow/table pair-style plugin cannot be built here (no compiler, no headers, a
+    compile error); ``str(exc)`` is one line saying why."""
+
+
 class CalibrationError(ClayflowError, RuntimeError):
     """A calibration cannot reach its target: not bracketed, not converged, or unreachable.
 

@@ -2,14 +2,17 @@
 
 Three steps, as for any file-based calculator: a deck is written elsewhere (``clayflow.deck``);
 here it is executed, in-process (``run_deck``) or as ``lmp`` / ``mpirun`` (``run_lmp``); the
-results are read by ``clayflow.analysis`` from the files LAMMPS wrote.
+results are read by ``clayflow.analysis`` from the files LAMMPS wrote. ``plugin`` compiles,
+caches and installs the clayflow/table pair style (it imports no ``lammps`` either).
 """
 
 from .external import lmp_executable, run_lmp
 from .failures import translate_error
 from .inprocess import Progress, logical_lines, run_deck
 from .pair_write import pair_write_forces
+from .plugin import PAIR_STYLE, available_plugin, build_plugin, install_plugin
 from .session import new_lammps, preload_mpi
 
-__all__ = ["Progress", "lmp_executable", "logical_lines", "new_lammps", "pair_write_forces",
-           "preload_mpi", "run_deck", "run_lmp", "translate_error"]
+__all__ = ["PAIR_STYLE", "Progress", "available_plugin", "build_plugin", "install_plugin",
+           "lmp_executable", "logical_lines", "new_lammps", "pair_write_forces", "preload_mpi",
+           "run_deck", "run_lmp", "translate_error"]
