@@ -152,20 +152,30 @@ def _approach(args):
 
 def _add_tangential_args(p):
     from .laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TANGENTIAL_KINDS
+    from .protocols.backend import BACKENDS
 
     p.add_argument("--tangential", choices=TANGENTIAL_KINDS, default="none",
                    help="sphere tangential law: none, spring (no limit) or coulomb (mu_s limit)")
     p.add_argument("--kt", type=float, default=DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM,
                    help="tangential stiffness, nN/um")
     p.add_argument("--mu-s", type=float, default=0.18, help="sphere friction coefficient (coulomb)")
+    p.add_argument("--fs0", type=float, default=0.0,
+                   help="offset F_s0 of the Coulomb limit F_s0 + mu_s F_N, nN (coulomb; needs the "
+                        "plugin backend)")
+    p.add_argument("--tangential-backend", choices=BACKENDS, default="auto",
+                   help="auto: the clayflow/table plugin wherever granular is not the paper's law "
+                        "exactly (recorded with the reason); granular: table + pair granular; "
+                        "plugin: the paper's law over the whole range")
 
 
 def _tangential(args):
     from .laws import TangentialLaw
 
     if args.tangential == "none":
-        return TangentialLaw()
-    return TangentialLaw(args.tangential, args.kt, args.mu_s if args.tangential == "coulomb" else 0.0)
+        return TangentialLaw(offset_nN=args.fs0)  # an offset without coulomb is refused there
+    coulomb = args.tangential == "coulomb"
+    return TangentialLaw(args.tangential, args.kt, args.mu_s if coulomb else 0.0,
+                         offset_nN=args.fs0)
 
 
 def _add_shear_args(p):
@@ -193,7 +203,8 @@ def _shear(args):
     big, small = _platelets(args)
     return ShearProtocol(
         big=big, small=dataclasses.replace(small, rotation_deg=args.rotation), law=_law(args),
-        tangential=_tangential(args), loads_nN=args.loads, direction_deg=args.direction,
+        tangential=_tangential(args), tangential_backend=args.tangential_backend,
+        loads_nN=args.loads, direction_deg=args.direction,
         shear_travel_um=args.travel, shear_steps=args.steps, timestep_us=args.timestep)
 
 
@@ -265,6 +276,11 @@ def cmd_deck(args):
         protocol.write_deck(folder.deck)
     print(f"deck written to {folder.deck}: run it there with  lmp -in in.{protocol.kind}.lmp  "
           f"(outputs go to {folder.raw}); then  clayflow analyze {out}")
+    backend = getattr(protocol, "backend", None)
+    if backend is not None and backend.backend == "plugin":
+        print(f"tangential backend: the clayflow/table plugin, built for this LAMMPS, in "
+              f"{folder.deck / 'plugin'} (another LAMMPS: rebuild it with plugin/build.sh, then "
+              "add  -var plugin plugin/clayflow_table.so)")
 
 
 def cmd_shear(args):
@@ -302,8 +318,10 @@ def cmd_tangential_check(args):
     from .protocols.two_spheres import TwoSphereCheck
 
     check = TwoSphereCheck(law=_law(args), tangential=_tangential(args),
+                           tangential_backend=args.tangential_backend,
                            distances_um=args.distances or TwoSphereCheck().distances_um)
     results = check.run(Path(args.out))
+    print(f"backend: {check.backend.backend} ({check.backend.reason})")
     print("r (um)   F_N paper (nN)  F_s paper  F_s LAMMPS  (at the end of the slide)  max dev (nN)")
     for r in results.values():
         print(f"{r['distance_um']:.4f}  {r['paper_normal_force_nN']:+.4e}  "

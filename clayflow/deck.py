@@ -64,44 +64,91 @@ def _value(values: dict, key: str, template: str):
     return value
 
 
-def pair_values(laws: dict[str, SphereLaw], tangential: TangentialLaw, tables_dir: Path,
-                r_min_um: float, table_points: int, masses: dict[str, float] | None = None) -> dict:
-    """Write the tables and return the template values of the pair block.
+#: how a deck carries the pair laws: ``pair_style table`` (no tangential law), the granular
+#: mapping (table + granular), or the clayflow/table plugin (docs/tangential.md)
+PAIR_BACKENDS = ("table", "granular", "plugin")
 
-    Without a tangential law: ``pair_style table``, one table per distinct law. With one:
-    ``hybrid/overlay table granular``; each table holds its law minus the linear contact
-    spring, and granular ``hooke`` carries that spring, so the summed normal law is unchanged
-    and granular's Coulomb limit acts on the law's contact force. ``masses`` (group -> pg per
+
+def pair_values(laws: dict[str, SphereLaw], tangential: dict[str, TangentialLaw], backend: str,
+                tables_dir: Path, r_min_um: float, table_points: int,
+                masses: dict[str, float] | None = None, plugin_file: str | None = None) -> dict:
+    """Write the tables and return the template values of the pair block ``pair_<backend>``.
+
+    ``laws`` and ``tangential`` hold the normal and tangential law of each type pair.
+    ``table``: ``pair_style table``, one table per distinct law. ``plugin``: the same tables
+    in the clayflow/table style, with each pair's tangential law (``plugin_file``: the
+    library's name in ``deck/plugin/``). ``granular``: ``hybrid/overlay table granular``;
+    each pair with a tangential law has its law minus the linear contact spring in the table
+    and that spring as granular ``hooke``, so the summed normal law is unchanged and
+    granular's Coulomb limit acts on the law's contact force; ``masses`` (group -> pg per
     sphere) are re-set after the diameters change (LAMMPS ties mass to diameter and density).
     """
-    if tangential.active:
-        springs = {pair: contact_spring(law) for pair, law in laws.items()}
+    if backend not in PAIR_BACKENDS:
+        raise LawError(f"unknown pair backend {backend!r} (one of {', '.join(PAIR_BACKENDS)})")
+    active = {pair for pair, t in tangential.items() if t.active}
+    if backend == "table" and active:
+        raise LawError("pair_style table has no tangential law: use the granular or plugin backend")
+    if backend == "granular" and not active:
+        raise LawError("the granular mapping is for tangential laws: without one use pair_style table")
+    if backend == "plugin" and not plugin_file:
+        raise LawError("the plugin backend needs the plugin's file name in deck/plugin/")
+    if backend == "granular":
+        springs = {pair: contact_spring(laws[pair]) for pair in active}
         distances = {round(rc, 12) for _, rc in springs.values()}
-        if len(distances) != 1:
-            raise LawError("with a tangential law every type pair needs the same contact distance "
-                           f"(granular contact is set by sphere diameters); got {sorted(distances)} um")
+        if len(distances) > 1:
+            raise LawError("on the granular backend every type pair with a tangential law needs "
+                           "the same contact distance (granular contact is set by sphere "
+                           f"diameters); got {sorted(distances)} um")
     files: dict[int, str] = {}
     names = {}
-    for pair, law in table_laws(laws, tangential).items():
-        key = id(laws[pair])
+    carried = table_laws(laws, tangential, backend)
+    for pair, law in carried.items():
+        key = (id(laws[pair]), law.name)
         if key not in files:
             files[key] = f"{laws[pair].name}-{len(files) + 1}.table"
             write_table(tabulate(law, r_min_um, table_points), tables_dir / files[key],
                         header=f"law: {law.to_dict() if law.name != 'tabulated' else law.source}")
         names[pair] = files[key]
-    substyle = "table " if tangential.active else ""
+    substyle = "table " if backend == "granular" else ""
     coeffs = [f"pair_coeff      {ti} {tj} {substyle}${{deck}}/tables/{names[pair]} "
-              f"{TABLE_KEYWORD} {laws[pair].cutoff_um:.12g}" for pair, (ti, tj) in TYPE_PAIRS.items()]
-    values = {"pair_mode": "table", "table_points": table_points, "pair_coeffs": "\n".join(coeffs)}
-    if tangential.active:
-        granular = [f"pair_coeff      {ti} {tj} granular hooke {springs[pair][0]:.12g} 0.0 "
-                    f"tangential linear_history {tangential.stiffness_nN_per_um:.12g} 0.0 "
-                    f"{tangential.granular_mu:.12g}" for pair, (ti, tj) in TYPE_PAIRS.items()]
-        values.update(pair_mode="granular", granular_coeffs="\n".join(granular),
-                      contact_distance_um=distances.pop(),
-                      mass_commands="\n".join(f"set             group {group} mass {mass:.12g}"
-                                               for group, mass in (masses or {}).items()))
+              f"{TABLE_KEYWORD} {laws[pair].cutoff_um:.12g}"
+              + (f" {plugin_mode(tangential[pair])}" if backend == "plugin" else "")
+              for pair, (ti, tj) in TYPE_PAIRS.items()]
+    values = {"pair_mode": backend, "table_points": table_points, "pair_coeffs": "\n".join(coeffs)}
+    if backend == "plugin":
+        values["plugin_file"] = plugin_file
+    if backend == "granular":
+        values.update(granular_coeffs="\n".join(
+            granular_coeff(ti, tj, tangential[pair], springs.get(pair))
+            for pair, (ti, tj) in TYPE_PAIRS.items()),
+            contact_distance_um=distances.pop(),
+            mass_commands="\n".join(f"set             group {group} mass {mass:.12g}"
+                                     for group, mass in (masses or {}).items()))
     return values
+
+
+def plugin_mode(tangential: TangentialLaw) -> str:
+    """The clayflow/table tangential arguments of one type pair (k_t nN/um, F_s0 nN).
+
+    >>> plugin_mode(TangentialLaw("coulomb", 20.0, 0.2, offset_nN=0.01))
+    'coulomb 20 0.2 0.01'
+    """
+    if tangential.kind == "none":
+        return "none"
+    if tangential.kind == "spring":
+        return f"spring {tangential.stiffness_nN_per_um:.12g}"
+    return (f"coulomb {tangential.stiffness_nN_per_um:.12g} {tangential.mu_s:.12g} "
+            f"{tangential.offset_nN:.12g}")
+
+
+def granular_coeff(ti: int, tj: int, tangential: TangentialLaw, spring) -> str:
+    """The granular coefficient line of one type pair: the contact spring and the tangential
+    spring, or nothing at all for a pair without a tangential law (its table has the law)."""
+    if spring is None:
+        return f"pair_coeff      {ti} {tj} granular hooke 0.0 0.0 tangential linear_nohistory 0.0 0.0"
+    return (f"pair_coeff      {ti} {tj} granular hooke {spring[0]:.12g} 0.0 "
+            f"tangential linear_history {tangential.stiffness_nN_per_um:.12g} 0.0 "
+            f"{tangential.granular_mu:.12g}")
 
 
 def write_case_deck(deck_dir: Path, template: str, tag: str, values: dict) -> Path:

@@ -143,7 +143,9 @@ def shear_report_lines(folder: Path, inputs: dict, analyses: dict, figures=None,
     lines = ["# clayflow shear report", "",
              f"Shear direction {inputs.get('direction_deg', 0):g} deg; loads "
              f"{', '.join(f'{x:g}' for x in inputs.get('loads_nN', []))} nN "
-             "(positive pushes the platelets together).", "",
+             "(positive pushes the platelets together)."
+             + (f" Tangential backend: {inputs['backend']['backend']} "
+                f"({inputs['backend']['reason']})." if "backend" in inputs else ""), "",
              "Envelope of the peak tangential force per load (the paper's strength); the "
              "steady column fits the mean sliding force beyond the first lattice spacing instead.", "",
              "| case | mu_p | +- | strength at zero load (nN) | +- | R^2 | mu_p (steady) | "

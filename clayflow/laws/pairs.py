@@ -18,18 +18,29 @@ def pair_laws(law: SphereLaw, edge_face_law: SphereLaw | None = None,
     return {"face-face": law, "edge-face": edge_face_law or law, "edge-edge": edge_edge_law or law}
 
 
-def table_laws(laws: dict[str, SphereLaw], tangential: TangentialLaw) -> dict[str, SphereLaw]:
-    """What the pair tables carry: the laws, or, with a tangential law on granular, each law
-    minus its linear contact spring (granular's hooke force carries the spring)."""
-    if not tangential.active:
+def pair_tangential_laws(tangential: TangentialLaw, edge_face: TangentialLaw | None = None,
+                         edge_edge: TangentialLaw | None = None) -> dict[str, TangentialLaw]:
+    """The tangential law of each sphere-type pair (None: the face-face one)."""
+    return {"face-face": tangential, "edge-face": edge_face or tangential,
+            "edge-edge": edge_edge or tangential}
+
+
+def table_laws(laws: dict[str, SphereLaw], tangential: dict[str, TangentialLaw],
+               backend: str) -> dict[str, SphereLaw]:
+    """What the pair tables carry: the laws, or, on the granular backend, each law with an
+    active tangential law minus its linear contact spring (granular's hooke force carries it).
+    """
+    if backend != "granular":
         return dict(laws)
-    return {pair: WithoutContactSpring(law) for pair, law in laws.items()}
+    return {pair: WithoutContactSpring(law) if tangential[pair].active else law
+            for pair, law in laws.items()}
 
 
-def check_pair_tables(laws: dict[str, SphereLaw], tangential: TangentialLaw, r_min_um: float,
-                      n_points: int, closest_r_um: float | None) -> dict:
+def check_pair_tables(laws: dict[str, SphereLaw], tangential: dict[str, TangentialLaw],
+                      backend: str, r_min_um: float, n_points: int,
+                      closest_r_um: float | None) -> dict:
     """:func:`check_table` on every table LAMMPS will read (see :func:`table_laws`)."""
-    carried = table_laws(laws, tangential)
+    carried = table_laws(laws, tangential, backend)
     return {pair: check_table(carried[pair], tabulate(carried[pair], r_min_um, n_points),
                               closest_r_um).to_dict() for pair in carried}
 

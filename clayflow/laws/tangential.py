@@ -1,7 +1,10 @@
-"""Sphere tangential laws (paper Fig. 8a) and how they map onto ``pair_style granular``.
+"""Sphere tangential laws (paper Fig. 8a) and what ``pair_style granular`` can express of them.
 
-Stiffness in nN/um, forces in nN. See ``docs/tangential.md`` for the mapping and what it
-cannot express.
+Stiffness in nN/um, forces in nN. Two backends run them on LAMMPS (docs/tangential.md): the
+clayflow/table plugin, which is the paper's law over the whole interaction range, and the
+granular mapping (table + ``pair_style granular``), which acts only in contact and has no
+offset. :func:`granular_fit` says, per type pair, whether and how exactly granular expresses
+a law.
 """
 
 from __future__ import annotations
@@ -17,8 +20,8 @@ from .normal import BarrierWellLaw, LinearSpringLaw, SphereLaw
 #: (mobilises the strength within one sphere spacing of travel, docs/shear.md)
 DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM = 20.0
 TANGENTIAL_KINDS = ("none", "spring", "coulomb")
-#: the "unlimited" spring's Coulomb coefficient: large, but not so large that granular stops
-#: re-projecting the spring into the contact plane (docs/lammps-notes.md: 1e10 leaks)
+#: the "unlimited" spring's Coulomb coefficient on granular: large, but not so large that
+#: granular stops re-projecting the spring into the contact plane (docs/lammps-notes.md)
 UNLIMITED_MU = 1.0e7
 
 
@@ -26,10 +29,11 @@ UNLIMITED_MU = 1.0e7
 class TangentialLaw:
     """Sphere tangential law (paper Fig. 8a): a linear spring on the tangential displacement.
 
+    s is the tangential displacement accumulated while the pair interacts (r < cutoff).
     kind ``none``: no tangential force; ``spring``: F_s = k_t * s, no limit; ``coulomb``:
-    F_s = min(k_t * s, F_s0 + mu_s * F_N), zero for tensile F_N. Stiffness in nN/um, F_s0 in nN.
-    On LAMMPS it acts through ``pair_style granular`` while spheres are in contact
-    (r < the normal law's contact distance): see ``docs/tangential.md`` for what that means.
+    |F_s| = min(k_t * |s|, F_s0 + mu_s * max(F_N, 0)): zero limit for tensile F_N, or F_s0
+    alone with an offset (``offset_nN`` = F_s0 >= 0, coulomb only). Stiffness in nN/um,
+    forces in nN. Which backend runs it, and what granular misses: ``docs/tangential.md``.
     """
 
     kind: str = "none"
@@ -44,10 +48,10 @@ class TangentialLaw:
             require_positive("tangential stiffness_nN_per_um", self.stiffness_nN_per_um)
         if self.kind == "coulomb":
             require_non_negative("mu_s", self.mu_s)
-        if self.offset_nN != 0.0:
+        require_non_negative("offset_nN", self.offset_nN)
+        if self.offset_nN != 0.0 and self.kind != "coulomb":
             raise ParameterError("offset_nN", self.offset_nN,
-                                 "0 only: pair granular's Coulomb limit has no cohesive offset "
-                                 "F_s0 (see docs/tangential.md)")
+                                 "0 unless kind is coulomb (F_s0 is part of the Coulomb limit)")
 
     @property
     def active(self) -> bool:
@@ -59,13 +63,18 @@ class TangentialLaw:
         return UNLIMITED_MU if self.kind == "spring" else self.mu_s
 
     def paper_limit(self, normal_force_nN):
-        """The paper's limit on |F_s| (nN) for a sphere normal force F_N (positive compressive)."""
+        """The paper's limit on |F_s| (nN) for a sphere normal force F_N (positive compressive):
+        F_s0 + mu_s max(F_N, 0) for coulomb, unlimited for spring, 0 for none.
+
+        >>> float(TangentialLaw("coulomb", 20.0, 0.2, offset_nN=0.01).paper_limit(-0.5))
+        0.01
+        """
         f = np.asarray(normal_force_nN, float)
         if self.kind == "spring":
             return np.full_like(f, np.inf)
         if self.kind == "none":
             return np.zeros_like(f)
-        return np.where(f > 0, self.offset_nN + self.mu_s * f, 0.0)
+        return self.offset_nN + self.mu_s * np.clip(f, 0.0, None)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -74,15 +83,15 @@ class TangentialLaw:
 def contact_spring(law: SphereLaw) -> tuple[float, float]:
     """(stiffness nN/um, contact distance um) of a law's linear contact spring.
 
-    A tangential law needs one: granular's normal force k*(r_c - r) then carries exactly the
-    law's contact part, so its Coulomb limit sees the paper's F_N in contact.
+    The granular mapping needs one: granular's normal force k*(r_c - r) then carries exactly
+    the law's contact part, so its Coulomb limit sees the paper's F_N in contact.
     """
     if isinstance(law, BarrierWellLaw):
         return law.contact_stiffness, law.contact_distance_um
     if isinstance(law, LinearSpringLaw):
         return law.stiffness_nN_per_um, law.contact_distance_um
-    raise LawError(f"a tangential law needs a normal law with a linear contact spring "
-                   f"(barrier-well or linear-spring), not {law.name}")
+    raise LawError(f"the granular mapping of a tangential law needs a normal law with a linear "
+                   f"contact spring (barrier-well or linear-spring), not {law.name}")
 
 
 @dataclass(frozen=True)
@@ -109,3 +118,36 @@ class WithoutContactSpring(SphereLaw):
 
     def to_dict(self) -> dict:
         return {"name": self.name, "base": self.base.to_dict()}
+
+
+def granular_fit(law: SphereLaw, tangential: TangentialLaw) -> tuple[str | None, list[str]]:
+    """How ``pair_style granular`` expresses one type pair: (why it cannot, what it misses).
+
+    Granular acts only while r < r_c (the law's contact distance) and limits the spring by
+    its own hooke force, so it is the paper's law exactly only for a Coulomb law with F_s0 = 0
+    on a normal law that has a linear contact spring and no repulsion beyond r_c. It cannot
+    express an offset F_s0 or a law without a linear contact branch (first item); it misses
+    the friction of the repulsion beyond contact (the barrier) and, for the unlimited spring,
+    the spring beyond contact and the exact re-projection (second item).
+    """
+    if not tangential.active:
+        return None, []
+    try:
+        _, rc = contact_spring(law)
+    except LawError:
+        return f"the normal law {law.name} has no linear contact spring to split off", []
+    if tangential.offset_nN > 0:
+        return (f"F_s0 = {tangential.offset_nN:g} nN: granular's Coulomb limit has no cohesive "
+                "offset"), []
+    if tangential.kind == "spring":
+        missed = [f"the spring beyond contact ({rc:.4g} to {law.cutoff_um:.4g} um)"] \
+            if law.cutoff_um > rc else []
+        return None, missed + [f"an exact unlimited spring (granular's is mu = {UNLIMITED_MU:g}: "
+                               "the normal force is off by up to 1e-3 relative)"]
+    r = np.linspace(rc, law.cutoff_um, 2001)[1:-1]
+    f = law.force(r) if r.size else np.zeros(1)
+    if f.max() <= 0:
+        return None, []
+    k = int(np.argmax(f))
+    return None, [f"the friction of the repulsion beyond contact (F_N up to {f[k]:.3g} nN at "
+                  f"r = {r[k]:.4g} um > r_c = {rc:.4g} um)"]

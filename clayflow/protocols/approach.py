@@ -39,7 +39,7 @@ from ..deck import pair_values, render, write_case_deck, write_loop_deck
 from ..errors import ParameterError, SimulationError, require_positive
 from ..geometry import PlateletSpec, build_platelet
 from ..geometry.order import first_shell, registry_coupling
-from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables
+from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, pair_tangential_laws
 from ..laws.continuum import registry_law_factor, sheet_force
 from ..runfolder import rotation_tag
 from ..scenes import INTERACTIONS, PairScene, pair_scene
@@ -328,7 +328,8 @@ class ApproachProtocol(TwoPlatelets):
     # ---------------------------------------------------------------- checks
     def check(self) -> dict:
         """Every check that can be made before LAMMPS starts; returns what it measured."""
-        tables = check_pair_tables(self.laws, TangentialLaw(), self.table_r_min, self.table_points,
+        tables = check_pair_tables(self.laws, pair_tangential_laws(TangentialLaw()), "table",
+                                   self.table_r_min, self.table_points,
                                    self.closest_centre_distance_um)
         return {"tables": tables, "plan": self.plan.to_dict()}
 
@@ -344,8 +345,8 @@ class ApproachProtocol(TwoPlatelets):
         deck_dir = Path(deck_dir)
         plan = self.plan
         values = {
-            **pair_values(self.laws, TangentialLaw(), deck_dir / "tables", self.table_r_min,
-                          self.table_points),
+            **pair_values(self.laws, pair_tangential_laws(TangentialLaw()), "table",
+                          deck_dir / "tables", self.table_r_min, self.table_points),
             **record_values(APPROACH_RECORD),
             "interaction": self.interaction, "control": self.control, "skin_um": self.skin_um,
             "timestep_us": plan.timestep_us, "damping_time_us": self.damping_time_us,

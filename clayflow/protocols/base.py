@@ -20,7 +20,8 @@ from dataclasses import asdict
 from ..errors import ParameterError
 from ..laws import SphereLaw, pair_laws
 
-_STRUCTURED = ("law", "edge_face_law", "edge_edge_law", "big", "small", "tangential")
+_STRUCTURED = ("law", "edge_face_law", "edge_edge_law", "big", "small", "tangential",
+               "edge_face_tangential", "edge_edge_tangential")
 
 
 class TwoPlatelets:
@@ -53,6 +54,6 @@ class TwoPlatelets:
         data["big"] = self.big.to_dict()
         data["small"] = self.small.to_dict()
         data["laws"] = {pair: law.to_dict() for pair, law in self.laws.items()}
-        if hasattr(self, "tangential"):
-            data["tangential"] = self.tangential.to_dict()
+        if hasattr(self, "tangential_laws"):
+            data["tangential"] = {pair: t.to_dict() for pair, t in self.tangential_laws.items()}
         return data

@@ -20,9 +20,11 @@ import numpy as np
 from ..deck import pair_values, write_case_deck, write_loop_deck
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
-from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, contact_spring
+from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, contact_spring,
+                    pair_tangential_laws)
 from ..runfolder import load_tag
 from ..scenes import face_face
+from .backend import BackendChoice, check_backend_name, choose_backend, plugin_file
 from .base import TwoPlatelets
 from .records import SHEAR_RECORD, record_values
 from .runner import RunResult, run_protocol
@@ -43,8 +45,12 @@ class ShearProtocol(TwoPlatelets):
     """Parameters of the shear protocol (lengths um, time us, forces nN, angles deg).
 
     Loop order of ``run``: check everything (laws, tables, loads against the attraction the
-    platelets can hold, shear travel); write every load's deck; run each load in-process
-    (settle, then shear), streaming ``forces.dat``; analyse curves, envelope and mu_p.
+    platelets can hold, shear travel, the tangential backend); write every load's deck; run
+    each load in-process (settle, then shear), streaming ``forces.dat``; analyse curves,
+    envelope and mu_p. ``tangential`` is the face-face tangential law; ``edge_face_tangential``
+    and ``edge_edge_tangential`` default to it. ``tangential_backend``: ``auto`` (the plugin
+    wherever granular is not the paper's law exactly), ``granular`` or ``plugin``
+    (:mod:`clayflow.protocols.backend`); the statepoint records the one used and why.
     """
 
     big: PlateletSpec = field(default_factory=lambda: PlateletSpec(diameter_um=2.0, seed=1))
@@ -53,6 +59,9 @@ class ShearProtocol(TwoPlatelets):
     tangential: TangentialLaw = field(default_factory=TangentialLaw)
     edge_face_law: SphereLaw | None = None
     edge_edge_law: SphereLaw | None = None
+    edge_face_tangential: TangentialLaw | None = None
+    edge_edge_tangential: TangentialLaw | None = None
+    tangential_backend: str = "auto"
     loads_nN: tuple = DEFAULT_LOADS_NN
     direction_deg: float = 0.0  # the small platelet's own rotation_deg turns it against the large
     start_separation_um: float = 0.002
@@ -74,6 +83,7 @@ class ShearProtocol(TwoPlatelets):
 
     def __post_init__(self):
         self.check_same_thickness()
+        check_backend_name(self.tangential_backend)
         if not self.loads_nN or not all(math.isfinite(float(x)) for x in self.loads_nN):
             raise ParameterError("loads_nN", self.loads_nN, "a non-empty list of finite loads in nN")
         if len({load_tag(float(x)) for x in self.loads_nN}) != len(self.loads_nN):
@@ -112,14 +122,31 @@ class ShearProtocol(TwoPlatelets):
                                      "estimate), or the load pulls the platelets apart")
 
     # ---------------------------------------------------------------- derived
+    @property
+    def tangential_laws(self) -> dict[str, TangentialLaw]:
+        """Tangential law per type pair: face-face, edge-face, edge-edge."""
+        return pair_tangential_laws(self.tangential, self.edge_face_tangential,
+                                    self.edge_edge_tangential)
+
+    @functools.cached_property
+    def backend(self) -> BackendChoice:
+        """The tangential backend used (table, granular or plugin) and why; builds the plugin
+        on first use where it is chosen."""
+        return choose_backend(self.tangential_backend, self.laws, self.tangential_laws)
+
     @functools.cached_property
     def timing(self) -> dict:
         """Timestep, step counts and velocity (us, um/us), resolved, with the timestep record."""
         small = build_platelet(self.small)
         n_big = build_platelet(self.big).n_spheres / self.big.area_um2
-        k_t = self.tangential.stiffness_nN_per_um if self.tangential.active else 0.0
+        active = [p for p, t in self.tangential_laws.items() if t.active]
+        k_t = max((self.tangential_laws[p].stiffness_nN_per_um for p in active), default=0.0)
+        if self.backend.backend == "granular":
+            reach = max(contact_spring(self.laws[p])[1] for p in active)
+        else:
+            reach = max((self.laws[p].cutoff_um for p in active), default=0.0)
         mode = stiffest_mode(self.laws, n_big, self.thickness_um + CLOSEST_SEPARATION_UM,
-                             self.table_r_min, self.table_points, k_t)
+                             self.table_r_min, self.table_points, k_t, reach)
         dt, record = choose_timestep(mode, small.sphere_mass_pg, self.timestep_us)
         shear_steps = self.shear_steps or max(int(math.ceil(
             self.shear_travel_um / (self.shear_velocity_um_per_us * dt))), 10)
@@ -151,17 +178,15 @@ class ShearProtocol(TwoPlatelets):
         return float(max(-force.min(), 0.0))
 
     def check(self) -> dict:
-        """Checks before LAMMPS starts: tables, the granular mapping, the timestep."""
-        for law in self.laws.values():
-            if self.tangential.active:
-                contact_spring(law)
-        tables = check_pair_tables(self.laws, self.tangential, self.table_r_min, self.table_points,
-                                   None)
-        return {"tables": tables, "timing": self.timing,
+        """Checks before LAMMPS starts: the backend, the tables it reads, the timestep."""
+        backend = self.backend
+        tables = check_pair_tables(self.laws, self.tangential_laws, backend.backend,
+                                   self.table_r_min, self.table_points, None)
+        return {"tables": tables, "timing": self.timing, "backend": backend.to_dict(),
                 "attraction_estimate_nN": self.attraction_estimate_nN()}
 
     def to_dict(self) -> dict:
-        return {**super().to_dict(), "timing": self.timing}
+        return {**super().to_dict(), "timing": self.timing, "backend": self.backend.to_dict()}
 
     def case_tags(self) -> list[str]:
         return [load_tag(float(x)) for x in self.loads_nN]
@@ -179,9 +204,10 @@ class ShearProtocol(TwoPlatelets):
         scene.write(deck_dir / "data" / "shear.data", title="clayflow shear scene")
         timing = self.timing
         values = {
-            **pair_values(self.laws, self.tangential, deck_dir / "tables", self.table_r_min,
-                          self.table_points,
-                          masses={"big": scene.big.sphere_mass_pg, "small": scene.small.sphere_mass_pg}),
+            **pair_values(self.laws, self.tangential_laws, self.backend.backend,
+                          deck_dir / "tables", self.table_r_min, self.table_points,
+                          masses={"big": scene.big.sphere_mass_pg, "small": scene.small.sphere_mass_pg},
+                          plugin_file=plugin_file(self.backend, deck_dir)),
             **record_values(SHEAR_RECORD), **scene.deck_values(),
             "data_name": "shear", "skin_um": self.skin_um,
             "timestep_us": timing["timestep_us"], "damping_time_us": self.damping_time_us,

@@ -5,7 +5,11 @@ omega * dt < 2, so the critical timestep is 2 / omega. In a platelet scene the s
 a driven platelet pressed face-on into the other: every sphere sits on a sheet of density n and
 the mode's stiffness per sphere is the sheet stiffness 2 pi n (D F(D) - E(D)) (nN/um), its mass
 per sphere the sphere's share m (pg); a single sphere pair (|dF/dr|) bounds it from below when
-few pairs are in range. A tangential spring k_t adds to both. Times in us.
+few pairs are in range. A tangential spring k_t makes a second, tangential mode (sliding and
+twisting the platelet in its plane): k_t times the number of sheet spheres within the spring's
+reach, n pi (reach^2 - D^2) per sphere (at least one): the contact distance on the granular
+backend, the cutoff on the plugin. A flat interface does not couple the two, so the stiffest
+mode is the larger of them. Times in us.
 """
 
 from __future__ import annotations
@@ -37,18 +41,27 @@ def critical_timestep_us(stiffness_nN_per_um: float, mass_pg: float) -> float:
 
 def stiffest_mode(laws: dict[str, SphereLaw], sheet_density_per_um2: float,
                   closest_distance_um: float, r_min_um: float, table_points: int,
-                  tangential_stiffness_nN_per_um: float = 0.0) -> dict:
+                  tangential_stiffness_nN_per_um: float = 0.0,
+                  tangential_reach_um: float = 0.0) -> dict:
     """Stiffness per sphere (nN/um) of the stiffest mode over the reachable centre distances
-    (from ``closest_distance_um`` to the longest cutoff), and which bound set it."""
+    (from ``closest_distance_um`` to the longest cutoff), and which bound set it.
+
+    ``tangential_stiffness_nN_per_um``: the largest k_t of the type pairs; it acts on pairs
+    closer than ``tangential_reach_um`` (module docstring).
+    """
     cutoff = max(law.cutoff_um for law in laws.values())
-    d = np.linspace(max(closest_distance_um, r_min_um), cutoff, 400)
+    closest = max(closest_distance_um, r_min_um)
+    d = np.linspace(closest, cutoff, 400)
     sheet = max(float(np.max(sheet_stiffness(law, d, sheet_density_per_um2))) for law in laws.values())
     pair = max(max_stiffness(law, r_min_um, table_points) for law in laws.values())
-    k = max(sheet, pair) + tangential_stiffness_nN_per_um
-    return {"stiffness_nN_per_um": k, "sheet_stiffness_nN_per_um": sheet,
+    pairs = max(1.0, math.pi * sheet_density_per_um2 * (tangential_reach_um ** 2 - closest ** 2))
+    tangential = tangential_stiffness_nN_per_um * pairs
+    bounds = {"sheet": sheet, "sphere pair": pair, "tangential": tangential}
+    return {"stiffness_nN_per_um": max(bounds.values()), "sheet_stiffness_nN_per_um": sheet,
             "pair_stiffness_nN_per_um": pair,
             "tangential_stiffness_nN_per_um": tangential_stiffness_nN_per_um,
-            "set_by": "sheet" if sheet >= pair else "sphere pair"}
+            "tangential_pairs_per_sphere": pairs, "tangential_reach_um": tangential_reach_um,
+            "set_by": max(bounds, key=bounds.get)}
 
 
 def choose_timestep(mode: dict, sphere_mass_pg: float, given_us: float | None) -> tuple[float, dict]:
