@@ -308,10 +308,15 @@ def cmd_calibrate(args):
     base = _shear(args)
     out = _run_dir(args)
     result = calibrate_friction(base, args.target_mu, out, bracket=args.bracket,
-                                tolerance=args.tolerance, progress=print)
-    print(f"mu_s = {result.mu_s:.4f} gives mu_p = {result.mu_p:.4f} +- {result.mu_p_std_error:.4f} "
-          f"(target {args.target_mu}; ratio mu_p/mu_s = {result.mu_p / result.mu_s:.3f}); "
-          f"iterates in {out / 'calibration.csv'}")
+                                tolerance=args.tolerance, progress=print,
+                                target_strength_nN=args.target_strength,
+                                strength_tolerance_nN=args.strength_tolerance)
+    offset = f", F_s0 = {result.offset_nN:.4g} nN" if args.target_strength is not None else ""
+    strength = (f", strength at zero load {result.strength_nN:.4g} nN (target "
+                f"{args.target_strength})" if args.target_strength is not None else "")
+    print(f"mu_s = {result.mu_s:.4f}{offset} gives mu_p = {result.mu_p:.4f} +- "
+          f"{result.mu_p_std_error:.4f} (target {args.target_mu}; ratio mu_p/mu_s = "
+          f"{result.mu_p / result.mu_s:.3f}){strength}; iterates in {out / 'calibration.csv'}")
 
 
 def cmd_tangential_check(args):
@@ -433,6 +438,11 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--bracket", type=_floats, default=(0.05, 0.5), metavar="LOW,HIGH",
                    help="mu_s bracket to search (default 0.05,0.5)")
     q.add_argument("--tolerance", type=float, default=0.005, help="accepted |mu_p - target|")
+    q.add_argument("--target-strength", type=float, default=None, metavar="NN",
+                   help="also calibrate the offset F_s0 for this strength at zero load, nN "
+                        "(the envelope's intercept; needs the plugin backend)")
+    q.add_argument("--strength-tolerance", type=float, default=None, metavar="NN",
+                   help="accepted |strength - target|, nN (default 2 %% of the target)")
     q.add_argument("--name", default="calibrate-friction")
     q.add_argument("--runs-dir", default="runs")
     q.set_defaults(func=cmd_calibrate)

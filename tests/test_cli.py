@@ -88,6 +88,10 @@ def test_deck_then_analyze_without_running_in_process(tmp_path):
     (["shear", "--loads=-100,0,10"], "loads_nN"),
     (["shear", "--travel", "0.01"], "shear_travel_um"),
     (["calibrate", "friction", "--target-mu", "-0.2"], "target_mu_p"),
+    (["calibrate", "friction", "--target-mu", "0.2", "--target-strength", "5",
+      "--tangential-backend", "granular"], "tangential_backend"),
+    (["shear", "--tangential", "spring", "--fs0", "0.01"], "offset_nN"),
+    (["shear", "--tangential", "coulomb", "--fs0", "-0.01"], "offset_nN"),
 ])
 def test_bad_shear_input_is_exit_2_before_lammps(tmp_path, args, names):
     result = run_cli(*args, "--runs-dir", str(tmp_path / "runs"))

@@ -2,6 +2,7 @@
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -54,7 +55,7 @@ def test_sheared_pair_balances_momentum_and_carries_the_load(tmp_path):
     # quasi-static: the interaction carries the load while shearing
     assert np.abs(data["normal_force_nN"][shearing] - 1.0).max() < 0.05
     assert run.analysis.per_load[1.0]["strength_nN"] > 0
-    # momentum balance of the pair forces, granular tangential forces included
+    # momentum balance of the pair forces, tangential forces included (the plugin's)
     from helpers import load_deck
 
     lmp = load_deck(tmp_path / "shear" / "deck" / f"{load_tag(1.0)}.lmp",
@@ -75,14 +76,28 @@ def test_sheared_pair_balances_momentum_and_carries_the_load(tmp_path):
 
 
 @pytest.mark.lammps
-def test_calibration_converges_on_a_cheap_case(tmp_path):
-    result = calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4), tolerance=0.005)
+def test_calibration_of_friction_and_strength_converges_on_a_cheap_case(tmp_path):
+    """mu_s first (Illinois at F_s0 = 0), then (mu_s, F_s0) for a target strength (Broyden)."""
+    result = calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4),
+                                tolerance=0.005, target_strength_nN=2.0)
     assert result.converged and abs(result.mu_p - 0.2) <= 0.005
-    assert 0.1 < result.mu_s < 0.4 and len(result.iterates) >= 3
+    assert abs(result.strength_nN - 2.0) <= 0.04 and result.offset_nN > 0
+    first = [it for it in result.iterates if it["offset_nN"] == 0.0]
+    assert abs(first[-1]["mu_p"] - 0.2) <= 0.005 < 2.0 - first[-1]["intercept_nN"]  # 1-D done
+    assert len(result.iterates) <= len(first) + 4  # few runs for the second unknown
     saved = json.loads((tmp_path / "cal" / "calibration.json").read_text())
-    assert saved["mu_s"] == pytest.approx(result.mu_s)
+    assert saved["offset_nN"] == pytest.approx(result.offset_nN)
+    run = json.loads((Path(result.iterates[-1]["run_dir"]) / "statepoint.json").read_text())
+    assert run["inputs"]["backend"]["backend"] == "plugin"
+    # a strength below the one at F_s0 = 0: unreachable (the same runs, reused from disk)
+    with pytest.raises(CalibrationError, match="below what F_s0 >= 0 can give"):
+        calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4), tolerance=0.005,
+                           target_strength_nN=0.5)
     with pytest.raises(CalibrationError, match="not bracketed"):
         calibrate_friction(cheap(), 5.0, tmp_path / "cal2", bracket=(0.1, 0.2), max_iterations=1)
+    with pytest.raises(ParameterError, match="tangential_backend"):
+        calibrate_friction(cheap(tangential_backend="granular"), 0.2, tmp_path / "cal3",
+                           target_strength_nN=2.0)
 
 
 @pytest.mark.parametrize("changes,name", [

@@ -1,8 +1,12 @@
-"""Sphere mu_s for a target platelet mu_p (paper Fig. 8): the shear protocol, inverted.
+"""Sphere mu_s (and F_s0) for a target platelet mu_p (and strength): the shear protocol, inverted.
 
 ``calibrate_friction`` runs the shear protocol with the Coulomb tangential law at trial values
 of mu_s, fits each envelope for mu_p, and closes in on the target with the bracketing root find
-of :mod:`clayflow.calibrate.solvers`. Every iterate keeps its own run folder.
+of :mod:`clayflow.calibrate.solvers`. With a target strength at zero load it goes on to the
+offset F_s0 too (the paper: "the shear strength under zero normal load can also be calibrated
+by applying an offset"): a Broyden search on (mu_s, F_s0) from the 1-D result, because the
+envelope's intercept is nearly linear in F_s0 and its slope nearly linear in mu_s. Every
+iterate keeps its own run folder.
 """
 
 from __future__ import annotations
@@ -11,45 +15,79 @@ import math
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import CalibrationError, ParameterError
+from ..geometry import build_platelet
 from ..laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TangentialLaw
 from ..protocols.shear import ShearProtocol
 from ..runfolder import write_csv, write_json
-from .solvers import illinois
+from .solvers import broyden, illinois
 
 MEASURES = ("peak", "steady")
+#: accepted |strength - target| when none is given: this fraction of the target (or 0.05 nN)
+STRENGTH_TOLERANCE = 0.02
 
 
 @dataclass
 class FrictionCalibration:
-    """Iterates (mu_s, mu_p, its standard error, run folder) and the result."""
+    """Iterates (mu_s, F_s0, mu_p and its standard error, strength, run folder) and the result."""
 
     target_mu_p: float
+    target_strength_nN: float | None = None
+    tolerance: float = 0.005
+    strength_tolerance_nN: float | None = None
     iterates: list = field(default_factory=list)
     mu_s: float = math.nan
+    offset_nN: float = 0.0
     mu_p: float = math.nan
     mu_p_std_error: float = math.nan
+    strength_nN: float = math.nan
     converged: bool = False
+
+    def misfit(self, iterate: dict) -> float:
+        """Largest |miss| / tolerance of an iterate (1 = just within tolerance)."""
+        miss = abs(iterate["mu_p"] - self.target_mu_p) / self.tolerance
+        if self.target_strength_nN is not None:
+            miss = max(miss, abs(iterate["intercept_nN"] - self.target_strength_nN)
+                       / self.strength_tolerance_nN)
+        return miss
 
     @property
     def best(self) -> dict:
-        """The iterate closest to the target."""
-        return min(self.iterates, key=lambda it: abs(it["mu_p"] - self.target_mu_p))
+        """The iterate closest to the target(s)."""
+        return min(self.iterates, key=self.misfit)
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
+def interacting_pairs_estimate(protocol: ShearProtocol) -> float:
+    """Sphere pairs between the platelets within the cutoff at the start (continuum estimate):
+    N_small * n_big * pi (cutoff^2 - D^2), D the mid-plane distance. Every pair in slip carries
+    F_s0 along the shear, so this is about d(strength)/d(F_s0)."""
+    n_big = build_platelet(protocol.big).n_spheres / protocol.big.area_um2
+    n_small = build_platelet(protocol.small).n_spheres
+    d = protocol.thickness_um + protocol.start_separation_um
+    return n_small * n_big * math.pi * max(protocol.law.cutoff_um ** 2 - d ** 2, 0.0)
+
+
 def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
                        bracket=(0.05, 0.5), tolerance: float = 0.005, max_iterations: int = 8,
-                       measure: str = "peak", progress=None) -> FrictionCalibration:
-    """Find mu_s such that the platelets' envelope slope mu_p equals ``target_mu_p``.
+                       measure: str = "peak", progress=None, target_strength_nN: float | None = None,
+                       strength_tolerance_nN: float | None = None) -> FrictionCalibration:
+    """Find mu_s (and F_s0) such that the platelets' envelope has slope ``target_mu_p`` (and
+    intercept ``target_strength_nN``, the strength at zero load, nN).
 
-    ``base`` gives the scene, normal law, loads and the tangential stiffness (its tangential
-    law's k_t, or DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM). Converged when
-    |mu_p - target| <= tolerance. ``measure``: 'peak' (the paper's strength, max tangential
-    force) or 'steady' (mean sliding force) envelope. Iterates run without figures; the best
-    one is analysed with them at the end.
+    ``base`` gives the scene, normal law, loads, tangential stiffness (its face-face law's k_t,
+    or DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM) and backend; the calibrated face-face law is
+    Coulomb, and edge pairs follow it unless ``base`` sets their own. Converged when
+    |mu_p - target| <= tolerance (and |strength - target| <= strength_tolerance_nN, default
+    2 % of the target). ``measure``: 'peak' (the paper's strength, max tangential force) or
+    'steady' (mean sliding force) envelope. First mu_s at F_s0 = 0 (Illinois, in
+    ``bracket``); then, for a strength, Broyden on (mu_s, F_s0) from there, which needs the
+    clayflow/table plugin (``auto`` takes it for every iterate). Iterates run without
+    figures; the best one is analysed with them at the end.
     """
     if measure not in MEASURES:
         raise ParameterError("measure", measure, "'peak' or 'steady'")
@@ -58,47 +96,102 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
     lo, hi = (float(x) for x in bracket)
     if not 0 <= lo < hi:
         raise ParameterError("bracket", bracket, "two values 0 <= low < high")
+    backend = base.tangential_backend
+    if target_strength_nN is not None:
+        if not (isinstance(target_strength_nN, (int, float)) and math.isfinite(target_strength_nN)):
+            raise ParameterError("target_strength_nN", target_strength_nN, "a finite number (nN)")
+        if backend == "granular":
+            raise ParameterError("tangential_backend", backend, "auto or plugin: calibrating the "
+                                 "strength needs the offset F_s0, which granular cannot express")
+        backend = "plugin"  # one backend for every iterate, F_s0 = 0 ones included
+        if strength_tolerance_nN is None:
+            strength_tolerance_nN = max(STRENGTH_TOLERANCE * abs(target_strength_nN), 0.05)
+        if not (math.isfinite(strength_tolerance_nN) and strength_tolerance_nN > 0):
+            raise ParameterError("strength_tolerance_nN", strength_tolerance_nN, "a number > 0")
     say = progress or (lambda text: None)
     k_t = base.tangential.stiffness_nN_per_um if base.tangential.active \
         else DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM
-    trial = lambda mu_s: replace(base, tangential=TangentialLaw("coulomb", k_t, mu_s))  # noqa: E731
-    trial(hi).check()  # everything checkable before the first run
-    out_dir = Path(out_dir)
-    result = FrictionCalibration(target_mu_p=float(target_mu_p))
 
-    def residual(mu_s: float) -> float:
-        run = trial(mu_s).run(out_dir / f"mu_s_{mu_s:.6f}", progress=lambda line: None,
-                              figures=False)
+    def trial(mu_s: float, offset: float = 0.0) -> ShearProtocol:
+        return replace(base, tangential=TangentialLaw("coulomb", k_t, mu_s, offset_nN=offset),
+                       tangential_backend=backend)
+
+    trial(hi, 0.0 if target_strength_nN is None else 1e-3).check()  # before the first run
+    out_dir = Path(out_dir)
+    result = FrictionCalibration(target_mu_p=float(target_mu_p), tolerance=tolerance,
+                                 target_strength_nN=target_strength_nN,
+                                 strength_tolerance_nN=strength_tolerance_nN)
+
+    def envelope(mu_s: float, offset: float = 0.0) -> dict:
+        name = f"mu_s_{mu_s:.6f}" + (f"_fs0_{offset:.6f}" if target_strength_nN is not None else "")
+        run = trial(mu_s, offset).run(out_dir / name, progress=lambda line: None, figures=False)
         env = run.analysis.envelope if measure == "peak" else run.analysis.envelope_steady
-        result.iterates.append({"mu_s": mu_s, "mu_p": env["mu_p"],
+        result.iterates.append({"mu_s": mu_s, "offset_nN": offset, "mu_p": env["mu_p"],
                                 "mu_p_std_error": env["mu_p_std_error"],
                                 "intercept_nN": env["intercept_nN"], "run_dir": str(run.folder.path)})
-        say(f"mu_s = {mu_s:.4f}: mu_p = {env['mu_p']:.4f} +- {env['mu_p_std_error']:.4f}")
+        say(f"mu_s = {mu_s:.4f}, F_s0 = {offset:.5g} nN: mu_p = {env['mu_p']:.4f} +- "
+            f"{env['mu_p_std_error']:.4f}, strength at zero load {env['intercept_nN']:.4g} nN")
         _save(result, out_dir)
-        return env["mu_p"] - target_mu_p
+        return env
 
     try:
-        illinois(residual, lo, hi, tolerance, max_iterations)
+        illinois(lambda mu_s: envelope(mu_s)["mu_p"] - target_mu_p, lo, hi, tolerance,
+                 max_iterations)
     except CalibrationError as exc:
         raise CalibrationError(f"target mu_p = {target_mu_p}: {exc} (--bracket LOW,HIGH); "
                                f"iterates in {out_dir / 'calibration.json'}") from None
+    if target_strength_nN is not None:
+        try:
+            _offset_search(result, envelope, base, max_iterations)
+        except CalibrationError as exc:
+            at_zero = min(result.iterates, key=lambda it: abs(it["mu_p"] - target_mu_p))
+            raise CalibrationError(f"target strength {target_strength_nN} nN: {exc} (with "
+                                   f"F_s0 = 0 the strength is {at_zero['intercept_nN']:.4g} nN; "
+                                   "an offset only raises it); iterates in "
+                                   f"{out_dir / 'calibration.json'}") from None
     best = result.best
-    result.mu_s, result.mu_p = best["mu_s"], best["mu_p"]
-    result.mu_p_std_error = best["mu_p_std_error"]
-    result.converged = abs(best["mu_p"] - target_mu_p) <= tolerance
+    result.mu_s, result.offset_nN, result.mu_p = best["mu_s"], best["offset_nN"], best["mu_p"]
+    result.mu_p_std_error, result.strength_nN = best["mu_p_std_error"], best["intercept_nN"]
+    result.converged = result.misfit(best) <= 1.0
     _save(result, out_dir)
     if not result.converged:
-        raise CalibrationError(f"no mu_s within {max_iterations} iterations gave mu_p within "
-                               f"{tolerance} of {target_mu_p} (closest: mu_s = {result.mu_s:.4f}, "
-                               f"mu_p = {result.mu_p:.4f}); see {out_dir / 'calibration.json'}")
+        raise CalibrationError(f"no (mu_s, F_s0) within {max_iterations} iterations reached the "
+                               f"target (closest: mu_s = {result.mu_s:.4f}, F_s0 = "
+                               f"{result.offset_nN:.4g} nN: mu_p = {result.mu_p:.4f}, strength "
+                               f"{result.strength_nN:.4g} nN); see {out_dir / 'calibration.json'}")
     from ..analysis import analyse_shear
 
     analyse_shear(best["run_dir"])  # figures and report of the calibrated run
     return result
 
 
+def _offset_search(result: FrictionCalibration, envelope, base: ShearProtocol,
+                   max_iterations: int) -> None:
+    """Broyden on (mu_s, F_s0) from the best F_s0 = 0 iterate; residuals in tolerances.
+
+    The first Jacobian: d mu_p / d mu_s and d strength / d mu_s from the secant of the two
+    best 1-D iterates, d strength / d F_s0 from the pairs in range
+    (:func:`interacting_pairs_estimate`), d mu_p / d F_s0 = 0.
+    """
+    tol = np.array([result.tolerance, result.strength_tolerance_nN])
+    target = np.array([result.target_mu_p, result.target_strength_nN])
+
+    def scaled(env: dict) -> np.ndarray:
+        return (np.array([env["mu_p"], env["intercept_nN"]]) - target) / tol
+
+    a, b = sorted(result.iterates, key=result.misfit)[:2]
+    if result.target_strength_nN < a["intercept_nN"] - result.strength_tolerance_nN:
+        raise CalibrationError("the target is below what F_s0 >= 0 can give")
+    dmu = b["mu_s"] - a["mu_s"]
+    slope = [(b["mu_p"] - a["mu_p"]) / dmu, (b["intercept_nN"] - a["intercept_nN"]) / dmu] \
+        if dmu else [1.0, 0.0]
+    jacobian = np.array([[slope[0], 0.0], [slope[1], interacting_pairs_estimate(base)]]) / tol[:, None]
+    broyden(lambda x: scaled(envelope(float(x[0]), float(x[1]))), [a["mu_s"], 0.0], scaled(a),
+            jacobian, max_iterations, lower=[0.0, 0.0])
+
+
 def _save(result: FrictionCalibration, out_dir: Path) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / "calibration.json", result.to_dict())
-    write_csv(out_dir / "calibration.csv", ["mu_s", "mu_p", "mu_p_std_error", "intercept_nN"],
-              result.iterates)
+    write_csv(out_dir / "calibration.csv", ["mu_s", "offset_nN", "mu_p", "mu_p_std_error",
+                                            "intercept_nN"], result.iterates)
