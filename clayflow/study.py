@@ -8,7 +8,14 @@ uniform jitter j is sinc(G_u j l/2) sinc(G_v j l/2) per platelet (about 0.7 at 0
 0.8); see benchmarks/results/jitter_sweep.md.
 
 Shear: envelopes with no tangential law (jittered and lattice) and with an unlimited linear
-spring (Fig. 6b); then the sphere mu_s that gives mu_p = 0.2 (Fig. 8b, 8c).
+spring (Fig. 6b); then the sphere mu_s that gives mu_p = 0.2 (Fig. 8b, 8c). The paper's
+tangential cases run on both backends side by side, the same scene and loads: the granular
+mapping (tangential forces only in contact) and the clayflow/table plugin (the paper's law
+over the whole range). With no tangential law both are ``pair_style table``: one run serves
+both. Both calibrations start from the same bracket, so their first two iterates compare the
+backends at equal mu_s: the difference is the friction of the law's repulsive barrier, which
+granular misses (docs/tangential.md). Without a C++ compiler the plugin column is left out,
+with the reason.
 
 Independent runs go to a pool of worker processes (``jobs``, default 2 on this 2-core
 machine); each run keeps its own run folder under ``out_dir``.
@@ -27,6 +34,7 @@ from .analysis import ApproachAnalysis, analyse_shear
 from .analysis.shear import shear_report_lines
 from .calibrate import calibrate_friction
 from .geometry import PlateletSpec
+from .errors import PluginBuildError
 from .laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TangentialLaw
 from .plots import approach_figure, envelope_figure, shear_curves_figure
 from .protocols.approach import ApproachProtocol
@@ -39,6 +47,8 @@ STRONG_JITTER = 0.8
 TARGET_MU_P = 0.2
 SPRING_KT = 1.0  # nN/um: the unlimited spring of Fig. 6b (mu_p grows with k_t, see docs)
 COULOMB_KT = DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM  # "suitably high" for Fig. 8
+CALIBRATION_BRACKET = (0.1, 0.3)
+TANGENTIAL_BACKENDS = ("granular", "plugin")
 
 
 def arrangement_protocols(base, jitters=(0.0, PAPER_JITTER, STRONG_JITTER)) -> dict:
@@ -76,7 +86,7 @@ class _Say:
 def _job(kind: str, protocol, run_dir: Path, overwrite: bool, prefix: str):
     say = _Say(prefix)
     if kind == "calibrate":
-        return calibrate_friction(protocol, TARGET_MU_P, run_dir, bracket=(0.1, 0.3),
+        return calibrate_friction(protocol, TARGET_MU_P, run_dir, bracket=CALIBRATION_BRACKET,
                                   progress=say)
     return protocol.run(run_dir, overwrite=overwrite, progress=say).analysis
 
@@ -88,16 +98,16 @@ def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearPro
     out_dir = Path(out_dir)
     arrangements = arrangement_protocols(approach or ApproachProtocol(), jitters)
     tasks = {f"approach/{n}": ("approach", p) for n, p in arrangements.items()}
+    backends = study_backends() if with_shear else ()
     if with_shear:
         shear = shear or ShearProtocol()
         lattice = replace(shear, big=replace(shear.big, jitter=0.0), small=replace(shear.small, jitter=0.0))
-        tasks.update({
-            "shear/none": ("shear", shear),
-            "shear/none-lattice": ("shear", lattice),
-            "shear/spring": ("shear", replace(shear, tangential=TangentialLaw("spring", SPRING_KT))),
-            "shear/calibrate-mu": ("calibrate",
-                                   replace(shear, tangential=TangentialLaw("coulomb", COULOMB_KT, 0.2))),
-        })
+        tasks.update({"shear/none": ("shear", shear), "shear/none-lattice": ("shear", lattice)})
+        for b in backends:
+            tasks[f"shear/spring-{b}"] = ("shear", replace(
+                shear, tangential=TangentialLaw("spring", SPRING_KT), tangential_backend=b))
+            tasks[f"shear/calibrate-mu-{b}"] = ("calibrate", replace(
+                shear, tangential=TangentialLaw("coulomb", COULOMB_KT, 0.2), tangential_backend=b))
     for kind, protocol in tasks.values():
         if kind != "calibrate":
             protocol.check()  # everything validated before anything starts
@@ -113,7 +123,7 @@ def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearPro
     summary["approach"] = _approach_part(out_dir, {n: results[f"approach/{n}"] for n in arrangements},
                                          arrangements)
     if with_shear:
-        summary["shear"] = _shear_part(out_dir, results, shear)
+        summary["shear"] = _shear_part(out_dir, results, shear, backends)
     lines = [f"# clayflow reproduce ({summary['wall_time_s']:.0f} s, {jobs} worker processes)", ""]
     for part in ("approach", "shear"):
         if part in summary:
@@ -137,28 +147,84 @@ def _approach_part(out_dir: Path, analyses: dict, protocols: dict) -> dict:
             "report_lines": lines}
 
 
-def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol) -> dict:
-    calibration = results["shear/calibrate-mu"]
-    calibrated = analyse_shear(Path(calibration.best["run_dir"]))
+def study_backends() -> tuple[str, ...]:
+    """The tangential backends the study compares: both, or granular alone (said in one line)
+    where the plugin cannot be built."""
+    from .engine.plugin import available_plugin
+
+    try:
+        available_plugin()
+    except PluginBuildError as exc:
+        print(f"clayflow reproduce: the clayflow/table plugin cannot be built ({exc}): the "
+              "tangential cases run on the granular mapping only", file=sys.stderr)
+        return ("granular",)
+    return TANGENTIAL_BACKENDS
+
+
+def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol, backends) -> dict:
+    calibrations = {b: results[f"shear/calibrate-mu-{b}"] for b in backends}
+    calibrated = {b: analyse_shear(Path(c.best["run_dir"])) for b, c in calibrations.items()}
     cases = {"no tangential law (jittered)": results["shear/none"],
-             "no tangential law (lattice)": results["shear/none-lattice"],
-             f"spring k_t = {SPRING_KT:g} nN/um, no limit": results["shear/spring"],
-             f"Coulomb mu_s = {calibration.mu_s:.3f} (calibrated)": calibrated}
-    figures = [envelope_figure(dict(list(cases.items())[:3]), out_dir / "figures" / "fig6b.png"),
-               shear_curves_figure(calibrated.curves, out_dir / "figures" / "fig8b.png",
-                                   title=f"mu_s = {calibration.mu_s:.3f}"),
-               envelope_figure({f"mu_s = {calibration.mu_s:.3f}": calibrated},
-                               out_dir / "figures" / "fig8c.png")]
-    ratio = calibration.mu_p / calibration.mu_s
-    text = (f"Calibration: mu_s = {calibration.mu_s:.4f} gives mu_p = {calibration.mu_p:.4f} "
-            f"+- {calibration.mu_p_std_error:.4f} (target {TARGET_MU_P}); mu_p/mu_s = {ratio:.3f} "
-            f"(paper 0.20/0.18 = 1.111). Iterates: "
-            + "; ".join(f"mu_s {it['mu_s']:.4f} -> mu_p {it['mu_p']:.4f}" for it in calibration.iterates))
-    lines = shear_report_lines(out_dir, shear.to_dict(), cases, figures, extra=text)
+             "no tangential law (lattice)": results["shear/none-lattice"]}
+    for b in backends:
+        cases[f"spring k_t = {SPRING_KT:g} nN/um, no limit, {b}"] = results[f"shear/spring-{b}"]
+    for b in backends:
+        cases[f"Coulomb mu_s = {calibrations[b].mu_s:.3f} (calibrated), {b}"] = calibrated[b]
+    exact = backends[-1]  # the plugin where there is one: the paper's law exactly
+    figures = [envelope_figure({n: a for n, a in cases.items() if not n.startswith("Coulomb")},
+                               out_dir / "figures" / "fig6b.png"),
+               shear_curves_figure(calibrated[exact].curves, out_dir / "figures" / "fig8b.png",
+                                   title=f"mu_s = {calibrations[exact].mu_s:.3f} ({exact})"),
+               envelope_figure({f"mu_s = {c.mu_s:.3f}, {b}": calibrated[b]
+                                for b, c in calibrations.items()}, out_dir / "figures" / "fig8c.png")]
+    ratios = {b: c.mu_p / c.mu_s for b, c in calibrations.items()}
+    text = "\n".join(["Calibration for mu_p = 0.2 (paper: mu_s = 0.18, mu_p/mu_s = 0.20/0.18 = 1.111):"]
+                     + [f"- {b}: mu_s = {c.mu_s:.4f} gives mu_p = {c.mu_p:.4f} +- {c.mu_p_std_error:.4f}; "
+                        f"mu_p/mu_s = {ratios[b]:.3f}. Iterates: "
+                        + "; ".join(f"mu_s {it['mu_s']:.4f} -> mu_p {it['mu_p']:.4f}" for it in c.iterates)
+                        for b, c in calibrations.items()]
+                     + [""] + side_by_side_lines(cases, calibrations, backends))
+    inputs = {k: v for k, v in shear.to_dict().items() if k != "backend"}  # one per case here
+    lines = shear_report_lines(out_dir, inputs, cases, figures, extra=text)
     return {"envelopes": {name: a.envelope for name, a in cases.items()},
             "envelopes_steady": {name: a.envelope_steady for name, a in cases.items()},
-            "calibration": calibration.to_dict(), "mu_p_over_mu_s": ratio, "text": text,
+            "backends": list(backends),
+            "calibration": {b: c.to_dict() for b, c in calibrations.items()},
+            "mu_p_over_mu_s": ratios, "equal_mu_s": equal_mu_s(calibrations), "text": text,
             "report_lines": lines}
+
+
+def equal_mu_s(calibrations: dict) -> list[dict]:
+    """The backends at the mu_s values both calibrations ran (the bracket ends): mu_p and the
+    strength at zero load per backend."""
+    if len(calibrations) < 2:
+        return []
+    runs = [{round(it["mu_s"], 6): it for it in c.iterates} for c in calibrations.values()]
+    common = sorted(set(runs[0]).intersection(*runs[1:]))
+    return [{"mu_s": mu, **{f"{b}_{key}": run[mu][key] for b, run in zip(calibrations, runs)
+                            for key in ("mu_p", "intercept_nN")}} for mu in common]
+
+
+def side_by_side_lines(cases: dict, calibrations: dict, backends) -> list[str]:
+    """The paper's tangential cases per backend (same scene, same loads), as a table."""
+    head = " | ".join(f"{b}: mu_p | {b}: strength at zero load (nN)" for b in backends)
+    lines = [f"| tangential law | {head} |", "|---" * (1 + 2 * len(backends)) + "|"]
+
+    def cells(names):
+        return " | ".join(f"{cases[n].envelope['mu_p']:.4f} | {cases[n].envelope['intercept_nN']:.4g}"
+                          for n in names)
+
+    lines.append(f"| none (pair_style table on both) | {cells(['no tangential law (jittered)'] * len(backends))} |")
+    lines.append(f"| spring k_t = {SPRING_KT:g} nN/um, no limit | "
+                 f"{cells([f'spring k_t = {SPRING_KT:g} nN/um, no limit, {b}' for b in backends])} |")
+    lines.append("| Coulomb, each backend's calibrated mu_s | "
+                 + cells([f"Coulomb mu_s = {calibrations[b].mu_s:.3f} (calibrated), {b}" for b in backends])
+                 + " |")
+    for row in equal_mu_s(calibrations):
+        lines.append(f"| Coulomb mu_s = {row['mu_s']:g} (both) | "
+                     + " | ".join(f"{row[f'{b}_mu_p']:.4f} | {row[f'{b}_intercept_nN']:.4g}"
+                                  for b in backends) + " |")
+    return lines
 
 
 def _title(jitter: float) -> str:

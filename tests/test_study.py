@@ -23,12 +23,18 @@ def test_reproduce_runs_approach_and_shear_in_worker_processes(small_protocol, t
     verdict = summary["approach"]["verdicts"]["jitter-0.8"]
     ratios = verdict["spread_ratio_lattice_over_jittered"]
     assert verdict["reproduced"] == all(r is not None and r > 2.0 for r in ratios.values())
-    calibration = summary["shear"]["calibration"]
-    assert calibration["converged"] and abs(calibration["mu_p"] - 0.2) <= 0.005
+    assert summary["shear"]["backends"] == ["granular", "plugin"]
+    for calibration in summary["shear"]["calibration"].values():
+        assert calibration["converged"] and abs(calibration["mu_p"] - 0.2) <= 0.005
+    # the same mu_s on both backends (the bracket ends): the plugin adds the barrier's friction
+    rows = summary["shear"]["equal_mu_s"]
+    assert [row["mu_s"] for row in rows][:2] == [0.1, 0.3]
+    assert all(row["plugin_intercept_nN"] > row["granular_intercept_nN"] for row in rows)
     on_disk = json.loads((tmp_path / "study" / "summary.json").read_text())
     assert on_disk["approach"]["verdicts"]["jitter-0.8"]["reproduced"] == verdict["reproduced"]
     report = (tmp_path / "study" / "report.md").read_text()
     assert "| lattice | zero-force separation (um)" in report and "mu_p" in report
+    assert "| granular: mu_p | granular: strength at zero load (nN) | plugin: mu_p |" in report
     for name in ("fig5", "fig6b", "fig8b", "fig8c"):
         assert (tmp_path / "study" / "figures" / f"{name}.png").stat().st_size > 10_000
         assert f"figures/{name}.png" in report

@@ -123,7 +123,7 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
                                  strength_tolerance_nN=strength_tolerance_nN)
 
     def envelope(mu_s: float, offset: float = 0.0) -> dict:
-        name = f"mu_s_{mu_s:.6f}" + (f"_fs0_{offset:.6f}" if target_strength_nN is not None else "")
+        name = f"mu_s_{mu_s:.6f}_fs0_{offset:.6f}"
         run = trial(mu_s, offset).run(out_dir / name, progress=lambda line: None, figures=False)
         env = run.analysis.envelope if measure == "peak" else run.analysis.envelope_steady
         result.iterates.append({"mu_s": mu_s, "offset_nN": offset, "mu_p": env["mu_p"],
