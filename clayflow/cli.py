@@ -350,14 +350,17 @@ def cmd_analyze(args):
 def cmd_reproduce(args):
     from .study import quick_protocols, reproduce
 
+    if args.no_shear and args.no_approach:
+        raise ParameterError("--no-shear with --no-approach", True, "at most one of them")
     approach, shear = quick_protocols() if args.quick else (None, None)
     summary = reproduce(Path(args.out), approach=approach, shear=shear, jobs=args.jobs,
-                        with_shear=not args.no_shear, overwrite=args.overwrite)
-    for name, across in summary["approach"]["arrangements"].items():
+                        with_shear=not args.no_shear, with_approach=not args.no_approach,
+                        overwrite=args.overwrite)
+    for name, across in summary.get("approach", {}).get("arrangements", {}).items():
         z, a = across["zero_force_separation_um"], across["peak_attraction_nN"]
         print(f"{name:10s} zero-force h {z['mean']:.5f} um (spread {z['spread']:.2e}), "
               f"peak attraction {a['mean']:.4g} nN (spread {a['spread']:.3g}, CV {a['cv']:.3f})")
-    for name, verdict in summary["approach"]["verdicts"].items():
+    for name, verdict in summary.get("approach", {}).get("verdicts", {}).items():
         print(f"{name}: {verdict['text']}")
     if "shear" in summary:
         for name, e in summary["shear"]["envelopes"].items():
@@ -465,6 +468,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="small platelets (about 1 min)")
     p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     p.add_argument("--no-shear", action="store_true", help="approach part only")
+    p.add_argument("--no-approach", action="store_true", help="shear part only")
     p.add_argument("--overwrite", action="store_true")
     p.set_defaults(func=cmd_reproduce)
     return parser

@@ -93,10 +93,11 @@ def _job(kind: str, protocol, run_dir: Path, overwrite: bool, prefix: str):
 
 def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearProtocol | None = None,
               jitters=(0.0, PAPER_JITTER, STRONG_JITTER), with_shear: bool = True,
-              jobs: int = 2, overwrite: bool = False) -> dict:
+              jobs: int = 2, overwrite: bool = False, with_approach: bool = True) -> dict:
     """Run the whole study into ``out_dir`` and write its summary, figures and report."""
     out_dir = Path(out_dir)
-    arrangements = arrangement_protocols(approach or ApproachProtocol(), jitters)
+    arrangements = arrangement_protocols(approach or ApproachProtocol(), jitters) \
+        if with_approach else {}
     tasks = {f"approach/{n}": ("approach", p) for n, p in arrangements.items()}
     backends = study_backends() if with_shear else ()
     if with_shear:
@@ -120,8 +121,9 @@ def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearPro
                    for name in order}
         results = {name: future.result() for name, future in futures.items()}
     summary = {"wall_time_s": time.perf_counter() - started, "jobs": jobs}
-    summary["approach"] = _approach_part(out_dir, {n: results[f"approach/{n}"] for n in arrangements},
-                                         arrangements)
+    if arrangements:
+        summary["approach"] = _approach_part(out_dir, {n: results[f"approach/{n}"] for n in arrangements},
+                                             arrangements)
     if with_shear:
         summary["shear"] = _shear_part(out_dir, results, shear, backends)
     lines = [f"# clayflow reproduce ({summary['wall_time_s']:.0f} s, {jobs} worker processes)", ""]

@@ -118,3 +118,9 @@ def test_calibration_that_does_not_converge_is_exit_4(monkeypatch, capsys):
     monkeypatch.setattr(calibrate, "calibrate_friction", fails)
     assert main(["calibrate", "friction", "--target-mu", "0.2"]) == 4
     assert "did not reach its target" in capsys.readouterr().err
+
+
+def test_reproduce_needs_at_least_one_part(tmp_path):
+    result = run_cli("reproduce", "--no-shear", "--no-approach", "--out", str(tmp_path / "r"))
+    assert result.returncode == 2 and "--no-shear with --no-approach" in result.stderr
+    assert not (tmp_path / "r").exists()
