@@ -287,6 +287,7 @@ def cmd_shear(args):
     protocol = _shear(args)
     run_dir = _run_dir(args)
     result = protocol.run(run_dir, overwrite=args.overwrite)
+    print(f"tangential backend: {protocol.backend.backend} ({protocol.backend.reason})")
     _print_envelope(run_dir, result.analysis)
 
 

@@ -217,3 +217,15 @@ def test_new_protocols_reuse_the_build(monkeypatch):
     for mu in (0.1, 0.2, 0.3):
         assert replace(cheap_plugin_shear(), tangential=TangentialLaw("coulomb", 20.0, mu)).backend.backend == "plugin"
     assert len(calls) == 1
+
+
+@pytest.mark.lammps
+def test_a_deck_whose_plugin_cannot_load_says_why(tmp_path):
+    from clayflow.errors import SimulationError
+
+    check = TwoSphereCheck(tangential=COULOMB, tangential_backend="plugin", distances_um=(0.042,))
+    deck = check.write_deck(tmp_path / "deck")[0]
+    with pytest.raises(SimulationError, match="plugin was not loaded") as info:
+        engine.run_deck(deck, {"deck": tmp_path / "deck", "out": tmp_path / "raw",
+                               "plugin": tmp_path / "missing.so"}, tmp_path / "log.lammps")
+    assert "Unrecognized pair style 'clayflow/table'" in str(info.value)

@@ -15,14 +15,16 @@ from clayflow.errors import PluginBuildError
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def test_build_compiles_once_then_uses_the_cache(tmp_path):
-    first = plugin.build_plugin(tmp_path)
+def test_build_compiles_once_then_uses_the_cache(plugin_cache):
+    """The session's cache started empty: the first call compiled, the next ones reuse it."""
+    first = plugin.build_plugin()
+    assert first.parent == plugin_cache
     record = plugin.build_record(first)
     assert first.is_file() and first.name.startswith(f"clayflow_table-lammps{record['lammps']}-")
     assert record["compile_seconds"] > 0 and record["key"] in first.name
     stamp = first.stat().st_mtime_ns
-    assert plugin.build_plugin(tmp_path) == first and first.stat().st_mtime_ns == stamp
-    assert not list(tmp_path.glob("*.tmp"))
+    assert plugin.build_plugin() == first and first.stat().st_mtime_ns == stamp
+    assert not list(plugin_cache.glob("*.tmp"))
 
 
 def test_source_ships_inside_the_package():
@@ -44,7 +46,7 @@ def test_compile_error_is_one_line(tmp_path):
 @pytest.mark.lammps
 def test_the_build_loads_and_runs(tmp_path):
     """The freshly compiled library in LAMMPS: two spheres in contact slide; F_s = mu_s F_N."""
-    so = plugin.build_plugin(tmp_path / "cache")
+    so = plugin.build_plugin()
     from clayflow.laws import BarrierWellLaw, tabulate, write_table
 
     law = BarrierWellLaw()

@@ -10,6 +10,18 @@ _KNOWN_FAILURES = [
      "two spheres came closer than the start of the pair table (the platelets interpenetrated "
      "or the table starts too far out)",
      "tabulate the law from a smaller r_min_um, stop the approach earlier, or lower the load"),
+    ("Pair clayflow/table: distance",
+     "two spheres came closer than the start of the pair table (the platelets interpenetrated "
+     "or the table starts too far out)",
+     "tabulate the law from a smaller r_min_um, stop the approach earlier, or lower the load"),
+    ("does not have the layout this plugin was compiled for",
+     "the clayflow/table plugin in the deck was built for another LAMMPS version",
+     "rebuild it for this LAMMPS (deck/plugin/build.sh, then -var plugin "
+     "plugin/clayflow_table.so), or rerun with clayflow, which builds it for its own LAMMPS"),
+    ("Unrecognized pair style 'clayflow/table'",
+     "the clayflow/table plugin was not loaded (this LAMMPS lacks the PLUGIN package, or the "
+     "plugin load line was removed)",
+     "use a LAMMPS built with the PLUGIN package and keep the deck's plugin load line"),
     ("Lost atoms",
      "atoms left the simulation (the run blew up)",
      "reduce the timestep or the drive velocity, or raise the damping"),
