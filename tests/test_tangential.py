@@ -185,3 +185,14 @@ def test_auto_keeps_granular_only_where_it_is_exact():
                        pair_tangential_laws(TangentialLaw("coulomb", 20.0, 0.2)))
     with pytest.raises(ParameterError, match="tangential_backend"):
         choose_backend("fast", pair_laws(CSV_LAW), pair_tangential_laws(TangentialLaw()))
+
+
+@pytest.mark.lammps
+def test_plugin_runs_a_csv_law_that_granular_cannot_split(tmp_path):
+    law = TangentialLaw("coulomb", K_T, MU_S, offset_nN=F_S0)
+    check = TwoSphereCheck(law=CSV_LAW, tangential=law, distances_um=(0.042, 0.055, 0.062))
+    assert check.backend.backend == "plugin" and "linear contact spring" in check.backend.reason
+    for r, res in by_distance(check, tmp_path).items():
+        assert res["max_deviation_nN"] < 1e-7, r
+        expected = F_S0 + MU_S * max(res["paper_normal_force_nN"], 0.0)
+        assert res["measured_final_tangential_nN"] == pytest.approx(expected, rel=1e-4)

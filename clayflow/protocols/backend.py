@@ -52,14 +52,13 @@ def choose_backend(requested: str, laws: dict[str, SphereLaw],
     active = [pair for pair, t in tangential.items() if t.active]
     if requested != "plugin" and not active:
         return BackendChoice(requested, "table", "no tangential law: pair_style table")
+    fits = {pair: granular_fit(laws[pair], tangential[pair]) for pair in active}
     cannot, missed = {}, {}  # message -> the type pairs it concerns
-    for pair in active:
-        why, misses = granular_fit(laws[pair], tangential[pair])
+    for pair, (why, misses) in fits.items():
         for into, message in ([(cannot, why)] if why else []) + [(missed, m) for m in misses]:
             into.setdefault(message, []).append(pair)
     cannot, missed = _by_pairs(cannot), _by_pairs(missed)
-    distances = {round(contact_spring(laws[p])[1], 12) for p in active
-                 if granular_fit(laws[p], tangential[p])[0] is None}
+    distances = {round(contact_spring(laws[p])[1], 12) for p, (why, _) in fits.items() if not why}
     if len(distances) > 1:
         cannot.append(f"type pairs with different contact distances {sorted(distances)} um "
                       "(granular contact is set by the sphere diameters)")
