@@ -175,20 +175,30 @@ def _approach(args):
 
 def _add_tangential_args(p):
     from .laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TANGENTIAL_KINDS
+    from .protocols.backend import BACKENDS
 
     p.add_argument("--tangential", choices=TANGENTIAL_KINDS, default="none",
                    help="sphere tangential law: none, spring (no limit) or coulomb (mu_s limit)")
     p.add_argument("--kt", type=float, default=DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM,
                    help="tangential stiffness, nN/um")
     p.add_argument("--mu-s", type=float, default=0.18, help="sphere friction coefficient (coulomb)")
+    p.add_argument("--fs0", type=float, default=0.0,
+                   help="offset F_s0 of the Coulomb limit F_s0 + mu_s F_N, nN (coulomb; needs the "
+                        "plugin backend)")
+    p.add_argument("--tangential-backend", choices=BACKENDS, default="auto",
+                   help="auto: the clayflow/table plugin wherever granular is not the paper's law "
+                        "exactly (recorded with the reason); granular: table + pair granular; "
+                        "plugin: the paper's law over the whole range")
 
 
 def _tangential(args):
     from .laws import TangentialLaw
 
     if args.tangential == "none":
-        return TangentialLaw()
-    return TangentialLaw(args.tangential, args.kt, args.mu_s if args.tangential == "coulomb" else 0.0)
+        return TangentialLaw(offset_nN=args.fs0)  # an offset without coulomb is refused there
+    coulomb = args.tangential == "coulomb"
+    return TangentialLaw(args.tangential, args.kt, args.mu_s if coulomb else 0.0,
+                         offset_nN=args.fs0)
 
 
 def _add_shear_args(p):
@@ -217,7 +227,8 @@ def _shear(args):
     return ShearProtocol(
         big=big, small=dataclasses.replace(small, rotation_deg=args.rotation), law=_law(args),
         **_pair_laws(args),
-        tangential=_tangential(args), loads_nN=args.loads, direction_deg=args.direction,
+        tangential=_tangential(args), tangential_backend=args.tangential_backend,
+        loads_nN=args.loads, direction_deg=args.direction,
         shear_travel_um=args.travel, shear_steps=args.steps, timestep_us=args.timestep)
 
 
@@ -295,12 +306,18 @@ def cmd_deck(args):
         protocol.write_deck(folder.deck)
     print(f"deck written to {folder.deck}: run it there with  lmp -in in.{protocol.kind}.lmp  "
           f"(outputs go to {folder.raw}); then  clayflow analyze {out}")
+    backend = getattr(protocol, "backend", None)
+    if backend is not None and backend.backend == "plugin":
+        print(f"tangential backend: the clayflow/table plugin, built for this LAMMPS, in "
+              f"{folder.deck / 'plugin'} (another LAMMPS: rebuild it with plugin/build.sh, then "
+              "add  -var plugin plugin/clayflow_table.so)")
 
 
 def cmd_shear(args):
     protocol = _shear(args)
     run_dir = _run_dir(args)
     result = protocol.run(run_dir, overwrite=args.overwrite)
+    print(f"tangential backend: {protocol.backend.backend} ({protocol.backend.reason})")
     _print_envelope(run_dir, result.analysis)
 
 
@@ -322,10 +339,15 @@ def cmd_calibrate(args):
     base = _shear(args)
     out = _run_dir(args)
     result = calibrate_friction(base, args.target_mu, out, bracket=args.bracket,
-                                tolerance=args.tolerance, progress=print)
-    print(f"mu_s = {result.mu_s:.4f} gives mu_p = {result.mu_p:.4f} +- {result.mu_p_std_error:.4f} "
-          f"(target {args.target_mu}; ratio mu_p/mu_s = {result.mu_p / result.mu_s:.3f}); "
-          f"iterates in {out / 'calibration.csv'}")
+                                tolerance=args.tolerance, progress=print,
+                                target_strength_nN=args.target_strength,
+                                strength_tolerance_nN=args.strength_tolerance)
+    offset = f", F_s0 = {result.offset_nN:.4g} nN" if args.target_strength is not None else ""
+    strength = (f", strength at zero load {result.strength_nN:.4g} nN (target "
+                f"{args.target_strength})" if args.target_strength is not None else "")
+    print(f"mu_s = {result.mu_s:.4f}{offset} gives mu_p = {result.mu_p:.4f} +- "
+          f"{result.mu_p_std_error:.4f} (target {args.target_mu}; ratio mu_p/mu_s = "
+          f"{result.mu_p / result.mu_s:.3f}){strength}; iterates in {out / 'calibration.csv'}")
 
 
 def cmd_calibrate_normal(args):
@@ -376,8 +398,10 @@ def cmd_tangential_check(args):
     from .protocols.two_spheres import TwoSphereCheck
 
     check = TwoSphereCheck(law=_law(args), tangential=_tangential(args),
+                           tangential_backend=args.tangential_backend,
                            distances_um=args.distances or TwoSphereCheck().distances_um)
     results = check.run(Path(args.out))
+    print(f"backend: {check.backend.backend} ({check.backend.reason})")
     print("r (um)   F_N paper (nN)  F_s paper  F_s LAMMPS  (at the end of the slide)  max dev (nN)")
     for r in results.values():
         print(f"{r['distance_um']:.4f}  {r['paper_normal_force_nN']:+.4e}  "
@@ -435,15 +459,18 @@ def cmd_stability(args):
 def cmd_reproduce(args):
     from .study import quick_protocols, reproduce
 
+    if args.no_shear and args.no_approach:
+        raise ParameterError("--no-shear with --no-approach", True, "at most one of them")
     approach, shear = quick_protocols() if args.quick else (None, None)
     summary = reproduce(Path(args.out), approach=approach, shear=shear, jobs=args.jobs,
-                        with_shear=not args.no_shear, with_methods=not args.no_methods,
-                        paper=args.paper_settings, overwrite=args.overwrite)
-    for name, across in summary["approach"]["arrangements"].items():
+                        with_shear=not args.no_shear, with_approach=not args.no_approach,
+                        with_methods=not args.no_methods, paper=args.paper_settings,
+                        overwrite=args.overwrite)
+    for name, across in summary.get("approach", {}).get("arrangements", {}).items():
         z, a = across["zero_force_separation_um"], across["peak_attraction_nN"]
         print(f"{name:12s} zero-force h {z['mean']:.5f} um (spread {z['spread']:.2e}), "
               f"peak attraction {a['mean']:.4g} nN (spread {a['spread']:.3g}, CV {a['cv']:.3f})")
-    for name, verdict in summary["approach"]["verdicts"].items():
+    for name, verdict in summary.get("approach", {}).get("verdicts", {}).items():
         print(f"{name}: {verdict['text']}")
     if "shear" in summary:
         for name, e in summary["shear"]["envelopes"].items():
@@ -533,6 +560,11 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--bracket", type=_floats, default=(0.05, 0.5), metavar="LOW,HIGH",
                    help="mu_s bracket to search (default 0.05,0.5)")
     q.add_argument("--tolerance", type=float, default=0.005, help="accepted |mu_p - target|")
+    q.add_argument("--target-strength", type=float, default=None, metavar="NN",
+                   help="also calibrate the offset F_s0 for this strength at zero load, nN "
+                        "(the envelope's intercept; needs the plugin backend)")
+    q.add_argument("--strength-tolerance", type=float, default=None, metavar="NN",
+                   help="accepted |strength - target|, nN (default 2 %% of the target)")
     q.add_argument("--name", default="calibrate-friction")
     q.add_argument("--runs-dir", default="runs")
     q.set_defaults(func=cmd_calibrate)
@@ -590,6 +622,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="small platelets (about 1 min)")
     p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     p.add_argument("--no-shear", action="store_true", help="without the shear part")
+    p.add_argument("--no-approach", action="store_true", help="without the approach part")
     p.add_argument("--no-methods", action="store_true",
                    help="without the tradeoff chart and the stability map")
     p.add_argument("--paper-settings", action="store_true",

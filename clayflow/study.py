@@ -10,7 +10,14 @@ sinc(G_u j l/2) sinc(G_v j l/2) per platelet (about 0.7 at 0.4, 0.13 at 0.8); se
 benchmarks/results/jitter_sweep.md.
 
 Shear: envelopes with no tangential law (jittered and lattice) and with an unlimited linear
-spring (Fig. 6b); then the sphere mu_s that gives mu_p = 0.2 (Fig. 8b, 8c).
+spring (Fig. 6b); then the sphere mu_s that gives mu_p = 0.2 (Fig. 8b, 8c). The paper's
+tangential cases run on both backends side by side, the same scene and loads: the granular
+mapping (tangential forces only in contact) and the clayflow/table plugin (the paper's law
+over the whole range). With no tangential law both are ``pair_style table``: one run serves
+both. Both calibrations start from the same bracket, so their first two iterates compare the
+backends at equal mu_s: the difference is the friction of the law's repulsive barrier, which
+granular misses (docs/tangential.md). Without a C++ compiler the plugin column is left out,
+with the reason.
 
 Methods: a compact tradeoff chart (error against cost of the approach's method choices) and
 the stability map (:mod:`clayflow.tradeoff`). The runs use the recommended settings (each
@@ -35,6 +42,7 @@ from .analysis import ApproachAnalysis, analyse_shear
 from .analysis.shear import shear_report_lines
 from .calibrate import calibrate_friction
 from .geometry import PlateletSpec
+from .errors import PluginBuildError
 from .laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TangentialLaw
 from .plots import approach_figure, envelope_figure, shear_curves_figure
 from .protocols.approach import ApproachProtocol
@@ -47,6 +55,8 @@ STRONG_JITTER = 0.8
 TARGET_MU_P = 0.2
 SPRING_KT = 1.0  # nN/um: the unlimited spring of Fig. 6b (mu_p grows with k_t, see docs)
 COULOMB_KT = DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM  # "suitably high" for Fig. 8
+CALIBRATION_BRACKET = (0.1, 0.3)
+TANGENTIAL_BACKENDS = ("granular", "plugin")
 
 
 #: (name, arrangement, jitter) of the Fig. 5 panels
@@ -107,7 +117,7 @@ class _Say:
 def _job(kind: str, protocol, run_dir: Path, overwrite: bool, prefix: str):
     say = _Say(prefix)
     if kind == "calibrate":
-        return calibrate_friction(protocol, TARGET_MU_P, run_dir, bracket=(0.1, 0.3),
+        return calibrate_friction(protocol, TARGET_MU_P, run_dir, bracket=CALIBRATION_BRACKET,
                                   progress=say)
     if kind == "tradeoff":
         from .tradeoff.charts import tradeoff_chart
@@ -124,8 +134,9 @@ def _job(kind: str, protocol, run_dir: Path, overwrite: bool, prefix: str):
 
 
 def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearProtocol | None = None,
-              arrangements=ARRANGEMENTS, with_shear: bool = True, with_methods: bool = True,
-              paper: bool = False, jobs: int = 2, overwrite: bool = False) -> dict:
+              arrangements=ARRANGEMENTS, with_shear: bool = True, with_approach: bool = True,
+              with_methods: bool = True, paper: bool = False, jobs: int = 2,
+              overwrite: bool = False) -> dict:
     """Run the whole study into ``out_dir`` and write its summary, figures and report.
 
     ``paper``: the paper-faithful dynamic settings (:func:`paper_settings`) instead of each
@@ -133,24 +144,25 @@ def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearPro
     """
     out_dir = Path(out_dir)
     base = approach or ApproachProtocol()
-    panels = arrangement_protocols(paper_settings(base) if paper else base, arrangements)
+    panels = arrangement_protocols(paper_settings(base) if paper else base, arrangements) \
+        if with_approach else {}
     tasks = {f"approach/{n}": ("approach", p) for n, p in panels.items()}
     if with_methods:
         cheap = replace(base, big=replace(base.big, jitter=STRONG_JITTER),
                         small=replace(base.small, jitter=STRONG_JITTER), rotations_deg=(30.0,))
         tasks.update({"methods/tradeoff": ("tradeoff", cheap),
                       "methods/stability": ("stability", None)})
+    backends = study_backends() if with_shear else ()
     if with_shear:
         shear = shear or ShearProtocol()
         shear = paper_settings(shear) if paper else shear
         lattice = replace(shear, big=replace(shear.big, jitter=0.0), small=replace(shear.small, jitter=0.0))
-        tasks.update({
-            "shear/none": ("shear", shear),
-            "shear/none-lattice": ("shear", lattice),
-            "shear/spring": ("shear", replace(shear, tangential=TangentialLaw("spring", SPRING_KT))),
-            "shear/calibrate-mu": ("calibrate",
-                                   replace(shear, tangential=TangentialLaw("coulomb", COULOMB_KT, 0.2))),
-        })
+        tasks.update({"shear/none": ("shear", shear), "shear/none-lattice": ("shear", lattice)})
+        for b in backends:
+            tasks[f"shear/spring-{b}"] = ("shear", replace(
+                shear, tangential=TangentialLaw("spring", SPRING_KT), tangential_backend=b))
+            tasks[f"shear/calibrate-mu-{b}"] = ("calibrate", replace(
+                shear, tangential=TangentialLaw("coulomb", COULOMB_KT, 0.2), tangential_backend=b))
     for kind, protocol in tasks.values():
         if kind in ("approach", "shear"):
             protocol.check()  # everything validated before anything starts
@@ -164,10 +176,11 @@ def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearPro
         results = {name: future.result() for name, future in futures.items()}
     summary = {"wall_time_s": time.perf_counter() - started, "jobs": jobs,
                "settings": "paper-faithful dynamic" if paper else "recommended (each protocol's plan)"}
-    summary["approach"] = _approach_part(out_dir, {n: results[f"approach/{n}"] for n in panels},
-                                         panels)
+    if panels:
+        summary["approach"] = _approach_part(out_dir, {n: results[f"approach/{n}"] for n in panels},
+                                             panels)
     if with_shear:
-        summary["shear"] = _shear_part(out_dir, results, shear)
+        summary["shear"] = _shear_part(out_dir, results, shear, backends)
     if with_methods:
         summary["methods"] = _methods_part(out_dir, results["methods/tradeoff"],
                                            results["methods/stability"])
@@ -195,27 +208,50 @@ def _approach_part(out_dir: Path, analyses: dict, protocols: dict) -> dict:
             "report_lines": lines}
 
 
-def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol) -> dict:
-    calibration = results["shear/calibrate-mu"]
-    calibrated = analyse_shear(Path(calibration.best["run_dir"]))
+def study_backends() -> tuple[str, ...]:
+    """The tangential backends the study compares: both, or granular alone (said in one line)
+    where the plugin cannot be built."""
+    from .engine.plugin import available_plugin
+
+    try:
+        available_plugin()
+    except PluginBuildError as exc:
+        print(f"clayflow reproduce: the clayflow/table plugin cannot be built ({exc}): the "
+              "tangential cases run on the granular mapping only", file=sys.stderr)
+        return ("granular",)
+    return TANGENTIAL_BACKENDS
+
+
+def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol, backends) -> dict:
+    calibrations = {b: results[f"shear/calibrate-mu-{b}"] for b in backends}
+    calibrated = {b: analyse_shear(Path(c.best["run_dir"])) for b, c in calibrations.items()}
     cases = {"no tangential law (jittered)": results["shear/none"],
-             "no tangential law (lattice)": results["shear/none-lattice"],
-             f"spring k_t = {SPRING_KT:g} nN/um, no limit": results["shear/spring"],
-             f"Coulomb mu_s = {calibration.mu_s:.3f} (calibrated)": calibrated}
-    figures = [envelope_figure(dict(list(cases.items())[:3]), out_dir / "figures" / "fig6b.png"),
-               shear_curves_figure(calibrated.curves, out_dir / "figures" / "fig8b.png",
-                                   title=f"mu_s = {calibration.mu_s:.3f}"),
-               envelope_figure({f"mu_s = {calibration.mu_s:.3f}": calibrated},
-                               out_dir / "figures" / "fig8c.png")]
-    ratio = calibration.mu_p / calibration.mu_s
-    text = (f"Calibration: mu_s = {calibration.mu_s:.4f} gives mu_p = {calibration.mu_p:.4f} "
-            f"+- {calibration.mu_p_std_error:.4f} (target {TARGET_MU_P}); mu_p/mu_s = {ratio:.3f} "
-            f"(paper 0.20/0.18 = 1.111). Iterates: "
-            + "; ".join(f"mu_s {it['mu_s']:.4f} -> mu_p {it['mu_p']:.4f}" for it in calibration.iterates))
-    lines = shear_report_lines(out_dir, shear.to_dict(), cases, figures, extra=text)
+             "no tangential law (lattice)": results["shear/none-lattice"]}
+    for b in backends:
+        cases[f"spring k_t = {SPRING_KT:g} nN/um, no limit, {b}"] = results[f"shear/spring-{b}"]
+    for b in backends:
+        cases[f"Coulomb mu_s = {calibrations[b].mu_s:.3f} (calibrated), {b}"] = calibrated[b]
+    exact = backends[-1]  # the plugin where there is one: the paper's law exactly
+    figures = [envelope_figure({n: a for n, a in cases.items() if not n.startswith("Coulomb")},
+                               out_dir / "figures" / "fig6b.png"),
+               shear_curves_figure(calibrated[exact].curves, out_dir / "figures" / "fig8b.png",
+                                   title=f"mu_s = {calibrations[exact].mu_s:.3f} ({exact})"),
+               envelope_figure({f"mu_s = {c.mu_s:.3f}, {b}": calibrated[b]
+                                for b, c in calibrations.items()}, out_dir / "figures" / "fig8c.png")]
+    ratios = {b: c.mu_p / c.mu_s for b, c in calibrations.items()}
+    text = "\n".join(["Calibration for mu_p = 0.2 (paper: mu_s = 0.18, mu_p/mu_s = 0.20/0.18 = 1.111):"]
+                     + [f"- {b}: mu_s = {c.mu_s:.4f} gives mu_p = {c.mu_p:.4f} +- {c.mu_p_std_error:.4f}; "
+                        f"mu_p/mu_s = {ratios[b]:.3f}. Iterates: "
+                        + "; ".join(f"mu_s {it['mu_s']:.4f} -> mu_p {it['mu_p']:.4f}" for it in c.iterates)
+                        for b, c in calibrations.items()]
+                     + [""] + side_by_side_lines(cases, calibrations, backends))
+    inputs = {k: v for k, v in shear.to_dict().items() if k != "backend"}  # one per case here
+    lines = shear_report_lines(out_dir, inputs, cases, figures, extra=text)
     return {"envelopes": {name: a.envelope for name, a in cases.items()},
             "envelopes_steady": {name: a.envelope_steady for name, a in cases.items()},
-            "calibration": calibration.to_dict(), "mu_p_over_mu_s": ratio, "text": text,
+            "backends": list(backends),
+            "calibration": {b: c.to_dict() for b, c in calibrations.items()},
+            "mu_p_over_mu_s": ratios, "equal_mu_s": equal_mu_s(calibrations), "text": text,
             "report_lines": lines}
 
 
@@ -246,6 +282,40 @@ def _methods_part(out_dir: Path, tradeoff: dict, stability: dict) -> dict:
     lines += [""] + figure_links(out_dir, figures)
     return {"tradeoff": {k: v for k, v in tradeoff.items() if k != "points"},
             "stability": stability, "report_lines": lines}
+
+
+def equal_mu_s(calibrations: dict) -> list[dict]:
+    """The backends at the mu_s values both calibrations ran (the bracket ends): mu_p and the
+    strength at zero load per backend."""
+    if len(calibrations) < 2:
+        return []
+    runs = [{round(it["mu_s"], 6): it for it in c.iterates} for c in calibrations.values()]
+    common = sorted(set(runs[0]).intersection(*runs[1:]))
+    return [{"mu_s": mu, **{f"{b}_{key}": run[mu][key] for b, run in zip(calibrations, runs)
+                            for key in ("mu_p", "intercept_nN")}} for mu in common]
+
+
+def side_by_side_lines(cases: dict, calibrations: dict, backends) -> list[str]:
+    """The paper's tangential cases per backend (same scene, same loads), as a table."""
+    head = " | ".join(f"{b}: mu_p | {b}: strength at zero load (nN)" for b in backends)
+    lines = [f"| tangential law | {head} |", "|---" * (1 + 2 * len(backends)) + "|"]
+
+    def cells(names):
+        return " | ".join(f"{cases[n].envelope['mu_p']:.4f} | {cases[n].envelope['intercept_nN']:.4g}"
+                          for n in names)
+
+    none = cells(["no tangential law (jittered)"] * len(backends))
+    lines.append(f"| none (pair_style table on both) | {none} |")
+    lines.append(f"| spring k_t = {SPRING_KT:g} nN/um, no limit | "
+                 f"{cells([f'spring k_t = {SPRING_KT:g} nN/um, no limit, {b}' for b in backends])} |")
+    lines.append("| Coulomb, each backend's calibrated mu_s | "
+                 + cells([f"Coulomb mu_s = {calibrations[b].mu_s:.3f} (calibrated), {b}" for b in backends])
+                 + " |")
+    for row in equal_mu_s(calibrations):
+        lines.append(f"| Coulomb mu_s = {row['mu_s']:g} (both) | "
+                     + " | ".join(f"{row[f'{b}_mu_p']:.4f} | {row[f'{b}_intercept_nN']:.4g}"
+                                  for b in backends) + " |")
+    return lines
 
 
 def _title(spec) -> str:

@@ -110,7 +110,8 @@ def test_an_unreachable_target_stops_with_its_cause(small_protocol, tmp_path):
 def test_each_type_pair_law_acts_on_its_own_sphere_pair(tmp_path):
     laws = {"face-face": LinearSpringLaw(0.05, 10.0), "edge-face": LinearSpringLaw(0.05, 20.0),
             "edge-edge": LinearSpringLaw(0.05, 40.0)}
-    values = pair_values(laws, TangentialLaw(), tmp_path / "tables", 0.02, 2000)
+    values = pair_values(laws, {pair: TangentialLaw() for pair in laws}, "table", tmp_path / "tables",
+                         0.02, 2000)
     deck = tmp_path / "pairs.lmp"
     lines = ["units micro", "atom_style sphere", "boundary f f f", "atom_modify map array",
              "region box block -1 1 -1 1 -1 1", "create_box 2 box"]

@@ -88,6 +88,10 @@ def test_deck_then_analyze_without_running_in_process(tmp_path):
     (["shear", "--loads=-100,0,10"], "loads_nN"),
     (["shear", "--travel", "0.01"], "shear_travel_um"),
     (["calibrate", "friction", "--target-mu", "-0.2"], "target_mu_p"),
+    (["calibrate", "friction", "--target-mu", "0.2", "--target-strength", "5",
+      "--tangential-backend", "granular"], "tangential_backend"),
+    (["shear", "--tangential", "spring", "--fs0", "0.01"], "offset_nN"),
+    (["shear", "--tangential", "coulomb", "--fs0", "-0.01"], "offset_nN"),
 ])
 def test_bad_shear_input_is_exit_2_before_lammps(tmp_path, args, names):
     result = run_cli(*args, "--runs-dir", str(tmp_path / "runs"))
@@ -114,3 +118,9 @@ def test_calibration_that_does_not_converge_is_exit_4(monkeypatch, capsys):
     monkeypatch.setattr(calibrate, "calibrate_friction", fails)
     assert main(["calibrate", "friction", "--target-mu", "0.2"]) == 4
     assert "did not reach its target" in capsys.readouterr().err
+
+
+def test_reproduce_needs_at_least_one_part(tmp_path):
+    result = run_cli("reproduce", "--no-shear", "--no-approach", "--out", str(tmp_path / "r"))
+    assert result.returncode == 2 and "--no-shear with --no-approach" in result.stderr
+    assert not (tmp_path / "r").exists()
