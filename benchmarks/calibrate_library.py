@@ -117,6 +117,10 @@ def main() -> None:
                     law=ff_law, edge_face_law=ef_law)
     dlvo_ee = run("dlvo-edge-edge", ee_base, dlvo_target("edge-edge", strip,
                                                          potentials_mV=(EDGE_MV, EDGE_MV), **DLVO), out, rows)
+    # an edge-edge target of edge size that dominates what the rows behind the rims carry
+    shape_ee = run("shape-edge-edge", ee_base, shape_target(
+        "edge-edge", zero_force_um=0.003, attraction_nN=3.0, attraction_um=0.006, barrier_nN=1.0,
+        barrier_um=0.013, range_um=0.02, contact_stiffness_nN_per_um=3000.0), out, rows)
 
     spacing_rows = []
     if not args.quick:
@@ -155,8 +159,12 @@ def main() -> None:
              f"DLVO edge-face (edges +{EDGE_MV:g} mV, faces {FACE_MV:g} mV: attractive double layer) "
              "with dlvo-face-face as face-face law; plugin tangential"),
             ("dlvo-edge-edge", dlvo_ee["dir"], "edge-edge", ["edge-edge"],
-             f"DLVO edge-edge (edges +{EDGE_MV:g} mV) with dlvo-face-face and dlvo-edge-face; "
-             "plugin tangential")):
+             f"DLVO edge-edge (edges +{EDGE_MV:g} mV) with dlvo-face-face and dlvo-edge-face: NOT "
+             "reached (the rows behind the rims carry more than this small target; see "
+             "benchmarks/results/calibration.md); plugin tangential"),
+            ("shape-edge-edge", shape_ee["dir"], "edge-edge", ["edge-edge"],
+             "edge-edge Fig. 5b shape (zero force 0.003 um, -3 nN at 0.006 um, 1 nN at 0.013 um, "
+             "range 0.02 um) with dlvo-face-face and dlvo-edge-face; plugin tangential")):
         entry = {"interaction": interaction, "pairs": pairs, "description": description,
                  "arrangement": "poisson-disk", "spacing_um": 0.025}
         publish(name, run_dir, entry)

@@ -13,9 +13,10 @@ and arrangement, reproduce a target platelet law F(h) (:mod:`clayflow.laws.targe
 3. stop when the error is within tolerance, when it stops improving (less than 10 % better than
    the best so far), or when it grows twice in a row (diverging: the step is halved first).
 
-Errors are over the scanned range outside the target's contact branch (h above the target's
-zero-force separation), relative to the target's largest |F| there: max and RMS of
-|mean - target|, and the spread across cases (max - min). A result limited by that spread
+Errors are over the scanned range outside the target's contact branch (h more than 2 % of the
+range above the target's zero-force separation, where the curve is near vertical; the
+zero-force separation itself is compared on its own), relative to the target's largest |F|
+there: max and RMS of |mean - target|, and the spread across cases (max - min). A result limited by that spread
 is reported as unreachable with this sphere density and arrangement.
 
 The calibrated law is a tabulated law (r_um, force_nN) without a linear contact branch: with a
@@ -46,6 +47,9 @@ SCAN_POINTS = 120
 IMPROVEMENT = 0.9
 #: the target is smoothed over this many law-grid cells (a kink would make the law jump)
 TARGET_SMOOTHING_CELLS = 0.5
+#: the error leaves this fraction of the scanned range above the target's zero-force separation
+#: out: the curve is near vertical there (the zero-force separation is measured on its own)
+ZERO_BAND = 0.02
 #: penalties tried, in order, on a refinement's correction until the law tabulates
 CORRECTION_SMOOTHING = (1e-6, 1e-4, 1e-3, 1e-2)
 
@@ -286,7 +290,8 @@ def _measure(k: int, h, mean, spread, target: PlateletTarget, run_dir) -> dict:
     from ..analysis.metrics import curve_metrics
 
     zero_target = target.zero_force_um()
-    beyond = h >= (zero_target if math.isfinite(zero_target) else h.min())
+    beyond = h >= ((zero_target + ZERO_BAND * float(np.ptp(h))) if math.isfinite(zero_target)
+                   else h.min())
     wanted = target.force(h)
     scale = max(float(np.abs(wanted[beyond]).max()), 1e-300)
     err = np.abs(mean - wanted)[beyond] / scale
