@@ -120,7 +120,7 @@ def main() -> None:
     # an edge-edge target of edge size that dominates what the rows behind the rims carry
     shape_ee = run("shape-edge-edge", ee_base, shape_target(
         "edge-edge", zero_force_um=0.003, attraction_nN=3.0, attraction_um=0.006, barrier_nN=1.0,
-        barrier_um=0.013, range_um=0.02, contact_stiffness_nN_per_um=3000.0), out, rows)
+        barrier_um=0.015, range_um=0.02, contact_stiffness_nN_per_um=3000.0), out, rows)
 
     spacing_rows = []
     if not args.quick:
@@ -163,7 +163,7 @@ def main() -> None:
              "reached (the rows behind the rims carry more than this small target; see "
              "benchmarks/results/calibration.md); plugin tangential"),
             ("shape-edge-edge", shape_ee["dir"], "edge-edge", ["edge-edge"],
-             "edge-edge Fig. 5b shape (zero force 0.003 um, -3 nN at 0.006 um, 1 nN at 0.013 um, "
+             "edge-edge Fig. 5b shape (zero force 0.003 um, -3 nN at 0.006 um, 1 nN at 0.015 um, "
              "range 0.02 um) with dlvo-face-face and dlvo-edge-face; plugin tangential")):
         entry = {"interaction": interaction, "pairs": pairs, "description": description,
                  "arrangement": "poisson-disk", "spacing_um": 0.025}

@@ -14,9 +14,7 @@ Families:
 
 from __future__ import annotations
 
-import csv
 from dataclasses import asdict, dataclass
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -199,20 +197,10 @@ class TabulatedLaw(SphereLaw):
     @classmethod
     def from_csv(cls, path) -> "TabulatedLaw":
         """Read columns ``r_um, force_nN`` (a header row is required)."""
-        path = Path(path)
-        try:
-            with path.open(newline="") as handle:
-                rows = list(csv.DictReader(handle))
-        except OSError as exc:
-            raise LawError(f"cannot read law CSV {path}: {exc.strerror}") from exc
-        if not rows or not {"r_um", "force_nN"} <= set(rows[0]):
-            raise LawError(f"{path} needs a header with columns r_um and force_nN")
-        try:
-            r = tuple(float(row["r_um"]) for row in rows)
-            f = tuple(float(row["force_nN"]) for row in rows)
-        except ValueError as exc:
-            raise LawError(f"{path}: a value is not a number ({exc})") from exc
-        return cls(r_um=r, force_nN=f, source=str(path))
+        from .csvfile import read_columns
+
+        columns = read_columns(path, ("r_um", "force_nN"), "law")
+        return cls(r_um=tuple(columns["r_um"]), force_nN=tuple(columns["force_nN"]), source=str(path))
 
     @classmethod
     def from_callable(cls, force: Callable, r_min_um: float, cutoff_um: float,

@@ -119,27 +119,19 @@ class PlateletTarget:
     @classmethod
     def from_csv(cls, path, interaction: str = "face-face", area_um2: float | None = None):
         """Columns ``h_um`` and ``force_nN`` (nN), or ``pressure_nN_per_um2`` with ``area_um2``."""
-        path = Path(path)
-        try:
-            with path.open(newline="") as handle:
-                rows = list(csv.DictReader(handle))
-        except OSError as exc:
-            raise LawError(f"cannot read target CSV {path}: {exc.strerror}") from exc
-        if not rows or "h_um" not in rows[0]:
-            raise LawError(f"{path} needs a header with h_um and force_nN (or pressure_nN_per_um2)")
-        try:
-            h = [float(r["h_um"]) for r in rows]
-            if "force_nN" in rows[0]:
-                f = [float(r["force_nN"]) for r in rows]
-            elif "pressure_nN_per_um2" in rows[0]:
-                if area_um2 is None:
-                    raise LawError(f"{path} gives a pressure: the target needs an area (um^2)")
-                f = [float(r["pressure_nN_per_um2"]) * area_um2 for r in rows]
-            else:
-                raise LawError(f"{path} needs a force_nN or a pressure_nN_per_um2 column")
-        except ValueError as exc:
-            raise LawError(f"{path}: a value is not a number ({exc})") from exc
-        return cls(interaction=interaction, h_um=tuple(h), force_nN=tuple(f), source=str(path))
+        from .csvfile import read_columns
+
+        columns = read_columns(path, ("h_um",), "target", ("force_nN", "pressure_nN_per_um2"))
+        if "force_nN" in columns:
+            force = columns["force_nN"]
+        elif "pressure_nN_per_um2" in columns:
+            if area_um2 is None:
+                raise LawError(f"{path} gives a pressure: the target needs an area (um^2)")
+            force = [p * area_um2 for p in columns["pressure_nN_per_um2"]]
+        else:
+            raise LawError(f"{path} needs a force_nN or a pressure_nN_per_um2 column")
+        return cls(interaction=interaction, h_um=tuple(columns["h_um"]), force_nN=tuple(force),
+                   source=str(path))
 
 
 def _contact(h, h0, stiffness, blend):

@@ -11,12 +11,13 @@ Without any tangential law both run plain ``pair_style table`` (``plugin`` keeps
 
 from __future__ import annotations
 
+import functools
 import logging
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import LawError, ParameterError, PluginBuildError
-from ..laws import SphereLaw, TangentialLaw, contact_spring, granular_fit
+from ..laws import SphereLaw, TangentialLaw, contact_spring, granular_fit, pair_tangential_laws
 
 BACKENDS = ("auto", "granular", "plugin")
 _log = logging.getLogger("clayflow")
@@ -37,6 +38,23 @@ class BackendChoice:
 
     def to_dict(self) -> dict:
         return {"requested": self.requested, "backend": self.backend, "reason": self.reason}
+
+
+class TangentialPairs:
+    """Mixin for protocol dataclasses with ``tangential``, ``edge_face_tangential``,
+    ``edge_edge_tangential``, ``tangential_backend`` and a ``laws`` mapping per type pair."""
+
+    @property
+    def tangential_laws(self) -> dict[str, TangentialLaw]:
+        """Tangential law per type pair: face-face, edge-face, edge-edge."""
+        return pair_tangential_laws(self.tangential, self.edge_face_tangential,
+                                    self.edge_edge_tangential)
+
+    @functools.cached_property
+    def backend(self) -> BackendChoice:
+        """The tangential backend used (table, granular or plugin) and why; builds the plugin
+        on first use where it is chosen."""
+        return choose_backend(self.tangential_backend, self.laws, self.tangential_laws)
 
 
 def check_backend_name(name: str) -> str:

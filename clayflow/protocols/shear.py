@@ -20,11 +20,10 @@ import numpy as np
 from ..deck import pair_values, write_case_deck, write_loop_deck
 from ..errors import ParameterError, require_positive
 from ..geometry import PlateletSpec, build_platelet
-from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, contact_spring,
-                    pair_tangential_laws)
+from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, contact_spring)
 from ..runfolder import load_tag
 from ..scenes import face_face
-from .backend import BackendChoice, check_backend_name, choose_backend, plugin_file
+from .backend import TangentialPairs, check_backend_name, plugin_file
 from .base import TwoPlatelets
 from .records import SHEAR_RECORD, record_values
 from .runner import RunResult, run_protocol
@@ -41,7 +40,7 @@ CLOSEST_SEPARATION_UM = -0.01
 
 
 @dataclass(frozen=True)
-class ShearProtocol(TwoPlatelets):
+class ShearProtocol(TangentialPairs, TwoPlatelets):
     """Parameters of the shear protocol (lengths um, time us, forces nN, angles deg).
 
     Loop order of ``run``: check everything (laws, tables, loads against the attraction the
@@ -122,17 +121,6 @@ class ShearProtocol(TwoPlatelets):
                                      "estimate), or the load pulls the platelets apart")
 
     # ---------------------------------------------------------------- derived
-    @property
-    def tangential_laws(self) -> dict[str, TangentialLaw]:
-        """Tangential law per type pair: face-face, edge-face, edge-edge."""
-        return pair_tangential_laws(self.tangential, self.edge_face_tangential,
-                                    self.edge_edge_tangential)
-
-    @functools.cached_property
-    def backend(self) -> BackendChoice:
-        """The tangential backend used (table, granular or plugin) and why; builds the plugin
-        on first use where it is chosen."""
-        return choose_backend(self.tangential_backend, self.laws, self.tangential_laws)
 
     @functools.cached_property
     def timing(self) -> dict:

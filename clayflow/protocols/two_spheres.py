@@ -9,7 +9,6 @@ plugin) against the law, in every region of it.
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,9 +17,8 @@ import numpy as np
 
 from ..deck import pair_values, write_case_deck
 from ..errors import ParameterError
-from ..laws import (TYPE_PAIRS, BarrierWellLaw, SphereLaw, TangentialLaw, pair_laws,
-                    pair_tangential_laws)
-from .backend import BackendChoice, check_backend_name, choose_backend, plugin_file
+from ..laws import (TYPE_PAIRS, BarrierWellLaw, SphereLaw, TangentialLaw, pair_laws)
+from .backend import TangentialPairs, check_backend_name, plugin_file
 
 DEFAULT_DISTANCES_UM = (0.040, 0.042, 0.0435, 0.046, 0.050, 0.060)
 #: mass of each sphere (pg): irrelevant to the measured forces (sphere 2's motion is imposed)
@@ -28,7 +26,7 @@ SPHERE_MASS_PG = 1.0e-4
 
 
 @dataclass(frozen=True)
-class TwoSphereCheck:
+class TwoSphereCheck(TangentialPairs):
     """Parameters: the laws, centre distances r (um), slide travel (um) and steps.
 
     ``type_pair`` names which type pair the two spheres form (face-face: types 1 1,
@@ -59,13 +57,9 @@ class TwoSphereCheck:
             raise ParameterError("type_pair", self.type_pair, "one of " + ", ".join(TYPE_PAIRS))
 
     @property
-    def tangential_laws(self) -> dict[str, TangentialLaw]:
-        return pair_tangential_laws(self.tangential, self.edge_face_tangential,
-                                    self.edge_edge_tangential)
-
-    @functools.cached_property
-    def backend(self) -> BackendChoice:
-        return choose_backend(self.tangential_backend, pair_laws(self.law), self.tangential_laws)
+    def laws(self) -> dict[str, SphereLaw]:
+        """The same normal law on every type pair."""
+        return pair_laws(self.law)
 
     @property
     def pair_law(self) -> TangentialLaw:
