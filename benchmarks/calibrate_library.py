@@ -10,8 +10,10 @@ Writes the laws (CSV), their targets, calibration statepoints and mean curves in
   rotations: the Fig. 5b shape target and a DLVO target, iteration by iteration;
 - the same shape calibration for a denser (l = 0.02 um) and a sparser (l = 0.033 um) platelet;
 - edge-face (rotations about the approach axis x offsets) and coplanar edge-edge (offsets)
-  calibrated to DLVO edge targets with the DLVO face-face law known, and their spreads for the
-  regular lattice against Poisson disks with the calibrated laws.
+  calibrated to DLVO edge targets with the DLVO face-face law known; edge-edge also to an
+  edge-sized Fig. 5b shape (the DLVO edge-edge target is smaller than what the rows behind
+  the rims carry); the edge spreads for the regular lattice against Poisson disks with the
+  calibrated laws (edge-face DLVO, edge-edge shape).
 """
 
 from __future__ import annotations
@@ -78,6 +80,8 @@ def publish(name: str, run_dir: Path, entry: dict) -> None:
     shutil.copy(run_dir / "calibration.json", POTENTIALS / f"{name}.calibration.json")
     curves = Path(best["run_dir"]) / "curves.csv"
     shutil.copy(curves, POTENTIALS / f"{name}.curves.csv")
+    entry["description"] += (f"; best mean curve within {best['error_max']:.2g} of max |target| "
+                             f"(tolerance 0.005), spread across cases {best['spread']:.2g}")
     entry.update(file=f"{name}.csv", target=f"{name}.target.csv",
                  calibration=f"{name}.calibration.json", curves=f"{name}.curves.csv",
                  error_max=best["error_max"], spread=best["spread"])
@@ -131,7 +135,7 @@ def main() -> None:
 
     # edge spreads: regular lattice vs Poisson disks, with the calibrated laws
     spread_rows = []
-    ee_law = TabulatedLaw.from_csv(dlvo_ee["dir"] / "law.csv")
+    ee_law = TabulatedLaw.from_csv(shape_ee["dir"] / "law.csv")
     for interaction, base in (("edge-face", ef_base), ("edge-edge", ee_base),
                               ("edge-edge crossed", replace(ee_base, rotations_deg=(90.0,)))):
         for arrangement, jitter in (("jitter", 0.0), ("poisson-disk", 0.4)):

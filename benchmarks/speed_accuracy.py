@@ -107,23 +107,30 @@ def part_study(out: Path, rotations, lines: list) -> None:
               "reproduce` runs the four arrangements in two worker processes.", ""]
 
 
-def part_crop(out: Path, lines: list) -> None:
+def part_crop(out: Path, lines: list, repeats: int = 3) -> None:
     base = ApproachProtocol(big=PlateletSpec(2.0, seed=1, jitter=0.8),
                             small=PlateletSpec(1.0, seed=2, jitter=0.8), method="static")
-    rows = {}
-    for crop in (True, False):
-        rows[crop] = timed_run(replace(base, crop=crop), out / "crop" / str(crop))
+    walls, lammps = {True: [], False: []}, {True: [], False: []}
+    for _ in range(repeats):  # interleaved, so a busy spell hits both
+        for crop in (True, False):
+            folder = out / "crop" / str(crop)
+            walls[crop].append(timed_run(replace(base, crop=crop), folder)[0])
+            status = json.loads((folder / "status.json").read_text())
+            lammps[crop].append(sum(status["case_wall_s"].values()))
     tags = base.case_tags()
     cropped, whole = curves(out / "crop" / "True", tags), curves(out / "crop" / "False", tags)
     diff = max(np.abs(cropped[t][1] - whole[t][1]).max() for t in tags)
     atoms = [read_log(out / "crop" / str(c) / "raw" / tags[0] / "log.lammps")["atoms"]
              for c in (True, False)]
-    lines += ["## 2. Cropped against whole fixed platelet (static, jitter 0.8, 12 rotations)", "",
-              "| fixed platelet | spheres | wall (s) |", "|---|---|---|",
-              f"| cropped | {atoms[0]} | {rows[True][0]:.2f} |",
-              f"| whole | {atoms[1]} | {rows[False][0]:.2f} |",
-              "", f"Whole / cropped: {rows[False][0] / rows[True][0]:.2f}x; largest force difference "
-              f"{diff:.2e} nN (same separations).", ""]
+    wall = {c: float(np.median(v)) for c, v in walls.items()}
+    lmp = {c: float(np.median(v)) for c, v in lammps.items()}
+    lines += [f"## 2. Cropped against whole fixed platelet (static, jitter 0.8, 12 rotations, "
+              f"median of {repeats} interleaved repeats)", "",
+              "| fixed platelet | spheres | wall (s) | LAMMPS in the cases (s) |", "|---|---|---|---|",
+              f"| cropped | {atoms[0]} | {wall[True]:.2f} | {lmp[True]:.2f} |",
+              f"| whole | {atoms[1]} | {wall[False]:.2f} | {lmp[False]:.2f} |",
+              "", f"Whole / cropped: {wall[False] / wall[True]:.2f}x wall, {lmp[False] / lmp[True]:.2f}x "
+              f"LAMMPS; largest force difference {diff:.2e} nN (same separations).", ""]
 
 
 def part_engines(out: Path, lines: list) -> None:

@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 from clayflow.geometry import PlateletSpec  # noqa: E402
 from clayflow.protocols.approach import ApproachProtocol  # noqa: E402
 from clayflow.tradeoff.charts import repeatability_map, stability_map, tradeoff_chart  # noqa: E402
-from clayflow.tradeoff.stability import small_load_scene, small_strain_scene  # noqa: E402
+from clayflow.tradeoff.stability import small_load_scene, small_strain_scenes  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 
@@ -58,7 +58,7 @@ def main() -> None:
                       spacings_um=(0.025,), progress=print)
     keep(out / "repeatability", "repeatability")
     if not args.skip_stability:
-        stability_map(small_load_scene(), small_strain_scene(), out / "stability", progress=print)
+        stability_map(small_load_scene(), small_strain_scenes(), out / "stability", progress=print)
         keep(out / "stability", "stability")
 
 

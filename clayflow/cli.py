@@ -446,10 +446,10 @@ def cmd_tradeoff(args):
 
 def cmd_stability(args):
     from .tradeoff.charts import stability_map
-    from .tradeoff.stability import small_load_scene, small_strain_scene
+    from .tradeoff.stability import small_load_scene, small_strain_scenes
 
     out = _run_dir(args)
-    summary = stability_map(small_load_scene(), small_strain_scene(), out, progress=print)
+    summary = stability_map(small_load_scene(), small_strain_scenes(), out, progress=print)
     for k, m in summary["timestep"].items():
         print(f"contact stiffness {k} nN/um: predicted critical dt {m['predicted_critical_us']:.3g} us; "
               f"runs fail between {m['largest_stable']:.3g} and {m['smallest_failing']:.3g} of it")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -146,7 +147,7 @@ def tradeoff_figure(points: list[dict], front: list[int], path, chosen: int | No
     ax.set_yscale("log")
     ax.set_xlabel("Cost: wall time of the run (s)")
     ax.set_ylabel("Error: max |F - F_ref| / max |F_ref| (outside contact)")
-    ax.set_title(title)
+    ax.set_title(textwrap.fill(title, 90), fontsize=8)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     return _save(fig, path)
@@ -175,17 +176,25 @@ def timestep_map_figure(runs: list, measured: dict, path) -> Path:
     return _save(fig, path)
 
 
-def drive_map_figure(rows: list[dict], path, x: str, xlabel: str, y: str, ylabel: str) -> Path:
-    """A knob against an error (log-log), e.g. curve error over drive velocity factor."""
+def drive_map_figure(rows: list[dict], path, x: str, xlabel: str, y: str, ylabel: str,
+                     series: str | None = None) -> Path:
+    """A knob against an error (log-log), e.g. curve error over drive velocity factor; one
+    line per value of the ``series`` key if given."""
     path = Path(path)
     fig, ax = plt.subplots(figsize=(5.4, 3.8))
-    xs = np.array([r[x] for r in rows], float)
-    ys = np.array([max(r[y], 1e-7) for r in rows], float)
-    ax.plot(xs, ys, "o-")
-    for r, xv, yv in zip(rows, xs, ys):
-        if r.get("flags"):
-            ax.annotate(str(r["flags"]).replace(";", "\n"), (xv, yv), fontsize=5, xytext=(3, 3),
-                        textcoords="offset points", color="C3")
+    groups = {}
+    for r in rows:
+        groups.setdefault(r[series] if series else None, []).append(r)
+    for name, members in groups.items():
+        xs = np.array([r[x] for r in members], float)
+        ys = np.array([max(r[y], 1e-7) for r in members], float)
+        ax.plot(xs, ys, "o-", label=name)
+        for r, xv, yv in zip(members, xs, ys):
+            if r.get("flags"):
+                ax.annotate(str(r["flags"]).replace(";", "\n").replace(",", "\n"), (xv, yv),
+                            fontsize=5, xytext=(3, 3), textcoords="offset points", color="C3")
+    if series:
+        ax.legend(fontsize=7)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(xlabel)
@@ -211,7 +220,7 @@ def repeatability_figure(rows: list[dict], path) -> Path:
                 label=f"{label}, l = {spacing:g} um")
     ax.set_yscale("log")
     ax.set_xlabel("Law feature width / default width (spacing fixed)")
-    ax.set_ylabel("Spread of peak attraction across rotations (relative)")
+    ax.set_ylabel("Peak attraction: (max - min) / mean\nacross rotations")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     return _save(fig, path)

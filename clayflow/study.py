@@ -125,9 +125,9 @@ def _job(kind: str, protocol, run_dir: Path, overwrite: bool, prefix: str):
         return tradeoff_chart(protocol, run_dir, TRADEOFF_SETTINGS, TRADEOFF_REFERENCE, progress=say)
     if kind == "stability":
         from .tradeoff.charts import stability_map
-        from .tradeoff.stability import small_load_scene, small_strain_scene
+        from .tradeoff.stability import small_load_scene, small_strain_scenes
 
-        return stability_map(small_load_scene(), small_strain_scene(), run_dir,
+        return stability_map(small_load_scene(), small_strain_scenes(), run_dir,
                              velocity_factors=(1.0, 4.0, 16.0), step_factors=(0.25, 1.0),
                              progress=say)
     return protocol.run(run_dir, overwrite=overwrite, progress=say).analysis

@@ -83,7 +83,7 @@ def test_plain_lmp_on_the_deck_reproduces_the_in_process_curve(finished_run, tmp
     _, run_dir, _, _ = finished_run
     out = tmp_path / "lmp_out"
     engine.run_lmp(run_dir / "deck" / "rot_045.0.lmp", cwd=run_dir / "deck",
-                   variables={"out": out}, log_file=tmp_path / "log.lammps")
+                   variables={"out": out}, log_file=tmp_path / "new" / "log.lammps")  # its folder is made
     ours = read_forces_dat(run_dir / "raw/rot_045.0/forces.dat")
     theirs = read_forces_dat(out / "rot_045.0/forces.dat")
     np.testing.assert_allclose(theirs["separation_um"], ours["separation_um"], atol=1e-12)

@@ -115,3 +115,20 @@ def test_default_contact_stiffness_keeps_the_zero_energy_distance():
     assert fixed.contact_stiffness == 30.0 and float(fixed.energy(0.042)) != 0.0
     with pytest.raises(ParameterError, match="zero_energy_distance_um"):
         BarrierWellLaw(barrier_height_nN=0.05)  # the barrier outweighs the well at 0.042 um
+
+
+def test_a_widened_law_keeps_its_bump_energies_and_commutes_with_scaling():
+    from clayflow.laws.scaled import ScaledLaw, widened
+
+    law = BarrierWellLaw()
+    wide = widened(law, 2.0)
+    assert wide.well_halfwidth_um == pytest.approx(2 * law.well_halfwidth_um)
+    # each bump's area (its energy) is kept: energy at the contact distance is unchanged
+    rc = law.contact_distance_um
+    assert wide.energy(rc) == pytest.approx(law.energy(rc), rel=1e-3)
+    r = np.linspace(law.contact_distance_um, wide.cutoff_um, 50)
+    scaled = widened(ScaledLaw(law, 0.3), 2.0)
+    assert isinstance(scaled, ScaledLaw) and scaled.factor == 0.3
+    np.testing.assert_allclose(scaled.force(r), 0.3 * wide.force(r), rtol=1e-12)
+    with pytest.raises(ParameterError, match="law_width"):
+        widened(LinearSpringLaw(), 2.0)

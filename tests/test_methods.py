@@ -171,3 +171,42 @@ def test_a_sweep_measures_cost_and_error_against_its_reference(small_protocol, t
     assert fine.spheres > 0 and fine.sphere_pairs > 0 and fine.wall_s > 0
     assert 0 < fine.curve_error < 0.02 < coarse.curve_error, (fine.curve_error, coarse.curve_error)
     assert replace(base, method="static").plan.cases[0].method == "static"
+
+
+def test_the_repeatability_map_spreads_less_without_lattice_order(small_protocol, tmp_path):
+    from clayflow.tradeoff.charts import repeatability_map
+
+    base = small_protocol(rotations=(0.0, 30.0), method="static", n_steps=None)
+    summary = repeatability_map(base, tmp_path / "map", arrangements=(("jitter", 0.0), ("jitter", 0.8)),
+                                widths=(1.0,))
+    lattice, jittered = summary["points"]
+    assert not lattice["failed"] and not jittered["failed"]
+    assert 0 <= jittered["spread_attraction"] < lattice["spread_attraction"], summary["points"]
+    assert (tmp_path / "map" / "points.csv").exists() and (tmp_path / "map" / "report.md").exists()
+
+
+def test_a_repeatability_map_of_bad_settings_fails_loudly(small_protocol, tmp_path):
+    from clayflow.tradeoff.charts import repeatability_map
+
+    base = small_protocol(rotations=(0.0,), method="static", n_steps=None)
+    with pytest.raises(SimulationError, match="every point"):
+        repeatability_map(base, tmp_path / "bad", arrangements=(("lattice", 0.0),), widths=(1.0,))
+
+
+def test_a_sweep_point_records_how_far_the_free_platelet_moved(small_protocol, tmp_path):
+    base = small_protocol(jitter=0.4, rotations=(0.0,), n_steps=None)
+    ref, (static, dynamic) = run_sweep(base, [{"method": "static"}, {"method": "dynamic"}],
+                                       tmp_path / "sweep", reference={"method": "static"})
+    assert static.max_drift_um < 1e-12 and static.max_twist_deg < 1e-6  # held in place
+    assert dynamic.max_drift_um > 1e3 * static.max_drift_um and math.isfinite(dynamic.max_twist_deg)
+
+
+def test_a_slower_load_ramp_lags_less_and_the_jump_stays(tmp_path):
+    from clayflow.tradeoff.stability import load_rate_map, small_load_scene
+
+    fast, slow = load_rate_map(small_load_scene(), (0.25, 4.0), tmp_path / "rate")
+    assert slow["n_steps"] > 10 * fast["n_steps"]
+    assert slow["median_lag"] < 0.1 * fast["median_lag"], (fast, slow)
+    assert slow["end_lag"] < 1e-3
+    # the jump over the barrier is not a lag a slower ramp removes
+    assert slow["max_lag"] > 0.1 and "load-control-jump" in slow["flags"]

@@ -16,8 +16,8 @@ and arrangement, reproduce a target platelet law F(h) (:mod:`clayflow.laws.targe
 Errors are over the scanned range outside the target's contact branch (h more than 2 % of the
 range above the target's zero-force separation, where the curve is near vertical; the
 zero-force separation itself is compared on its own), relative to the target's largest |F|
-there: max and RMS of |mean - target|, and the spread across cases (max - min). A result limited by that spread
-is reported as unreachable with this sphere density and arrangement.
+there: max and RMS of |mean - target|, and the spread across cases (max - min). A result
+limited by that spread is reported as unreachable with this sphere density and arrangement.
 
 The calibrated law is a tabulated law (r_um, force_nN) without a linear contact branch: with a
 tangential law it needs the exact-law pair style (the plugin backend), not the granular mapping.

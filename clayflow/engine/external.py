@@ -28,6 +28,7 @@ def run_lmp(deck_file: Path, cwd: Path, nprocs: int = 1, variables: dict | None 
     """Run a deck with the ``lmp`` executable (``mpirun -np N`` when nprocs > 1)."""
     cmd = [lmp_executable(), "-nocite", "-in", str(deck_file), "-screen", "none"]
     if log_file is not None:
+        Path(log_file).parent.mkdir(parents=True, exist_ok=True)  # else LAMMPS aborts silently
         cmd += ["-log", str(log_file)]
     for name, value in (variables or {}).items():
         cmd += ["-var", name, str(value)]

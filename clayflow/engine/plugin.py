@@ -137,8 +137,9 @@ def _toolchain() -> tuple[list[str], dict, str]:
 def build_plugin(cache_dir=None, force: bool = False, source=None) -> Path:
     """Path of the compiled plugin: built on first use, then taken from the cache.
 
-    A cached build is used without looking for a compiler. No link step: the symbols come from the liblammps already loaded when LAMMPS runs
-    ``plugin load``. A JSON file beside the library records the command and compile time.
+    A cached build is used without looking for a compiler. No link step: the symbols come from
+    the liblammps already loaded when LAMMPS runs ``plugin load``. A JSON file beside the
+    library records the command and compile time.
     Raises :class:`PluginBuildError` (one line) when it cannot be built here.
     """
     source = Path(source) if source is not None else plugin_source()

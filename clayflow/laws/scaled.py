@@ -41,9 +41,12 @@ class ScaledLaw(SphereLaw):
         return {"name": self.name, "factor": self.factor, "base": self.base.to_dict()}
 
 
-def widened(law: SphereLaw, width_factor: float) -> BarrierWellLaw:
-    """A barrier-well law with features ``width_factor`` times wider (see module docstring)."""
+def widened(law: SphereLaw, width_factor: float) -> SphereLaw:
+    """A barrier-well law with features ``width_factor`` times wider (see module docstring);
+    a scaled barrier-well law stays scaled by the same factor (the two commute)."""
     require_positive("law_width", width_factor)
+    if isinstance(law, ScaledLaw):
+        return ScaledLaw(widened(law.base, width_factor), law.factor)
     if not isinstance(law, BarrierWellLaw):
         raise ParameterError("law_width", width_factor,
                              f"only for barrier-well laws (this law is {law.name})")

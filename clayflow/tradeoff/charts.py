@@ -13,6 +13,7 @@ import platform
 from dataclasses import asdict
 from pathlib import Path
 
+from ..errors import SimulationError
 from ..report import figure_links, write_report
 from ..runfolder import write_csv, write_json
 from .pareto import cheapest_within, pareto_front
@@ -23,6 +24,7 @@ from .sweep import measure_setting, run_sweep
 #: the slow reference: dynamic, uncropped, 0.2 of the critical timestep, 1/32 of the planned
 #: drive velocity (64x the planned steps; slower than every drive that slides into registry)
 REFERENCE = {"method": "dynamic", "crop": False, "timestep_fraction": 0.2, "velocity_factor": 1 / 32}
+REFERENCE_LABEL = "dynamic, whole platelets, 0.2 x the critical timestep, 1/32 of the planned velocity"
 #: the settings of the default tradeoff chart: one knob at a time around the automatic plan
 DEFAULT_SETTINGS = [
     {"method": "auto"},
@@ -74,36 +76,45 @@ def tradeoff_chart(base, out_dir, settings=None, reference=None, tolerance: floa
                "points": rows}
     write_json(out_dir / "summary.json", summary)
     lines = ["# clayflow tradeoff", "", f"Machine: {summary['machine']}.", "",
-             f"Reference (most accurate): `{ref.label}`, {ref.wall_s:.2f} s. Error = max over cases "
+             f"Reference (most accurate): `{ref.label}`, {ref.wall_s:.2f} s; in it the driven "
+             f"platelet drifted up to {ref.max_drift_um:.2g} um in-plane and twisted up to "
+             f"{ref.max_twist_deg:.2g} deg. Error = max over cases "
              "of |F - F_ref| / max |F_ref| outside the contact branch.", "",
              "| setting | methods | wall (s) | LAMMPS (s) | steps | spheres | pairs | error | "
-             "h0 error (um) | attraction error | spread h0 (um) | flags |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "h0 error (um) | attraction error | spread h0 (um) | drift (um) | twist (deg) | flags |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for i, p in enumerate(points):
         mark = " (front)" if i in front else ""
         lines.append(f"| `{p.label}`{mark} | {p.methods} | {p.wall_s:.2f} | {p.lammps_s:.2f} | "
                      f"{p.steps} | {p.spheres} | {p.sphere_pairs} | {p.curve_error:.3g} | "
                      f"{p.zero_force_error_um:.2g} | {p.attraction_error:.3g} | "
-                     f"{p.spread_zero_force_um:.2g} | {' '.join(p.flags) or p.failed or '-'} |")
-    if chosen is not None:
-        c = points[chosen]
-        lines += ["", f"Cheapest within {tolerance:g}: `{c.label}` ({c.wall_s:.2f} s, error "
-                  f"{c.curve_error:.3g}), {ref.wall_s / c.wall_s:.1f}x cheaper than the reference."]
-    else:
-        lines += ["", f"No setting is within {tolerance:g} of the reference."]
+                     f"{p.spread_zero_force_um:.2g} | {p.max_drift_um:.2g} | {p.max_twist_deg:.2g} | "
+                     f"{' '.join(p.flags) or p.failed or '-'} |")
+    lines.append("")
+    for within in (tolerance, 3 * tolerance, 10 * tolerance):
+        index = cheapest_within([(p.wall_s, p.curve_error) for p in points], within)
+        if index is None:
+            lines.append(f"- No setting is within {within:g} of the reference.")
+            continue
+        c = points[index]
+        lines.append(f"- Cheapest within {within:g}: `{c.label}` ({c.wall_s:.2f} s, error "
+                     f"{c.curve_error:.3g}), {ref.wall_s / c.wall_s:.1f}x cheaper than the reference.")
     write_report(out_dir / "report.md", lines + [""] + figure_links(out_dir, [figure]))
     return summary
 
 
-def repeatability_map(base, out_dir, arrangements=(("lattice", 0.0), ("jitter", 0.4),
+def repeatability_map(base, out_dir, arrangements=(("jitter", 0.0), ("jitter", 0.4),
                                                    ("jitter", 0.8), ("poisson-disk", 0.4)),
                       spacings_um=(0.025,), widths=(1.0, 2.0), progress=None) -> dict:
     """Spread across ``base.rotations_deg`` over arrangement x spacing x law width / spacing.
 
     The spread of the peak attraction (max - min over rotations, relative to the mean) and of
-    the zero-force separation (um). Every point runs with the automatic plan.
+    the zero-force separation (um). Every point runs with the automatic plan; jitter 0 is the
+    regular lattice. A point whose run fails keeps its reason; if every point fails, the first
+    reason is raised.
     """
     out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda text: None)
     settings = [{"arrangement": a, "jitter": j, "spacing_um": s, "law_width": w}
                 for a, j in arrangements for s in spacings_um for w in widths]
@@ -113,7 +124,11 @@ def repeatability_map(base, out_dir, arrangements=(("lattice", 0.0), ("jitter", 
         rows.append({**setting, "spread_attraction": point.spread_attraction,
                      "spread_zero_force_um": point.spread_zero_force_um, "wall_s": point.wall_s,
                      "methods": point.methods, "failed": point.failed})
-        say(f"{setting_label(setting)}: attraction spread {point.spread_attraction:.3g}")
+        say(f"{setting_label(setting)}: attraction spread {point.spread_attraction:.3g}"
+            + (f" FAILED ({point.failed})" if point.failed else ""))
+    if all(row["failed"] for row in rows):
+        raise SimulationError(f"every point of the repeatability map failed: {rows[0]['failed']}",
+                              run_dir=str(out_dir), fix="check the base protocol and the settings")
     write_csv(out_dir / "points.csv", list(rows[0]), rows)
     from ..plots import repeatability_figure
 
@@ -132,11 +147,12 @@ def repeatability_map(base, out_dir, arrangements=(("lattice", 0.0), ("jitter", 
     return summary
 
 
-def stability_map(load_base, strain_base, out_dir, stiffness_factors=(1.0, 4.0),
+def stability_map(load_base, strain_bases: dict, out_dir, stiffness_factors=(1.0, 4.0),
                   fractions=(0.5, 1.0, 1.5, 2.0), velocity_factors=(0.25, 1.0, 4.0, 16.0),
                   step_factors=(0.25, 1.0, 4.0), progress=None) -> dict:
-    """The timestep map (load control), the drive-speed map (strain control: curve error
-    against the slow reference) and the load-rate map, into one folder."""
+    """The timestep map (load control), the drive-speed map (strain control, one series per
+    scene of ``strain_bases``, name -> protocol: curve error against the slow reference) and
+    the load-rate map, into one folder."""
     from ..plots import drive_map_figure, timestep_map_figure
 
     out_dir = Path(out_dir)
@@ -144,21 +160,25 @@ def stability_map(load_base, strain_base, out_dir, stiffness_factors=(1.0, 4.0),
     runs, measured = timestep_map(load_base, [k0 * f for f in stiffness_factors], fractions,
                                   out_dir / "timestep", progress=progress)
     write_csv(out_dir / "timestep.csv", list(asdict(runs[0])), [asdict(r) for r in runs])
-    ref, points = run_sweep(strain_base, [{"method": "dynamic", "velocity_factor": v}
-                                          for v in velocity_factors], out_dir / "drive",
-                            REFERENCE, progress=progress)
-    drive_rows = [{"velocity_factor": p.setting["velocity_factor"], "curve_error": p.curve_error,
-                   "flags": ";".join(sorted({f.split(':')[0] for f in p.flags}))} for p in points]
+    drive_rows = []
+    for name, strain_base in strain_bases.items():
+        ref, points = run_sweep(strain_base, [{"method": "dynamic", "velocity_factor": v}
+                                              for v in velocity_factors],
+                                out_dir / "drive" / name.replace(" ", "-"), REFERENCE, progress=progress)
+        drive_rows += [{"scene": name, "velocity_factor": p.setting["velocity_factor"],
+                        "curve_error": p.curve_error, "max_drift_um": p.max_drift_um,
+                        "reference_drift_um": ref.max_drift_um,
+                        "flags": ";".join(sorted({f.split(':')[0] for f in p.flags}))} for p in points]
     write_csv(out_dir / "drive.csv", list(drive_rows[0]), drive_rows)
     rate_rows = load_rate_map(load_base, step_factors, out_dir / "load_rate", progress)
     write_csv(out_dir / "load_rate.csv", list(rate_rows[0]), rate_rows)
     figures = [timestep_map_figure(runs, measured, out_dir / "timestep_map.png"),
                drive_map_figure(drive_rows, out_dir / "drive_map.png", "velocity_factor",
                                 "Drive velocity / planned quasi-static velocity", "curve_error",
-                                "Curve error against the slow reference"),
+                                "Curve error against the slow reference", series="scene"),
                drive_map_figure(rate_rows, out_dir / "load_rate_map.png", "step_factor",
-                                "Load ramp steps / planned steps", "lag",
-                                "Lag |F - load| / load range")]
+                                "Load ramp steps / planned steps", "median_lag",
+                                "Median lag |F - load| / load range")]
     summary = {"machine": machine(), "timestep": {f"{k:g}": m for k, m in measured.items()},
                "drive": drive_rows, "load_rate": rate_rows}
     write_json(out_dir / "summary.json", summary)
@@ -170,13 +190,19 @@ def stability_map(load_base, strain_base, out_dir, stiffness_factors=(1.0, 4.0),
               f"{m['smallest_failing']:.3g} |" for k, m in measured.items()]
     lines += ["", "| stiffness | dt / predicted | outcome | cause |", "|---|---|---|---|"]
     lines += [f"| {r.stiffness_nN_per_um:g} | {r.fraction:.3g} | {r.outcome} | {r.cause} |" for r in runs]
-    lines += ["", "## Drive speed (strain control)", "", "| velocity factor | curve error | flags |",
-              "|---|---|---|"]
-    lines += [f"| {r['velocity_factor']:g} | {r['curve_error']:.3g} | {r['flags'] or '-'} |"
+    lines += ["", "## Drive speed (strain control)", "",
+              "Reference: " + REFERENCE_LABEL + ". Drift: largest in-plane drift of the driven "
+              "platelet (um).", "",
+              "| scene | velocity factor | curve error | drift (um) | reference drift (um) | flags |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {r['scene']} | {r['velocity_factor']:g} | {r['curve_error']:.3g} | "
+              f"{r['max_drift_um']:.2g} | {r['reference_drift_um']:.2g} | {r['flags'] or '-'} |"
               for r in drive_rows]
-    lines += ["", "## Load ramp rate (load control)", "", "| steps factor | steps | lag | flags |",
-              "|---|---|---|---|"]
-    lines += [f"| {r['step_factor']:g} | {r['n_steps']} | {r['lag']:.3g} | {r['flags'] or '-'} |"
-              for r in rate_rows]
+    lines += ["", "## Load ramp rate (load control)", "",
+              "Lag = |F - load| / load range; the largest lag is the jump over an unstable branch.", "",
+              "| steps factor | steps | median lag | lag at the end | largest lag | flags |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {r['step_factor']:g} | {r['n_steps']} | {r['median_lag']:.3g} | {r['end_lag']:.3g} | "
+              f"{r['max_lag']:.3g} | {r['flags'] or '-'} |" for r in rate_rows]
     write_report(out_dir / "report.md", lines + [""] + figure_links(out_dir, figures))
     return summary

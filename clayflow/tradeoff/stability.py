@@ -96,7 +96,13 @@ def _run_at(protocol, k: float, fraction: float, critical: float, run_dir: Path)
 
 
 def load_rate_map(base, step_factors, out_dir, progress=None) -> list[dict]:
-    """Load-controlled approaches with n_steps = factor x the planned number: lag and jumps."""
+    """Load-controlled approaches with n_steps = factor x the planned number.
+
+    Per run: the lag of the interaction force behind the load, |F - load| / load range, as its
+    median over the run and over the last 10 % of the steps (the largest lag is the jump over
+    an unstable branch, which load control cannot follow at any rate, so it is kept apart as
+    ``max_lag``), and the flags the analysis raised.
+    """
     from ..analysis import analyse_approach
 
     say = progress or (lambda text: None)
@@ -107,14 +113,18 @@ def load_rate_map(base, step_factors, out_dir, progress=None) -> list[dict]:
         trial.run(run_dir, overwrite=True, progress=lambda line: None, analyse=False)
         analysis = analyse_approach(run_dir, figures=False)
         kinds = sorted({f.kind for f in analysis.flags})
-        lags = []
+        median, end, largest = [], [], []
         for rows_case in analysis.curves.values():
             f = np.array([r["normal_force_nN"] for r in rows_case])
             load = np.array([r["applied_force_nN"] for r in rows_case])
-            lags.append(float(np.abs(f - load).max() / max(np.ptp(load), 1e-300)))
-        rows.append({"step_factor": factor, "n_steps": trial.plan.n_steps,
-                     "lag": max(lags), "flags": ",".join(kinds)})
-        say(f"load ramp over {trial.plan.n_steps} steps: lag {max(lags):.3g} of the load range, "
+            lag = np.abs(f - load) / max(float(np.ptp(load)), 1e-300)
+            median.append(float(np.median(lag)))
+            end.append(float(lag[-max(len(lag) // 10, 1):].max()))
+            largest.append(float(lag.max()))
+        rows.append({"step_factor": factor, "n_steps": trial.plan.n_steps, "median_lag": max(median),
+                     "end_lag": max(end), "max_lag": max(largest), "flags": ",".join(kinds)})
+        say(f"load ramp over {trial.plan.n_steps} steps: lag {max(median):.3g} (median), "
+            f"{max(end):.3g} (end), {max(largest):.3g} (largest) of the load range, "
             f"flags {kinds or 'none'}")
     return rows
 
@@ -130,12 +140,14 @@ def small_load_scene():
                             control="load", load_start_nN=0.0, load_end_nN=5.0)
 
 
-def small_strain_scene():
-    """The drive-speed map's scene: 0.6 and 0.3 um regular lattices, aligned (rotation 0),
-    where the free platelet's in-plane motion matters most."""
+def small_strain_scenes() -> dict:
+    """The drive-speed map's scenes: 0.6 and 0.3 um platelets at rotation 0, dynamic strain
+    control: the aligned regular lattice (registry sensitive: the free platelet's in-plane
+    motion matters most) and jitter 0.8 (registry insensitive)."""
     from ..geometry import PlateletSpec
     from ..protocols.approach import ApproachProtocol
 
-    return ApproachProtocol(big=PlateletSpec(0.6, seed=1, jitter=0.0),
-                            small=PlateletSpec(0.3, seed=2, jitter=0.0), rotations_deg=(0.0,),
-                            method="dynamic")
+    return {name: ApproachProtocol(big=PlateletSpec(0.6, seed=1, jitter=jitter),
+                                   small=PlateletSpec(0.3, seed=2, jitter=jitter),
+                                   rotations_deg=(0.0,), method="dynamic")
+            for name, jitter in (("aligned lattice", 0.0), ("jitter 0.8", 0.8))}

@@ -11,7 +11,9 @@ For every setting the protocol runs into its own run folder (no figures); then:
   um, peak attraction and barrier relative);
 - error against a target platelet curve (h um, F nN), if one is given;
 - spread across cases (rotations, offsets): of the zero-force separation (um) and the peak
-  attraction (relative to its mean).
+  attraction (relative to its mean);
+- how far the driven platelet moved where it is free: the largest in-plane drift (um) and
+  twist (deg) over the cases (zero for static scans, which hold it in place).
 """
 
 from __future__ import annotations
@@ -50,6 +52,8 @@ class SweepPoint:
     target_error: float = math.nan
     spread_zero_force_um: float = math.nan
     spread_attraction: float = math.nan
+    max_drift_um: float = math.nan
+    max_twist_deg: float = math.nan
     flags: list = field(default_factory=list)
     failed: str = ""
 
@@ -110,6 +114,10 @@ def measure_setting(base, setting: Setting, run_dir: Path, say) -> tuple[SweepPo
     point.spread_zero_force_um = _get(across, "zero_force_separation_um", "spread")
     spread, mean = _get(across, "peak_attraction_nN", "spread"), _get(across, "peak_attraction_nN", "mean")
     point.spread_attraction = abs(spread / mean) if mean else math.nan
+    samples = [r for rows in result.analysis.curves.values() for r in rows]
+    point.max_drift_um = max((math.hypot(r["drift_y_um"], r["drift_z_um"]) for r in samples),
+                             default=math.nan)
+    point.max_twist_deg = max((abs(r["twist_deg"]) for r in samples), default=math.nan)
     curves = {tag: (np.array([r["separation_um"] for r in rows]),
                     np.array([r["normal_force_nN"] for r in rows]),
                     result.analysis.per_case[tag]) for tag, rows in result.analysis.curves.items()}
