@@ -67,7 +67,7 @@ ARRANGEMENTS = (("lattice", "jitter", 0.0), (f"jitter-{PAPER_JITTER:g}", "jitter
 #: limit of a case without registry (jitter 0.8, 30 deg: docs/speed.md)
 TRADEOFF_REFERENCE = {"method": "static", "scan_points": 400, "crop": False}
 TRADEOFF_SETTINGS = [{"method": "static"}, {"method": "static", "scan_points": 40},
-                     {"method": "static", "scan_points": 160}, {"method": "static", "crop": False},
+                     {"method": "static", "scan_points": 80}, {"method": "static", "crop": False},
                      {"method": "static", "table_points": 1000}, {"method": "dynamic"},
                      {"method": "dynamic", "velocity_factor": 0.5},
                      {"method": "dynamic", "velocity_factor": 2.0},

@@ -165,7 +165,7 @@ def test_a_platelet_drifting_out_of_the_cropped_region_stops_the_run(small_proto
 def test_a_sweep_measures_cost_and_error_against_its_reference(small_protocol, tmp_path):
     base = small_protocol(jitter=0.8, rotations=(30.0,), n_steps=None)
     ref, points = run_sweep(base, [{"method": "static"}, {"method": "static", "scan_points": 8}],
-                            tmp_path / "sweep", reference={"method": "static", "scan_points": 160})
+                            tmp_path / "sweep", reference={"method": "static", "scan_points": 400})
     assert ref.curve_error == 0.0 and ref.steps == 0
     fine, coarse = points
     assert fine.spheres > 0 and fine.sphere_pairs > 0 and fine.wall_s > 0

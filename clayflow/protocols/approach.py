@@ -13,9 +13,10 @@ The case list is every rotation about the approach axis times every lateral offs
 ``method="auto"`` (the default) each case is planned before anything runs, and the plan and
 its reasons go into the statepoint:
 
-- static for strain control: measured, a static scan equals the quasi-static limit of the
-  dynamic approach (its slowest drives), while intermediate drive speeds let the
-  underdamped in-plane motion slide into registry (docs/speed.md); dynamic for load control.
+- static for strain control: the curve of the unmoved configuration, exactly repeatable; a
+  dynamic drive lets the underdamped free platelet wander in-plane, by more the slower it
+  goes (2-3 % of max |F| on random surfaces, chaotic slides into and out of registry on
+  ordered ones: docs/speed.md); dynamic for load control.
   Each case also records its registry index (the two layers' structure-factor coupling at the
   first reciprocal shell x the law's share of force at that wave vector x 6 shell vectors,
   :mod:`clayflow.geometry.order`): whether its normal force depends on the in-plane position,
@@ -57,10 +58,11 @@ METHODS = ("auto", "dynamic", "static")
 #: force counts as depending on the driven platelet's in-plane position
 REGISTRY_TOLERANCE = 0.01
 #: the drive moves the platelet by at most this fraction of the narrowest platelet-curve
-#: feature during one drag time (quasi-static; measured in benchmarks/results/tradeoff.md)
+#: feature during one drag time (quasi-static; measured in benchmarks/results/tradeoff-*/)
 QUASI_STATIC_FRACTION = 1.0 / 30.0
-#: samples along a dynamic approach, frames in its dump, points of a static scan
-DYNAMIC_SAMPLES, DUMP_FRAMES, STATIC_POINTS = 200, 25, 80
+#: samples along a dynamic approach, frames in its dump, points of a static scan (160 points
+#: interpolate the default curve to 0.3 % of max |F| against 400, 80 points to 1.05 %)
+DYNAMIC_SAMPLES, DUMP_FRAMES, STATIC_POINTS = 200, 25, 160
 #: start this far (um) beyond the law's range
 START_BEYOND_RANGE_UM = 0.002
 
@@ -326,9 +328,9 @@ class ApproachProtocol(TwoPlatelets):
         note = ("" if index is None else
                 f" (registry index {index:.3g}: the normal force "
                 + ("depends" if sensitive else "does not depend") + " on the in-plane position)")
-        return CasePlan(method="static", reason="a static scan is the quasi-static limit: it equals "
-                        "the slowest dynamic drives, while faster ones add inertial slides into "
-                        "registry (docs/speed.md)" + note, **common)
+        return CasePlan(method="static", reason="a static scan: the curve of the unmoved "
+                        "configuration, exactly repeatable; dynamic drives let the free platelet "
+                        "wander in-plane (docs/speed.md)" + note, **common)
 
     def registry_index(self, rotation_deg: float = 0.0, offset_um: float = 0.0) -> float | None:
         """Relative force modulation by lattice registry for one case (0: none, ~0.3: lattice).

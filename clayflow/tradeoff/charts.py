@@ -29,7 +29,7 @@ REFERENCE_LABEL = "dynamic, whole platelets, 0.2 x the critical timestep, 1/32 o
 DEFAULT_SETTINGS = [
     {"method": "auto"},
     {"method": "static"}, {"method": "static", "scan_points": 40},
-    {"method": "static", "scan_points": 160}, {"method": "static", "crop": False},
+    {"method": "static", "scan_points": 80}, {"method": "static", "crop": False},
     {"method": "static", "relax_steps": 200}, {"method": "static", "table_points": 1000},
     {"method": "dynamic"}, {"method": "dynamic", "velocity_factor": 0.25},
     {"method": "dynamic", "velocity_factor": 0.5}, {"method": "dynamic", "velocity_factor": 2.0},
