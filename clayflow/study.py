@@ -118,7 +118,7 @@ def _job(kind: str, protocol, run_dir: Path, overwrite: bool, prefix: str):
     say = _Say(prefix)
     if kind == "calibrate":
         return calibrate_friction(protocol, TARGET_MU_P, run_dir, bracket=CALIBRATION_BRACKET,
-                                  progress=say)
+                                  progress=say, overwrite=overwrite)
     if kind == "tradeoff":
         from .tradeoff.charts import tradeoff_chart
 

@@ -124,3 +124,28 @@ def test_reproduce_needs_at_least_one_part(tmp_path):
     result = run_cli("reproduce", "--no-shear", "--no-approach", "--out", str(tmp_path / "r"))
     assert result.returncode == 2 and "--no-shear with --no-approach" in result.stderr
     assert not (tmp_path / "r").exists()
+
+
+def test_the_law_library_lists_and_loads():
+    result = run_cli("law", "--list")
+    assert result.returncode == 0, result.stderr
+    names = [line.split()[0] for line in result.stdout.splitlines() if line.strip()]
+    assert {"barrier-well-default", "fig5b-face-face", "dlvo-face-face", "dlvo-edge-face",
+            "shape-edge-edge"} <= set(names)
+    from clayflow.laws import library
+
+    law = library.load("fig5b-face-face")  # a shipped CSV: present in the installed package
+    assert law.cutoff_um > 0.044 and law.force(0.05) < 0  # attractive in the well
+
+
+@pytest.mark.parametrize("args,names", [
+    (["calibrate", "normal", "--target", "no-such-target", "--rotations", "0"], "target"),
+    (["calibrate", "normal", "--target", "shape", "--target-param", "attraction_nN=-3",
+      "--rotations", "0"], "attraction_nN"),
+    (["calibrate", "normal", "--target", "shape", "--tolerance", "0", "--rotations", "0"], "tolerance"),
+])
+def test_bad_normal_calibration_input_is_exit_2_before_lammps(tmp_path, args, names):
+    result = run_cli(*args, "--runs-dir", str(tmp_path / "runs"))
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr and names in result.stderr
+    assert not (tmp_path / "runs").exists()

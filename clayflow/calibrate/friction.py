@@ -75,7 +75,8 @@ def interacting_pairs_estimate(protocol: ShearProtocol) -> float:
 def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
                        bracket=(0.05, 0.5), tolerance: float = 0.005, max_iterations: int = 8,
                        measure: str = "peak", progress=None, target_strength_nN: float | None = None,
-                       strength_tolerance_nN: float | None = None) -> FrictionCalibration:
+                       strength_tolerance_nN: float | None = None,
+                       overwrite: bool = False) -> FrictionCalibration:
     """Find mu_s (and F_s0) such that the platelets' envelope has slope ``target_mu_p`` (and
     intercept ``target_strength_nN``, the strength at zero load, nN).
 
@@ -87,7 +88,8 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
     'steady' (mean sliding force) envelope. First mu_s at F_s0 = 0 (Illinois, in
     ``bracket``); then, for a strength, Broyden on (mu_s, F_s0) from there, which needs the
     clayflow/table plugin (``auto`` takes it for every iterate). Iterates run without
-    figures; the best one is analysed with them at the end.
+    figures; the best one is analysed with them at the end. A completed iterate with the same
+    inputs is reused unless ``overwrite``.
     """
     if measure not in MEASURES:
         raise ParameterError("measure", measure, "'peak' or 'steady'")
@@ -124,7 +126,8 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
 
     def envelope(mu_s: float, offset: float = 0.0) -> dict:
         name = f"mu_s_{mu_s:.6f}_fs0_{offset:.6f}"
-        run = trial(mu_s, offset).run(out_dir / name, progress=lambda line: None, figures=False)
+        run = trial(mu_s, offset).run(out_dir / name, overwrite=overwrite, progress=lambda line: None,
+                                      figures=False)
         env = run.analysis.envelope if measure == "peak" else run.analysis.envelope_steady
         result.iterates.append({"mu_s": mu_s, "offset_nN": offset, "mu_p": env["mu_p"],
                                 "mu_p_std_error": env["mu_p_std_error"],
