@@ -2,7 +2,10 @@
 
 Columns ``id type x y z diameter density molecule`` (diameter um, density pg/um^3, chosen so
 each sphere carries its platelet's mass share). Files are written to a temporary name and
-renamed, so a data file is never half-written.
+renamed, so a data file is never half-written. Pair scenes get a box padded around the atoms
+(:func:`write_atoms`); assemblies their own box, with positions wrapped into it along periodic
+axes and image flags ``ix iy iz`` after the molecule column, so that each platelet unwraps
+whole, which ``fix rigid/small`` needs (:func:`write_box_atoms`).
 """
 
 from __future__ import annotations
@@ -39,14 +42,53 @@ def write_atoms(path, xyz, types, mol, diam, dens, title: str) -> Path:
     pad = float(diam.max()) + BOX_PADDING_UM
     lo = xyz.min(axis=0) - pad
     hi = xyz.max(axis=0) + pad
-    lines = [f"# {title}", "", f"{xyz.shape[0]} atoms", f"{max(FACE_TYPE, EDGE_TYPE)} atom types", ""]
-    for axis, name in enumerate("xyz"):
-        lines.append(f"{lo[axis]:.12g} {hi[axis]:.12g} {name}lo {name}hi")
-    lines += ["", f"Atoms # {DATA_ATOM_STYLE}", ""]
+    lines = _header(title, xyz.shape[0], lo, hi)
     for i in range(xyz.shape[0]):
         x, y, z = xyz[i]
         lines.append(f"{i + 1} {types[i]} {x:.15g} {y:.15g} {z:.15g} {diam[i]:.12g} "
                      f"{dens[i]:.12g} {mol[i]}")
+    return _write(path, lines)
+
+
+def write_box_atoms(path, xyz, types, mol, diam, dens, lo, hi, periodic, title: str) -> Path:
+    """Atoms in the box [lo, hi] (um), wrapped along periodic axes, with image flags.
+
+    Per-type masses are written too (1.0, unused: per-atom masses from the densities win), so
+    that a later ``write_data`` does not write zero masses that ``read_data`` then rejects.
+    """
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    wrapped, image = wrap(np.asarray(xyz, float), lo, hi - lo, periodic)
+    lines = _header(title, wrapped.shape[0], lo, hi, "%.15g")
+    lines[-2:-2] = ["Masses", ""] + [f"{t} 1.0" for t in sorted({FACE_TYPE, EDGE_TYPE})] + [""]
+    body = np.column_stack([np.arange(1, wrapped.shape[0] + 1), types, wrapped, diam, dens, mol,
+                            image])
+    text = "\n".join(lines) + "\n"
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with tmp.open("w") as handle:
+        handle.write(text)
+        np.savetxt(handle, body, fmt="%d %d %.15g %.15g %.15g %.12g %.12g %d %d %d %d")
+    tmp.replace(path)
+    return path
+
+
+def wrap(xyz: np.ndarray, lo: np.ndarray, lengths: np.ndarray, periodic) -> tuple[np.ndarray, np.ndarray]:
+    """Positions wrapped into [lo, lo + L) along periodic axes, and integer image flags."""
+    periodic = np.asarray(periodic, bool)
+    image = np.floor((xyz - lo) / lengths).astype(np.int64)
+    image[:, ~periodic] = 0
+    return xyz - image * lengths, image
+
+
+def _header(title: str, n_atoms: int, lo, hi, fmt: str = "%.12g") -> list[str]:
+    lines = [f"# {title}", "", f"{n_atoms} atoms", f"{max(FACE_TYPE, EDGE_TYPE)} atom types", ""]
+    for axis, name in enumerate("xyz"):
+        lines.append(f"{fmt % lo[axis]} {fmt % hi[axis]} {name}lo {name}hi")
+    return lines + ["", f"Atoms # {DATA_ATOM_STYLE}", ""]
+
+
+def _write(path, lines: list[str]) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")

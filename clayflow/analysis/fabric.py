@@ -1,0 +1,121 @@
+"""Fabric of a platelet assembly (numpy only): platelet normals, orientation tensor, contacts.
+
+- ``platelet_normals``: each platelet's centre and unit normal from its sphere centres: the
+  spheres are first made contiguous by the minimum image about the platelet's first sphere
+  (valid while a platelet spans less than half the box), then the normal is the direction of
+  least variance (smallest eigenvector of the covariance), pointing to +z.
+- ``orientation_tensor``: Q = <n n> over platelets (trace 1); its eigenvalues (ascending),
+  principal direction, and the order parameter S_z = <P2(n_z)> = <(3 n_z^2 - 1)/2>
+  (1: all normals along z, a bedded fabric; 0: isotropic; -1/2: all normals in the xy plane).
+- ``classify_contacts``: platelet pairs that have a sphere pair closer than a distance (the
+  law's contact distance: a mechanical contact), each classed by the MAJORITY type pair of its
+  sphere pairs within that distance, a tie going to the closest pair: FF (face, face), EF
+  (edge, face), EE (edge, edge). The closest pair alone would class stacked platelets EE
+  whenever a rim pair happened to be nearest. Coordination Z = 2 C / N_platelets.
+
+Lengths um. Boxes are LAMMPS boxes as a 3 x 3 matrix ``h`` whose rows are the edge vectors
+a = (lx, 0, 0), b = (xy, ly, 0), c = (xz, yz, lz).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+TYPE_PAIR_CLASSES = ("FF", "EF", "EE")
+
+
+def box_matrix(dimensions) -> np.ndarray:
+    """Edge-vector matrix h (rows a, b, c) from MDAnalysis dimensions: edge lengths
+    (A, B, C, um) and angles (alpha, beta, gamma, degrees).
+
+    >>> box_matrix([2.0, 3.0, 4.0, 90.0, 90.0, 90.0]).diagonal().tolist()
+    [2.0, 3.0, 4.0]
+    """
+    a, b, c, alpha, beta, gamma = (float(v) for v in dimensions)
+    ca, cb, cg = (np.cos(np.radians(x)) for x in (alpha, beta, gamma))
+    sg = np.sin(np.radians(gamma))
+    cy = (ca - cb * cg) / sg
+    h = np.array([[a, 0.0, 0.0], [b * cg, b * sg, 0.0],
+                  [c * cb, c * cy, c * np.sqrt(max(1.0 - cb * cb - cy * cy, 0.0))]])
+    h[np.abs(h) < 1e-12 * max(a, b, c)] = 0.0
+    return h
+
+
+def minimum_image(d: np.ndarray, h: np.ndarray, periodic=(True, True, True)) -> np.ndarray:
+    """Displacements ``d`` (n, 3) reduced to the nearest periodic image (triclinic allowed)."""
+    s = np.asarray(d, float) @ np.linalg.inv(h)
+    periodic = np.asarray(periodic, bool)
+    s[:, periodic] -= np.round(s[:, periodic])
+    return s @ h
+
+
+def platelet_normals(xyz: np.ndarray, mol: np.ndarray, h: np.ndarray,
+                     periodic=(True, True, True)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(molecule ids, centres um, unit normals) of every platelet (module docstring)."""
+    xyz = np.asarray(xyz, float)
+    mol = np.asarray(mol).astype(np.int64)
+    ids, first, inverse, counts = np.unique(mol, return_index=True, return_inverse=True,
+                                            return_counts=True)
+    rel = minimum_image(xyz - xyz[first][inverse], h, periodic)
+    mean = np.zeros((ids.size, 3))
+    np.add.at(mean, inverse, rel)
+    mean /= counts[:, None]
+    centred = rel - mean[inverse]
+    cov = np.zeros((ids.size, 3, 3))
+    np.add.at(cov, inverse, centred[:, :, None] * centred[:, None, :])
+    _, vectors = np.linalg.eigh(cov)
+    normals = vectors[:, :, 0]
+    normals *= np.where(normals[:, 2:3] < 0, -1.0, 1.0)
+    return ids, xyz[first] + mean, normals
+
+
+def orientation_tensor(normals: np.ndarray) -> dict:
+    """Q = <n n>, its eigenvalues (ascending), principal direction and S_z (module docstring)."""
+    n = np.asarray(normals, float)
+    q = n.T @ n / n.shape[0]
+    values, vectors = np.linalg.eigh(q)
+    return {"Q": q.tolist(), "eigenvalues": values.tolist(), "director": vectors[:, 2].tolist(),
+            "S_z": float(np.mean(1.5 * n[:, 2] ** 2 - 0.5)),
+            "S_director": float(1.5 * values[2] - 0.5)}
+
+
+def classify_contacts(i: np.ndarray, j: np.ndarray, r: np.ndarray, mol: np.ndarray,
+                      types: np.ndarray, n_platelets: int) -> dict:
+    """Platelet contacts from sphere pairs (i, j) at distances r (module docstring).
+
+    Pairs within one platelet are ignored. Returns counts by class and their fractions, the
+    sphere pairs per type pair, C, Z = 2 C / N and the fraction of platelets with no contact.
+    """
+    mol = np.asarray(mol).astype(np.int64)
+    types = np.asarray(types).astype(np.int64)
+    i, j, r = np.asarray(i), np.asarray(j), np.asarray(r, float)
+    inter = mol[i] != mol[j]
+    i, j, r = i[inter], j[inter], r[inter]
+    ti, tj = np.minimum(types[i], types[j]), np.maximum(types[i], types[j])
+    cls = np.where(ti == tj, np.where(ti == 1, 0, 2), 1)  # 0 FF, 1 EF, 2 EE
+    sphere_pairs = {name: int(np.sum(cls == k)) for k, name in enumerate(TYPE_PAIR_CLASSES)}
+    out = {"contacts": dict.fromkeys(TYPE_PAIR_CLASSES, 0),
+           "fractions": dict.fromkeys(TYPE_PAIR_CLASSES, 0.0), "sphere_pairs": sphere_pairs,
+           "n_contacts": 0, "coordination": 0.0, "free_fraction": 1.0}
+    if i.size == 0:
+        return out
+    a, b = np.minimum(mol[i], mol[j]), np.maximum(mol[i], mol[j])
+    key = a * (int(mol.max()) + 1) + b
+    order = np.lexsort((r, key))  # by platelet pair, closest first
+    key_sorted = key[order]
+    new = np.r_[True, key_sorted[1:] != key_sorted[:-1]]
+    group = np.cumsum(new) - 1
+    closest = cls[order][new]
+    counts = np.zeros((int(new.sum()), 3), int)
+    np.add.at(counts, (group, cls[order]), 1)
+    chosen = counts.argmax(axis=1)
+    tied = (counts == counts.max(axis=1, keepdims=True)).sum(axis=1) > 1
+    chosen[tied] = closest[tied]
+    n_c = int(chosen.size)
+    touched = np.unique(np.concatenate([a[order][new], b[order][new]]))
+    for k, name in enumerate(TYPE_PAIR_CLASSES):
+        out["contacts"][name] = int(np.sum(chosen == k))
+        out["fractions"][name] = out["contacts"][name] / n_c
+    out.update(n_contacts=n_c, coordination=2.0 * n_c / n_platelets,
+               free_fraction=1.0 - touched.size / n_platelets)
+    return out

@@ -1,0 +1,144 @@
+"""Building assemblies: sizes, fabric, no initial overlap, walls, data files (numpy + LAMMPS)."""
+
+import math
+import re
+import warnings
+
+import numpy as np
+import pytest
+
+from clayflow import engine
+from clayflow.analysis.fabric import orientation_tensor, platelet_normals
+from clayflow.errors import ParameterError
+from clayflow.laws import BarrierWellLaw
+from clayflow.scenes.assembly import (DEFAULT_MIN_DISTANCE_UM, AssemblySpec, build_assembly,
+                                      min_interplatelet_distance, sample_normals)
+from clayflow.scenes.datafile import MDANALYSIS_ATOM_STYLE, wrap
+
+
+def small(**changes):
+    base = dict(n_platelets=20, diameter=(0.2, 0.3), solids_fraction=0.04, seed=5)
+    base.update(changes)
+    return AssemblySpec(**base)
+
+
+def test_default_no_overlap_distance_is_the_default_law_cutoff():
+    assert DEFAULT_MIN_DISTANCE_UM == BarrierWellLaw().cutoff_um
+
+
+@pytest.mark.parametrize("boundary", ["periodic", "z-walls", "walls"])
+def test_no_two_platelets_start_within_the_law_cutoff(boundary):
+    spec = small(boundary=boundary, box_aspect=(1, 1, 1.5),
+                 solids_fraction=0.04 if boundary != "walls" else 0.025)
+    a = build_assembly(spec)
+    d = min_interplatelet_distance(a.xyz, a.mol, a.box_um, spec.periodic)
+    assert d >= BarrierWellLaw().cutoff_um  # no sphere pair of two platelets interacts
+    assert d < 0.2  # and the check is not vacuous: platelets do come close
+    clearance = 0.02 + DEFAULT_MIN_DISTANCE_UM
+    for axis in np.flatnonzero(~np.array(spec.periodic)):  # every sphere clears every wall
+        assert a.xyz[:, axis].min() >= clearance - 1e-12
+        assert a.xyz[:, axis].max() <= a.box_um[axis] - clearance + 1e-12
+
+
+def test_contact_distance_criterion_packs_closer():
+    law = BarrierWellLaw()
+    a = build_assembly(small(min_centre_distance_um=law.contact_distance_um, solids_fraction=0.07))
+    d = min_interplatelet_distance(a.xyz, a.mol, a.box_um, (True, True, True))
+    assert law.contact_distance_um <= d < law.cutoff_um
+
+
+def test_solids_fraction_masses_counts_and_types():
+    a = build_assembly(small())
+    assert math.isclose(a.solids_fraction, 0.04, rel_tol=1e-12)
+    masses = np.bincount(a.mol, weights=a.density * math.pi * 0.04 ** 3 / 6)[1:]
+    np.testing.assert_allclose(masses, a.platelet_masses, rtol=1e-12)
+    np.testing.assert_allclose(a.platelet_masses, 2.6 * 0.04 * 3 * math.sqrt(3) / 8
+                               * a.platelet_diameters ** 2, rtol=1e-12)
+    assert a.n_atoms == a.n_spheres_per_platelet.sum()
+    assert set(np.unique(a.types)) == {1, 2}
+    assert a.summary()["max_body_extent_um"] < 0.5 * a.platelet_diameters.max() + 0.03
+
+
+def test_same_spec_same_assembly_other_seed_other_assembly():
+    a, b, c = build_assembly(small()), build_assembly(small()), build_assembly(small(seed=6))
+    assert np.array_equal(a.xyz, b.xyz)
+    assert not np.array_equal(a.xyz[:50], c.xyz[:50])
+
+
+@pytest.mark.parametrize("distribution,diameter", [("uniform", (0.2, 0.4)),
+                                                   ("lognormal", (0.28, 0.3, 0.2, 0.4)),
+                                                   ("fixed", (0.25,))])
+def test_diameter_distributions_stay_in_bounds(distribution, diameter):
+    spec = small(distribution=distribution, diameter=diameter, n_platelets=15, solids_fraction=0.03)
+    a = build_assembly(spec)
+    lo, hi = spec.diameter_bounds
+    assert lo <= a.platelet_diameters.min() and a.platelet_diameters.max() <= hi
+
+
+def test_random_and_aligned_fabric():
+    rng = np.random.default_rng(0)
+    assert abs(orientation_tensor(sample_normals(20000, 0.0, rng))["S_z"]) < 0.02
+    assert orientation_tensor(sample_normals(20000, 50.0, rng))["S_z"] > 0.9
+    a = build_assembly(small(fabric="aligned", kappa=50.0))
+    _, _, n = platelet_normals(a.xyz, a.mol, np.diag(a.box_um))
+    # normals recovered from the spheres are the ones used to place the platelets
+    np.testing.assert_allclose(np.abs(np.sum(n * a.normals, axis=1)), 1.0, atol=1e-9)
+    assert orientation_tensor(n)["S_z"] > 0.85
+
+
+@pytest.mark.parametrize("changes,name", [
+    (dict(n_platelets=0), "n_platelets"),
+    (dict(diameter=(0.2,)), "diameter"),
+    (dict(diameter=(0.4, 0.2)), "diameter"),
+    (dict(diameter=(0.01, 0.3)), "diameter"),  # below the sphere spacing
+    (dict(distribution="gamma"), "distribution"),
+    (dict(fabric="woven"), "fabric"),
+    (dict(boundary="closed"), "boundary"),
+    (dict(solids_fraction=0.6), "solids_fraction"),
+    (dict(solids_fraction=0.3, max_attempts=200), "solids_fraction"),  # RSA cannot fill it
+    (dict(n_platelets=2, solids_fraction=0.2), "solids_fraction"),  # box smaller than a platelet
+    (dict(box_um=(1.0, 1.0)), "box_um"),
+])
+def test_bad_geometry_is_a_clear_parameter_error(changes, name):
+    with pytest.raises(ParameterError, match=name):
+        build_assembly(small(**changes))
+
+
+def test_data_file_wraps_with_image_flags_and_lammps_builds_whole_bodies(tmp_path):
+    a = build_assembly(small(n_platelets=8, solids_fraction=0.03))
+    path = a.write(tmp_path / "a.data")
+    x, image = wrap(a.xyz, np.zeros(3), a.box_um, (True, True, True))
+    assert np.all((x >= 0) & (x < a.box_um)) and np.abs(image).max() >= 1
+    log = tmp_path / "log.lammps"
+    lmp = engine.new_lammps(["-log", str(log), "-screen", "none"])
+    try:
+        for cmd in ["units micro", "atom_style hybrid sphere molecular", "atom_modify map array",
+                    f"read_data {path}", "comm_modify cutoff 0.3", "fix b all rigid/small molecule"]:
+            lmp.command(cmd)
+        n = lmp.get_natoms()
+        order = np.argsort(lmp.numpy.extract_atom("id")[:n])
+        mass = lmp.numpy.extract_atom("rmass")[:n][order]
+        mol = lmp.numpy.extract_atom("molecule")[:n][order]
+    finally:
+        lmp.close()
+    assert n == a.n_atoms and np.array_equal(mol, a.mol)
+    np.testing.assert_allclose(np.bincount(mol, weights=mass)[1:], a.platelet_masses, rtol=1e-10)
+    text = log.read_text()
+    assert f"{a.n_platelets} rigid bodies" in text
+    extent = float(re.search(r"([\d.eE+-]+) = max distance from body owner", text).group(1))
+    # whole bodies (not box-wide), and the extent is the one clayflow plans the ghost cutoff on
+    assert extent == pytest.approx(a.max_body_extent_um, rel=1e-6)
+
+
+def test_mdanalysis_reads_the_assembly_data_file(tmp_path):
+    import MDAnalysis as mda
+
+    a = build_assembly(small(n_platelets=8, solids_fraction=0.03))
+    path = a.write(tmp_path / "a.data")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        u = mda.Universe(str(path), atom_style=MDANALYSIS_ATOM_STYLE)
+    assert len(u.atoms) == a.n_atoms and len(u.residues) == a.n_platelets
+    np.testing.assert_array_equal(u.atoms.resids, a.mol)
+    x, _ = wrap(a.xyz, np.zeros(3), a.box_um, (True, True, True))
+    np.testing.assert_allclose(u.atoms.positions, x, atol=1e-5)  # float32
