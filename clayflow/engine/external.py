@@ -38,5 +38,14 @@ def run_lmp(deck_file: Path, cwd: Path, nprocs: int = 1, variables: dict | None 
                             env={**os.environ})
     if result.returncode != 0:
         tail = (result.stdout + result.stderr).strip().splitlines()[-5:]
-        raise translate_error("\n".join(tail), run_dir=cwd)
+        raise translate_error("\n".join(_log_errors(log_file) + tail), run_dir=cwd)
     return result
+
+
+def _log_errors(log_file: Path | None) -> list[str]:
+    """The ERROR lines of a log (with ``-screen none`` the message is only there)."""
+    try:
+        lines = Path(log_file).read_text().splitlines() if log_file is not None else []
+    except OSError:
+        return []
+    return [line for line in lines if line.startswith("ERROR")][-2:]

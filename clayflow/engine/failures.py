@@ -16,6 +16,25 @@ _KNOWN_FAILURES = [
     ("Out of range atoms",
      "atoms moved too far in one step (the run blew up)",
      "reduce the timestep or the drive velocity"),
+    ("Rigid body atoms",
+     "a rank could not see all the spheres of a platelet it owns (the ghost cutoff, comm_modify "
+     "cutoff, is too small for the platelet extent, or the run blew up)",
+     "keep clayflow's ghost cutoff rule (body extent + pair cutoff + skin); lower the timestep "
+     "or the rate if the run blew up"),
+    ("Non-numeric atom coords",
+     "atom coordinates became NaN: the run blew up (on several ranks also a ghost cutoff too "
+     "close to the platelet extent)",
+     "lower the timestep or the strain rate, raise the damping, keep clayflow's ghost cutoff"),
+    ("Particle on or inside fix wall surface",
+     "a sphere centre reached a wall plane: the harmonic wall is too soft for the stress on it",
+     "raise wall_stiffness, or stop at a lower stress (stop_stress_kPa, stress_max_kPa)"),
+    ("Rigid fixes must come before any box changing fix",
+     "the deck defines fix deform before fix rigid/small (command order)",
+     "write the deck with clayflow and keep its order: force fixes, rigid/small, computes, "
+     "then the box-changing fix"),
+    ("Triclinic box skew is too large",
+     "the shear tilted the box beyond half its x edge",
+     "shorten the run or lower the shear rate (gamma < 0.5 lx/lz)"),
     ("Cannot open",
      "LAMMPS could not open a file",
      "check that the run folder is complete and writable (rerun to regenerate the deck)"),

@@ -5,8 +5,11 @@ A deck file is executed command by command; each plain ``run N`` (N > 0) is spli
 run interrupted between chunks. Chunking does not change the trajectory: no setup is repeated
 between chunks, and start/stop keep ``ramp()`` and every run-relative quantity spanning the
 whole run, as under ``lmp -in``.
-Every other line, ``run 0`` and ``run N`` with keywords included, is passed through unchanged,
-so the same file runs identically under ``lmp -in``.
+``run N upto`` (optionally ``start S``: how a resumed run reaches the same last step N) is
+chunked the same way, from the current step up to N. A run that ends early (``fix halt`` with
+``error continue``) is not continued. Every other line, ``run 0`` and ``run N`` with other
+keywords included, is passed through unchanged, so the same file runs identically under
+``lmp -in``.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ def logical_lines(path: Path) -> list[str]:
 
 
 _RUN = re.compile(r"^\s*run\s+(\d+)\s*$")
+_RUN_UPTO = re.compile(r"^\s*run\s+(\d+)\s+upto(?:\s+start\s+(\d+))?\s*$")
 
 
 @dataclass
@@ -65,28 +69,35 @@ def run_deck(deck_file: Path, variables: dict, log_file: Path, chunk_steps: int 
     lmp = new_lammps(cmdargs)
     try:
         for line in logical_lines(deck_file):
-            match = _RUN.match(line)
-            if not match:
+            match, upto = _RUN.match(line), _RUN_UPTO.match(line)
+            if not (match or upto):
                 send_command(lmp, line, run_dir)
                 continue
-            total = int(match.group(1))
-            if total == 0:  # a static evaluation: nothing to chunk
+            first = int(lmp.extract_global("ntimestep"))
+            if upto:  # up to step N, the run-relative start at S (default: here)
+                total = int(upto.group(1)) - first
+                begin = int(upto.group(2)) if upto.group(2) is not None else first
+            else:
+                total, begin = int(match.group(1)), first
+            if total <= 0:  # a static evaluation (or nothing left): nothing to chunk
                 send_command(lmp, line, run_dir)
                 continue
             done = 0
-            first = int(lmp.extract_global("ntimestep"))
             while done < total:
                 n = min(chunk_steps, total - done)
                 pre = "yes" if done == 0 else "no"
                 post = "yes" if done + n == total else "no"
                 # start/stop: ramp() and other run-relative quantities span the whole run N,
                 # as under lmp -in, not each chunk
-                send_command(lmp, f"run {n} start {first} stop {first + total} pre {pre} post {post}",
+                send_command(lmp, f"run {n} start {begin} stop {first + total} pre {pre} post {post}",
                              run_dir)
                 done += n
+                reached = int(lmp.extract_global("ntimestep")) - first
                 if on_chunk is not None:
                     watched = {name: lmp.extract_variable(name) for name in watch}
-                    on_chunk(Progress(step=done, total_steps=total, watched=watched))
+                    on_chunk(Progress(step=reached, total_steps=total, watched=watched))
+                if reached < done:  # the run was ended early (fix halt): as under lmp -in
+                    break
     finally:
         lmp.close()
 
