@@ -1,6 +1,7 @@
 """Analysis: raw outputs of runs -> curves and metrics per protocol (numpy, MDAnalysis).
 
-``open_dump`` and ``PlateletCurve`` import MDAnalysis, so they load on first use.
+``open_dump``, ``PlateletCurve``, ``analyse_assembly`` and ``AssemblyFabric`` import
+MDAnalysis, so they load on first use.
 """
 
 from .approach import CURVE_COLUMNS, ApproachAnalysis, analyse_approach
@@ -18,4 +19,8 @@ def __getattr__(name):
         from . import dump
 
         return getattr(dump, name)
+    if name in ("analyse_assembly", "AssemblyFabric"):
+        from . import assembly
+
+        return getattr(assembly, name)
     raise AttributeError(f"module 'clayflow.analysis' has no attribute {name!r}")

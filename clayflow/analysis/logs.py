@@ -1,4 +1,10 @@
-"""What a LAMMPS log says about cost: loop time, steps, neighbour pairs, the timing breakdown."""
+"""What a LAMMPS log says about cost: loop time, steps, neighbour pairs, the timing breakdown.
+
+:func:`read_log` sums a whole log; :func:`read_runs` gives each run with a timing breakdown
+separately (sections min/avg/max over ranks, atoms and ghosts per rank, CPU use), which is
+what per-rank costs of a long run need (a chunked in-process run prints the breakdown of its
+last chunk only).
+"""
 
 from __future__ import annotations
 
@@ -33,3 +39,37 @@ def read_log(path) -> dict:
         elif m := _OTHER.match(line):
             out["sections_s"]["Other"] += float(m.group(1))
     return out
+
+
+_CPU = re.compile(r"^([\d.]+)% CPU use with (\d+) MPI tasks x (\d+) OpenMP threads")
+_PER_RANK = re.compile(r"^(Nlocal|Nghost|Neighs):\s+(\S+) ave\s+(\S+) max\s+(\S+) min")
+
+
+def read_runs(path) -> list[dict]:
+    """Every run of a log with its loop time (s), procs, steps, atoms and, where LAMMPS printed
+    its breakdown, ``sections`` {name: {min, avg, max}} (s), ``per_rank`` {Nlocal, Nghost,
+    Neighs: {ave, max, min}} and ``cpu_percent``."""
+    runs, current = [], None
+    try:
+        lines = Path(path).read_text().splitlines()
+    except OSError:
+        return runs
+    for line in lines:
+        if m := _LOOP.match(line):
+            current = {"loop_s": float(m.group(1)), "procs": int(m.group(2)),
+                       "steps": int(m.group(3)), "atoms": int(m.group(4)), "sections": {},
+                       "per_rank": {}, "cpu_percent": None}
+            runs.append(current)
+        elif current is None:
+            continue
+        elif m := _CPU.match(line):
+            current["cpu_percent"] = float(m.group(1))
+        elif (m := _ROW.match(line)) and m.group(1) in SECTIONS:
+            current["sections"][m.group(1)] = {"min": float(m.group(2)), "avg": float(m.group(3)),
+                                               "max": float(m.group(4))}
+        elif m := _OTHER.match(line):
+            current["sections"]["Other"] = {"min": None, "avg": float(m.group(1)), "max": None}
+        elif m := _PER_RANK.match(line):
+            current["per_rank"][m.group(1)] = {"ave": float(m.group(2)), "max": float(m.group(3)),
+                                               "min": float(m.group(4))}
+    return runs

@@ -27,8 +27,24 @@ def protocol_kinds() -> dict[str, ProtocolKind]:
     from .approach import ApproachProtocol
     from .shear import ShearProtocol
 
-    return {"approach": ProtocolKind(ApproachProtocol, analyse_approach),
-            "shear": ProtocolKind(ShearProtocol, analyse_shear)}
+    kinds = {"approach": ProtocolKind(ApproachProtocol, analyse_approach),
+             "shear": ProtocolKind(ShearProtocol, analyse_shear)}
+    kinds.update(assembly_kinds())
+    return kinds
+
+
+def assembly_kinds() -> dict[str, ProtocolKind]:
+    """The many-platelet assembly protocols (one analysis for all of them)."""
+    from ..analysis.assembly import analyse_assembly
+    from .assembly_build import BuildAssembly
+    from .assembly_compress import IsotropicCompression, OedometricCompression
+    from .assembly_nve import FreeDynamics
+    from .assembly_settle import SettleProtocol
+    from .assembly_shear import SampleShear
+
+    return {cls.kind: ProtocolKind(cls, analyse_assembly)
+            for cls in (BuildAssembly, SettleProtocol, IsotropicCompression,
+                        OedometricCompression, SampleShear, FreeDynamics)}
 
 
 def lookup(kind: str) -> ProtocolKind:

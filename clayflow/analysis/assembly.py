@@ -1,0 +1,376 @@
+"""Assembly runs: from raw outputs to curves.csv, fabric.csv, summary.json, figures, report.md.
+
+What LAMMPS wrote into ``raw/`` is the only input (with the statepoint and ``deck/assembly.json``):
+
+- ``record.dat`` -> ``curves.csv``: the sample record (solids fraction, void ratio, stresses,
+  energies, box; walls, targets, shear: :mod:`clayflow.protocols.assembly_records`). A killed
+  and resumed run left cut lines and steps written twice: cut lines are dropped and the last
+  row of each step wins. Step 0 carries rigid/small's setup estimate of the constraint virial,
+  so it is left out of stress results.
+- ``dump.lammpstrj.gz`` -> ``fabric.csv``: per snapshot (MDAnalysis, the :class:`AssemblyFabric`
+  AnalysisBase), contacts by class FF/EF/EE at the law's contact distance, coordination, free
+  platelets, platelet pairs interacting within the cutoff, and the orientation tensor
+  (:mod:`clayflow.analysis.fabric`). Snapshots written twice keep the last.
+- ``final.data`` -> the end state's contacts and fabric at full count (MDAnalysis data reader).
+- ``log*.lammps`` -> costs: ms per step, per platelet-step and per sphere-step, and the
+  timing breakdown per rank (pair, neigh, comm, modify = rigid/small and the other fixes,
+  output), with atoms and ghosts per rank.
+- the protocol's own results: the compression curve (void ratio against stress, stage ends,
+  compression index Cc = -de/dlog10(stress)), lateral stress ratio, shear strength, settling
+  (floor force against weight), free dynamics (momentum and energy drift).
+
+Stresses kPa, lengths um, energies fJ, times us.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from MDAnalysis.analysis.base import AnalysisBase
+
+from ..errors import AnalysisError
+from ..runfolder import RunFolder, write_csv, write_json
+from .fabric import TYPE_PAIR_CLASSES, box_matrix, classify_contacts, orientation_tensor, platelet_normals
+from .logs import read_runs
+
+FABRIC_COLUMNS = ["step", "time_us", "contacts_FF", "contacts_EF", "contacts_EE", "n_contacts",
+                  "fraction_FF", "fraction_EF", "fraction_EE", "coordination", "free_fraction",
+                  "interacting_pairs", "S_z", "Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz", "Q_yz"]
+MDANALYSIS_DATA_STYLE = "id type x y z diameter density resid"
+
+
+# ------------------------------------------------------------------ record
+
+def read_record(path) -> dict[str, np.ndarray]:
+    """``record.dat`` as columns (named by its title line), robust to a kill and a resume:
+    rows of the wrong width or with non-numbers are dropped, and the last row of each step
+    wins (rows sorted by step)."""
+    names, rows = None, {}
+    try:
+        lines = Path(path).read_text().splitlines()
+    except OSError as exc:
+        raise AnalysisError(f"no record: {path} ({exc.strerror})") from None
+    for line in lines:
+        if line.startswith("# step"):
+            names = line[1:].split()
+            continue
+        if not line.strip() or line.startswith("#") or names is None:
+            continue
+        try:
+            values = [float(v) for v in line.split()]
+        except ValueError:
+            continue
+        if len(values) == len(names):
+            rows[values[0]] = values
+    if names is None or not rows:
+        raise AnalysisError(f"{path} holds no record rows (the run stopped before its first)")
+    table = np.array([rows[k] for k in sorted(rows)])
+    return {name: table[:, k] for k, name in enumerate(names)}
+
+
+# ------------------------------------------------------------------ fabric per frame
+
+def frame_fabric(positions, dimensions, mol, types, periodic, contact_distance_um: float,
+                 cutoff_um: float) -> dict:
+    """Contacts by class and the orientation tensor of one configuration (um).
+
+    Non-periodic axes get a box padded beyond the cutoff, so no pair is found across a wall.
+    """
+    from MDAnalysis.lib.distances import capped_distance
+
+    positions = np.asarray(positions, np.float64)
+    dims = np.asarray(dimensions, np.float64).copy()
+    periodic = np.asarray(periodic, bool)
+    if not periodic.all():  # walled boxes are orthogonal
+        dims[:3][~periodic] += 2.0 * cutoff_um + 1.0
+    pairs, r = capped_distance(positions, positions, max_cutoff=cutoff_um, box=dims,
+                               return_distances=True)
+    i, j = pairs[:, 0], pairs[:, 1]
+    mol = np.asarray(mol).astype(np.int64)
+    keep = (i < j) & (mol[i] != mol[j])
+    i, j, r = i[keep], j[keep], r[keep]
+    n_platelets = int(np.unique(mol).size)
+    near = r < contact_distance_um
+    contacts = classify_contacts(i[near], j[near], r[near], mol, types, n_platelets)
+    interacting = np.unique(np.minimum(mol[i], mol[j]) * (mol.max() + 1) + np.maximum(mol[i], mol[j]))
+    _, _, normals = platelet_normals(positions, mol, box_matrix(dimensions), periodic)
+    return {**contacts, "interacting_pairs": int(interacting.size),
+            "orientation": orientation_tensor(normals)}
+
+
+class AssemblyFabric(AnalysisBase):
+    """Per snapshot: contacts by class (FF/EF/EE), coordination and the orientation tensor,
+    in the MDAnalysis ``AnalysisBase`` pattern; ``run()`` returns self, rows in
+    ``results.rows`` (one per frame; a step written twice appears twice)."""
+
+    def __init__(self, trajectory, types, periodic, contact_distance_um: float,
+                 cutoff_um: float, **kwargs):
+        super().__init__(trajectory, **kwargs)
+        self.types = np.asarray(types).astype(int)
+        self.periodic = periodic
+        self.contact_distance_um = contact_distance_um
+        self.cutoff_um = cutoff_um
+
+    def _prepare(self):
+        self.rows = []
+
+    def _single_frame(self):
+        ts = self._ts
+        fab = frame_fabric(ts.positions, ts.dimensions, ts.data["mol"], self.types,
+                           self.periodic, self.contact_distance_um, self.cutoff_um)
+        self.rows.append(fabric_row(int(ts.data["step"]), float(ts.time), fab))
+
+    def _conclude(self):
+        self.results.rows = self.rows
+
+
+def fabric_row(step: int, time_us: float, fab: dict) -> dict:
+    """One row of fabric.csv from :func:`frame_fabric`."""
+    q = np.asarray(fab["orientation"]["Q"])
+    row = {"step": step, "time_us": time_us, "n_contacts": fab["n_contacts"],
+           "coordination": fab["coordination"], "free_fraction": fab["free_fraction"],
+           "interacting_pairs": fab["interacting_pairs"], "S_z": fab["orientation"]["S_z"]}
+    for name in TYPE_PAIR_CLASSES:
+        row[f"contacts_{name}"] = fab["contacts"][name]
+        row[f"fraction_{name}"] = fab["fractions"][name]
+    for (a, b), name in zip(((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)),
+                            ("Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz", "Q_yz")):
+        row[name] = float(q[a, b])
+    return row
+
+
+def dump_fabric(dump_file: Path, timestep_us: float, periodic, contact_um: float,
+                cutoff_um: float) -> list[dict]:
+    """fabric.csv rows of every snapshot in a dump (a step written twice keeps the last)."""
+    from .dump import open_dump
+
+    u = open_dump(dump_file, timestep_us)
+    rows = AssemblyFabric(u.trajectory, u.atoms.types, periodic, contact_um, cutoff_um).run().results.rows
+    return list({row["step"]: row for row in rows}.values())
+
+
+def data_fabric(data_file: Path, periodic, contact_um: float, cutoff_um: float) -> dict:
+    """:func:`frame_fabric` of a LAMMPS data file (the end state)."""
+    import MDAnalysis as mda
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        u = mda.Universe(str(data_file), atom_style=MDANALYSIS_DATA_STYLE)
+    return frame_fabric(u.atoms.positions, u.dimensions, u.atoms.resids, u.atoms.types,
+                        periodic, contact_um, cutoff_um)
+
+
+# ------------------------------------------------------------------ costs
+
+def run_costs(raw: Path, n_platelets: int, n_spheres: int) -> dict:
+    """Costs of the main run(s) in ``raw/log*.lammps`` (the finishing ``run 1`` and ``run 0``
+    evaluations left out): wall per step, per platelet-step and per sphere-step, and the timing
+    breakdown per step (average and slowest rank) of the last run that printed one."""
+    runs = [r for log in sorted(Path(raw).glob("log*.lammps")) for r in read_runs(log)
+            if r["steps"] > 1]
+    if not runs:
+        return {}
+    steps = sum(r["steps"] for r in runs)
+    loop = sum(r["loop_s"] for r in runs)
+    ms = 1e3 * loop / steps
+    out = {"procs": runs[-1]["procs"], "steps": steps, "loop_s": loop, "ms_per_step": ms,
+           "us_per_platelet_step": 1e3 * ms / n_platelets,
+           "ns_per_sphere_step": 1e6 * ms / n_spheres}
+    timed = [r for r in runs if r["sections"]]
+    if timed:
+        last = timed[-1]
+        per = 1e3 / last["steps"]
+        out["breakdown"] = {
+            "steps": last["steps"], "cpu_percent": last["cpu_percent"],
+            "ms_per_step_avg": {k: v["avg"] * per for k, v in last["sections"].items()},
+            "ms_per_step_max": {k: (v["max"] * per if v["max"] is not None else None)
+                                for k, v in last["sections"].items()},
+            "per_rank": last["per_rank"]}
+    return out
+
+
+# ------------------------------------------------------------------ protocol results
+
+def compression_curve(curves: dict, stress_column: str, plan: dict, inputs: dict) -> dict:
+    """Void ratio against stress: stage ends (stress control) or the curve with its
+    compression index Cc = -de/dlog10(s) over the last factor 8 of stress (strain control)."""
+    keep = curves["step"] > 0
+    s, e, step = curves[stress_column][keep], curves["void_ratio"][keep], curves["step"][keep]
+    out = {"stress_column": stress_column, "stress_max_kPa": float(np.max(s)) if s.size else None,
+           "void_ratio_final": float(e[-1]) if e.size else None}
+    if inputs.get("control") == "stress" and "stage_steps" in inputs:
+        stage = inputs["stage_steps"]
+        ends = []
+        for k in range(int(math.ceil(inputs["n_steps"] / stage))):
+            inside = (step >= k * stage) & (step < (k + 1) * stage)
+            if inside.any():
+                last = np.flatnonzero(inside)[-1]
+                target = curves.get("target_stress_kPa")
+                ends.append({"stage": k, "step": int(step[last]),
+                             "target_kPa": float(target[keep][last]) if target is not None else None,
+                             "stress_kPa": float(s[last]), "void_ratio": float(e[last]),
+                             "solids_fraction": float(curves["solids_fraction"][keep][last])})
+        out["stage_ends"] = ends
+        pts = [(x["stress_kPa"], x["void_ratio"]) for x in ends if x["stress_kPa"] > 0]
+    else:
+        top = float(np.max(s)) if s.size else 0.0
+        band = (s > top / 8.0) & (s > 0)
+        pts = list(zip(s[band], e[band]))
+    if len(pts) >= 2 and np.ptp(np.log10([p[0] for p in pts])) > 0.1:
+        slope = np.polyfit(np.log10([p[0] for p in pts]), [p[1] for p in pts], 1)[0]
+        out["compression_index_Cc"] = float(-slope)
+    return out
+
+
+def protocol_results(kind: str, curves: dict, inputs: dict, summary: dict) -> dict:
+    """The results that belong to one protocol kind (module docstring)."""
+    last = {k: float(v[-1]) for k, v in curves.items()}
+    plan = inputs.get("plan", {})
+    if kind == "assembly-compress-iso":
+        return {"compression": compression_curve(curves, "pressure_kPa", plan, inputs)}
+    if kind == "assembly-compress-1d":
+        lateral = 0.5 * (last["pxx_kPa"] + last["pyy_kPa"])
+        out = {"compression": compression_curve(curves, "lid_stress_kPa", plan, inputs),
+               "lateral_stress_ratio_virial": lateral / last["pzz_kPa"] if last["pzz_kPa"] else None,
+               "lid_over_virial_pzz": last["lid_stress_kPa"] / last["pzz_kPa"] if last["pzz_kPa"] else None}
+        if "x_wall_stress_kPa" in last and last["lid_stress_kPa"]:
+            out["lateral_stress_ratio_walls"] = (0.5 * (last["x_wall_stress_kPa"] + last["y_wall_stress_kPa"])
+                                                 / last["lid_stress_kPa"])
+        return out
+    if kind == "assembly-settle":
+        weight = summary["total_mass_pg"] * inputs["body_accel_um_per_us2"]
+        return {"settle": {"total_weight_nN": weight, "floor_force_nN": last["floor_force_nN"],
+                           "floor_force_over_weight": last["floor_force_nN"] / weight,
+                           "bed_height_um": last["sample_volume_um3"] / (last["lx_um"] * last["ly_um"]),
+                           "bed_solids_fraction": last["solids_fraction"],
+                           "bed_void_ratio": last["void_ratio"]}}
+    if kind == "assembly-shear":
+        keep = curves["step"] > 0
+        tau, gamma = curves["shear_stress_kPa"][keep], curves["shear_strain"][keep]
+        peak = int(np.argmax(tau)) if tau.size else 0
+        return {"shear": {"peak_shear_stress_kPa": float(tau[peak]) if tau.size else None,
+                          "shear_strain_at_peak": float(gamma[peak]) if tau.size else None,
+                          "final_shear_stress_kPa": last["shear_stress_kPa"],
+                          "final_shear_strain": last["shear_strain"],
+                          "final_pressure_kPa": last["pressure_kPa"],
+                          "final_stress_ratio": (last["shear_stress_kPa"] / last["pressure_kPa"]
+                                                 if last["pressure_kPa"] else None)}}
+    if kind == "assembly-nve":
+        p = np.column_stack([curves[f"p{a}_pg_um_per_us"] for a in "xyz"])
+        e = curves["total_energy_fJ"]
+        return {"free": {"momentum_start": p[0].tolist(),
+                         "momentum_max_change": float(np.abs(p - p[0]).max()),
+                         "energy_start_fJ": float(e[0]),
+                         "energy_max_change_fJ": float(np.abs(e - e[0]).max()),
+                         "kinetic_energy_mean_fJ": float(np.mean(curves["ke_trans_fJ"]
+                                                                 + curves["ke_rot_fJ"]))}}
+    return {}
+
+
+# ------------------------------------------------------------------ the run folder
+
+@dataclass
+class AssemblyAnalysis:
+    """What ``analyse_assembly`` found; ``summary()`` is what summary.json holds."""
+
+    run_dir: Path
+    kind: str
+    curves: dict
+    frames: list
+    final: dict
+    results: dict
+    costs: dict
+    start: dict
+    figures: list = field(default_factory=list)
+
+    def summary(self) -> dict:
+        last = {k: float(v[-1]) for k, v in self.curves.items()}
+        return {"kind": self.kind, "start": self.start, "final_record": last,
+                "final_contacts": {k: self.final[k] for k in
+                                   ("contacts", "fractions", "sphere_pairs", "n_contacts",
+                                    "coordination", "free_fraction", "interacting_pairs")},
+                "final_orientation": self.final["orientation"], **self.results,
+                "costs": self.costs, "snapshots": len(self.frames),
+                "figures": [str(Path(p).relative_to(self.run_dir)) for p in self.figures]}
+
+
+def analyse_assembly(run_dir, figures: bool = True) -> AssemblyAnalysis:
+    """Recompute curves.csv, fabric.csv, summary.json, figures and report.md from ``raw/``."""
+    folder = RunFolder(run_dir)
+    inputs = folder.statepoint["inputs"]
+    kind = inputs["protocol"]
+    plan = inputs["plan"]
+    try:
+        start = json.loads((folder.deck / "assembly.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise AnalysisError(f"{folder.deck / 'assembly.json'} is missing or unreadable ({exc})") from None
+    curves = read_record(folder.raw / "record.dat")
+    final_data = folder.raw / "final.data"
+    if not final_data.exists():
+        raise AnalysisError(f"{final_data} is missing: the run did not finish (rerun its command "
+                            "to resume it)")
+    periodic = start.get("periodic", [True, True, True])
+    contact, cutoff = plan["contact_distance_um"], plan["pair_cutoff_um"]
+    final = data_fabric(final_data, periodic, contact, cutoff)
+    dump = folder.raw / "dump.lammpstrj.gz"
+    frames = dump_fabric(dump, plan["timestep_us"], periodic, contact, cutoff) if dump.exists() else []
+    analysis = AssemblyAnalysis(run_dir=folder.path, kind=kind, curves=curves, frames=frames,
+                                final=final, results=protocol_results(kind, curves, inputs, start),
+                                costs=run_costs(folder.raw, start["n_platelets"], start["n_spheres"]),
+                                start=start)
+    write_csv(folder.path / "curves.csv", list(curves),
+              [{k: float(v[n]) for k, v in curves.items()} for n in range(curves["step"].size)])
+    write_csv(folder.path / "fabric.csv", FABRIC_COLUMNS, frames)
+    if figures:
+        from ..plots_assembly import assembly_figure
+        from ..report import write_report
+
+        analysis.figures = [assembly_figure(kind, curves, frames, folder.figures / "assembly.png")]
+        write_report(folder.path / "report.md", report_lines(analysis, inputs))
+    write_json(folder.path / "summary.json", analysis.summary())
+    return analysis
+
+
+def report_lines(analysis: AssemblyAnalysis, inputs: dict) -> list[str]:
+    """report.md of an assembly run."""
+    from ..report import figure_links
+
+    s, f, c = analysis.start, analysis.final, analysis.costs
+    last = {k: float(v[-1]) for k, v in analysis.curves.items()}
+    q = f["orientation"]
+    lines = [f"# clayflow {analysis.kind} report", "",
+             f"{s['n_platelets']} platelets, {s['n_spheres']} spheres ({s['boundary']} box); "
+             f"{inputs['n_steps']} steps of {inputs['plan']['timestep_us']:.4g} us.", "",
+             "| end state | value |", "|---|---|",
+             f"| solids fraction | {last['solids_fraction']:.4f} |",
+             f"| void ratio | {last['void_ratio']:.4f} |",
+             f"| mean virial stress (kPa) | {last['pressure_kPa']:.4g} |",
+             f"| P_xx, P_yy, P_zz (kPa) | {last['pxx_kPa']:.4g}, {last['pyy_kPa']:.4g}, "
+             f"{last['pzz_kPa']:.4g} |",
+             f"| contacts FF / EF / EE | {f['contacts']['FF']} / {f['contacts']['EF']} / "
+             f"{f['contacts']['EE']} (fractions {f['fractions']['FF']:.3f} / "
+             f"{f['fractions']['EF']:.3f} / {f['fractions']['EE']:.3f}) |",
+             f"| coordination Z, free platelets | {f['coordination']:.3f}, "
+             f"{f['free_fraction']:.3f} |",
+             f"| orientation S_z, eigenvalues of Q | {q['S_z']:.3f}, "
+             + ", ".join(f"{v:.3f}" for v in q["eigenvalues"]) + " |"]
+    if "lid_stress_kPa" in last:
+        lines.append(f"| lid stress (kPa) | {last['lid_stress_kPa']:.4g} |")
+    for key, value in analysis.results.items():
+        lines += ["", f"{key}: `{json.dumps(value, default=float)[:600]}`"]
+    if c:
+        lines += ["", f"Cost: {c['ms_per_step']:.3g} ms per step on {c['procs']} rank(s) = "
+                      f"{c['us_per_platelet_step']:.3g} us per platelet-step = "
+                      f"{c['ns_per_sphere_step']:.3g} ns per sphere-step."]
+        if "breakdown" in c:
+            b = c["breakdown"]["ms_per_step_avg"]
+            lines.append("Breakdown (ms per step, average rank): "
+                         + ", ".join(f"{k} {v:.3g}" for k, v in b.items()) + ".")
+    lines += ["", "Plan (statepoint.json):", ""]
+    lines += [f"- {key}: {why}" for key, why in inputs["plan"]["reasons"].items()]
+    return lines + [""] + figure_links(analysis.run_dir, analysis.figures)

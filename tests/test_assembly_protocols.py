@@ -1,0 +1,279 @@
+"""Assembly protocols on tiny assemblies in real LAMMPS: rigid bodies, conservation, decks,
+restarts, 1 vs 2 ranks, every protocol end to end, bad input before LAMMPS starts."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from clayflow.analysis.assembly import read_record
+from clayflow.errors import ParameterError, RunFolderError
+from clayflow.protocols.assembly_base import read_data_state
+from clayflow.protocols.assembly_build import BuildAssembly
+from clayflow.protocols.assembly_compress import IsotropicCompression, OedometricCompression
+from clayflow.protocols.assembly_nve import FreeDynamics
+from clayflow.protocols.assembly_runner import checkpoints
+from clayflow.protocols.assembly_settle import SettleProtocol
+from clayflow.protocols.assembly_shear import SampleShear
+from clayflow.scenes.assembly import AssemblySpec
+from helpers import load_deck
+
+pytestmark = pytest.mark.lammps
+QUIET = dict(progress=lambda text: None)
+TINY = dict(n_platelets=12, diameter=(0.2, 0.25), seed=9)
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """A built periodic assembly (12 platelets, 1092 spheres)."""
+    run = tmp_path_factory.mktemp("assembly") / "build"
+    BuildAssembly(source=AssemblySpec(solids_fraction=0.04, **TINY)).run(run, **QUIET)
+    return run
+
+
+@pytest.fixture(scope="module")
+def dense(built, tmp_path_factory):
+    """The same assembly compressed isotropically to a solids fraction of about 0.29."""
+    run = tmp_path_factory.mktemp("assembly") / "dense"
+    IsotropicCompression(source=str(built), n_steps=2000, strain_rate_per_us=-1.0).run(run, **QUIET)
+    return run
+
+
+@pytest.fixture(scope="module")
+def settled(tmp_path_factory):
+    """A walled (floor and lid) assembly, built and settled."""
+    root = tmp_path_factory.mktemp("assembly")
+    spec = AssemblySpec(solids_fraction=0.04, boundary="z-walls", box_aspect=(1, 1, 2), **TINY)
+    BuildAssembly(source=spec).run(root / "build", **QUIET)
+    SettleProtocol(source=str(root / "build"), n_steps=3000).run(root / "settle", **QUIET)
+    return root / "settle"
+
+
+def test_build_starts_with_zero_pair_energy_and_whole_bodies(built):
+    rec = read_record(built / "raw" / "record.dat")
+    assert rec["pe_fJ"][0] == 0.0  # no two platelets within the law's cutoff
+    log = (built / "raw" / "log.lammps").read_text()
+    assert "12 rigid bodies with 1092 atoms" in log
+    summary = json.loads((built / "summary.json").read_text())
+    assert summary["final_contacts"]["n_contacts"] == 0
+
+
+def test_deck_command_order_and_ghost_cutoff(built, tmp_path):
+    protocol = IsotropicCompression(source=str(built), control="stress", n_steps=200)
+    protocol.write_deck(tmp_path)
+    lines = [line.split() for line in (tmp_path / "in.assembly-compress-iso.lmp").read_text().splitlines()
+             if line.strip() and not line.startswith("#")]
+    where = {(w[0], w[1]): k for k, w in enumerate(lines) if len(w) > 1}
+    first = lambda cmd, name: next(k for k, w in enumerate(lines) if w[:2] == [cmd, name])  # noqa: E731
+    # force fixes, then rigid/small, then every compute pressure, then the box-changing fix
+    assert first("fix", "drag") < first("fix", "bodies") < first("compute", "pvir") < first("fix", "load")
+    assert lines[first("compute", "pvir")][3:] == ["pressure", "NULL", "virial"]
+    # the servo's target is given on x, y and z separately (LAMMPS 22Jul2025 double free)
+    load = lines[first("fix", "load")]
+    assert load.count("v_ptarget") == 3 and load[4] == "2"  # and the box changes every 2 steps
+    comm = lines[where[("comm_modify", "mode")]]
+    plan = protocol.plan
+    assert float(comm[-1]) == plan.ghost_cutoff_um >= plan.body_extent_um + plan.pair_cutoff_um
+    assert "{{" not in (tmp_path / "in.assembly-compress-iso.lmp").read_text()
+
+
+def test_platelets_stay_rigid_and_momentum_is_conserved_without_walls(dense, tmp_path):
+    protocol = FreeDynamics(source=str(dense), n_steps=500, temperature_K=30000.0)
+    protocol.write_deck(tmp_path / "deck")
+    lmp = load_deck(tmp_path / "deck" / "in.assembly-nve.lmp", tmp_path / "deck", tmp_path / "raw")
+
+    def state():
+        n = lmp.get_natoms()
+        order = np.argsort(lmp.numpy.extract_atom("id")[:n])
+        x = lmp.numpy.extract_atom("x")[:n][order].copy()
+        image = lmp.numpy.extract_atom("image")[:n][order]
+        ix = (image & 1023) - 512
+        iy = ((image >> 10) & 1023) - 512
+        iz = (image >> 20) - 512
+        box = lmp.extract_box()
+        lengths = np.array(box[1]) - np.array(box[0])
+        unwrapped = x + np.column_stack([ix, iy, iz]) * lengths
+        v = lmp.numpy.extract_atom("v")[:n][order]
+        m = lmp.numpy.extract_atom("rmass")[:n][order]
+        mol = lmp.numpy.extract_atom("molecule")[:n][order]
+        return unwrapped, (m[:, None] * v).sum(axis=0), mol, m, v
+
+    try:
+        lmp.command("run 0")
+        x0, p0, mol, m, v0 = state()
+        lmp.command("run 500")
+        x1, p1, _, _, _ = state()
+        pe = lmp.get_thermo("pe")
+    finally:
+        lmp.close()
+    rng = np.random.default_rng(0)
+    pairs = np.vstack([rng.choice(np.flatnonzero(mol == k), size=(60, 2)) for k in np.unique(mol)])
+    d0 = np.linalg.norm(x0[pairs[:, 0]] - x0[pairs[:, 1]], axis=1)
+    d1 = np.linalg.norm(x1[pairs[:, 0]] - x1[pairs[:, 1]], axis=1)
+    assert np.abs(x1 - x0).max() > 1e-3  # the platelets did move (the check is not vacuous)
+    assert pe != 0.0  # and they interact
+    assert np.abs(d1 - d0).max() < 1e-12  # intra-platelet distances: round-off only (um)
+    body_momentum = np.abs(np.bincount(mol, weights=m * v0[:, 0])).max()
+    assert np.abs(p1 - p0).max() < 1e-10 * body_momentum
+
+
+def test_every_protocol_runs_and_is_analysed(built, dense, settled, tmp_path):
+    runs = {
+        "iso-stress": IsotropicCompression(source=str(dense), control="stress", n_steps=400,
+                                           stress_start_kPa=2.0, stage_steps=200),
+        "oedo-strain": OedometricCompression(source=str(settled), n_steps=600,
+                                             strain_rate_per_us=-0.5, stop_stress_kPa=50.0),
+        "oedo-stress": OedometricCompression(source=str(settled), control="stress", n_steps=400,
+                                             stage_steps=200, max_rate_per_us=1.0),
+        "shear-volume": SampleShear(source=str(dense), n_steps=400),
+        "shear-normal": SampleShear(source=str(dense), n_steps=400, control="normal-stress"),
+    }
+    for name, protocol in runs.items():
+        result = protocol.run(tmp_path / name, **QUIET)
+        s = result.analysis.summary()
+        assert s["final_record"]["step"] == protocol.n_steps, name
+        assert (tmp_path / name / "figures" / "assembly.png").exists()
+        assert (tmp_path / name / "fabric.csv").read_text().count("\n") >= 2
+        assert sum(s["final_contacts"]["contacts"].values()) == s["final_contacts"]["n_contacts"]
+        assert abs(sum(s["final_orientation"]["eigenvalues"]) - 1.0) < 1e-9
+    settle = json.loads((settled / "summary.json").read_text())["settle"]
+    assert 0 < settle["floor_force_nN"] < 1.5 * settle["total_weight_nN"]
+    shear = read_record(tmp_path / "shear-volume" / "raw" / "record.dat")
+    # the record prints before fix deform acts on the same step: the box of step 398 (and the
+    # stresses of that configuration)
+    assert shear["shear_strain"][-1] == pytest.approx(0.1 * 398 * runs["shear-volume"].plan.timestep_us,
+                                                      rel=1e-9)
+    assert np.ptp(shear["sample_volume_um3"]) < 1e-9  # constant volume
+
+
+def test_mdanalysis_opens_the_snapshots_with_molecule_ids(dense):
+    from clayflow.analysis import open_dump
+
+    u = open_dump(dense / "raw" / "dump.lammpstrj.gz", 3e-4)
+    assert u.trajectory.n_frames >= 2
+    u.trajectory[-1]
+    mol = u.trajectory.ts.data["mol"].astype(int)
+    assert np.unique(mol).size == 12 and mol.size == 1092
+
+
+def _interrupt_at(step_text):
+    def say(text):
+        if step_text in text:
+            raise KeyboardInterrupt
+
+    return say
+
+
+def test_an_interrupted_run_resumes_from_its_last_checkpoint(dense, tmp_path):
+    kw = dict(source=str(dense), n_steps=1600, strain_rate_per_us=-0.2, checkpoint_every=400,
+              record_every=20)
+    IsotropicCompression(**kw).run(tmp_path / "whole", chunk_steps=200, **QUIET)
+    protocol = IsotropicCompression(**kw)
+    with pytest.raises(KeyboardInterrupt):
+        protocol.run(tmp_path / "cut", chunk_steps=200, progress=_interrupt_at("step 1000/"))
+    status = json.loads((tmp_path / "cut" / "status.json").read_text())
+    assert status["state"] == "interrupted"
+    assert [s for s, _ in checkpoints(tmp_path / "cut" / "raw")] == [401, 801]
+    protocol.run(tmp_path / "cut", chunk_steps=200, **QUIET)  # the same command again
+    status = json.loads((tmp_path / "cut" / "status.json").read_text())
+    assert status["state"] == "complete" and status["message"] == "resumed from ckpt.801.restart"
+    a = read_record(tmp_path / "whole" / "raw" / "record.dat")
+    b = read_record(tmp_path / "cut" / "raw" / "record.dat")
+    np.testing.assert_array_equal(a["step"], b["step"])
+    # what is exact after a restart: the state in the checkpoint and the box history
+    # (fix deform's initial box is in the restart file); what is not: the trajectory, at
+    # round-off (another neighbour-list and sorting history)
+    np.testing.assert_array_equal(a["lx_um"], b["lx_um"])
+    before = a["step"] <= 801
+    np.testing.assert_array_equal(a["pressure_kPa"][before], b["pressure_kPa"][before])
+    np.testing.assert_allclose(b["pressure_kPa"], a["pressure_kPa"], rtol=1e-4, atol=1e-6)
+    xa = read_data_state(tmp_path / "whole" / "raw" / "final.data")["xyz"]
+    xb = read_data_state(tmp_path / "cut" / "raw" / "final.data")["xyz"]
+    assert np.abs(xa - xb).max() < 1e-6
+
+
+def test_a_killed_run_resumes_when_the_command_is_rerun(dense, tmp_path):
+    run = tmp_path / "killed"
+    kw = dict(source=str(dense), n_steps=4000, strain_rate_per_us=-0.02, checkpoint_every=200,
+              record_every=20, dump_every=1000)
+    code = ("import sys; from clayflow.protocols.assembly_compress import IsotropicCompression as I;"
+            f"I(**{kw!r}).run(sys.argv[1], progress=lambda s: None)")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(run)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while len(checkpoints(run / "raw")) < 2 and time.monotonic() < deadline:
+            assert proc.poll() is None, "the run ended before it could be killed"
+            time.sleep(0.01)
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)  # no clean-up of any kind
+        proc.wait()
+    assert json.loads((run / "status.json").read_text())["state"] == "running"  # as it was left
+    assert not (run / "raw" / "final.data").exists()
+    IsotropicCompression(**kw).run(run, **QUIET)  # the same command again
+    status = json.loads((run / "status.json").read_text())
+    assert status["state"] == "complete" and status["message"].startswith("resumed from ckpt.")
+    rec = read_record(run / "raw" / "record.dat")  # cut lines and steps written twice: gone
+    np.testing.assert_array_equal(rec["step"], np.arange(0, 4001, 20))
+    assert (run / "raw" / "final.data").exists()
+
+
+def test_a_snapshot_file_cut_by_a_kill_is_cut_back_to_whole_frames(dense, tmp_path):
+    import gzip
+
+    from clayflow.analysis import open_dump
+    from clayflow.protocols.assembly_runner import repair_dump
+
+    whole = (dense / "raw" / "dump.lammpstrj.gz").read_bytes()
+    frames = gzip.decompress(whole).count(b"ITEM: TIMESTEP")
+    assert repair_dump(dense / "raw" / "dump.lammpstrj.gz") == frames  # intact: untouched
+    cut = tmp_path / "dump.lammpstrj.gz"
+    cut.write_bytes(whole[: int(0.7 * len(whole))] + gzip.compress(b"ITEM: TIMESTEP\n99\n"))
+    kept = repair_dump(cut)
+    assert 0 < kept < frames
+    assert open_dump(cut, 3e-4).trajectory.n_frames == kept
+
+
+def test_the_same_deck_on_one_and_two_ranks(dense, tmp_path):
+    protocol = FreeDynamics(source=str(dense), n_steps=60, temperature_K=3000.0, dump_every=0,
+                            record_every=10)
+    one = protocol.run(tmp_path / "one", **QUIET)
+    two = protocol.run(tmp_path / "two", nprocs=2, **QUIET)
+    assert "on 2 procs" in (tmp_path / "two" / "raw" / "log.lammps").read_text()
+    a = read_data_state(tmp_path / "one" / "raw" / "final.data")
+    b = read_data_state(tmp_path / "two" / "raw" / "final.data")
+    assert np.abs(a["xyz"] - b["xyz"]).max() < 1e-9  # 60 steps: the same trajectory
+    ra, rb = (read_record(t / "raw" / "record.dat") for t in (tmp_path / "one", tmp_path / "two"))
+    np.testing.assert_allclose(rb["pressure_kPa"], ra["pressure_kPa"], rtol=1e-6, atol=1e-9)
+    assert one.analysis.costs["procs"] == 1 and two.analysis.costs["procs"] == 2
+
+
+@pytest.mark.parametrize("make,name", [
+    (lambda b, s: SampleShear(source=s), "source"),  # a walled sample cannot be sheared
+    (lambda b, s: SettleProtocol(source=b), "source"),  # a periodic one cannot settle
+    (lambda b, s: IsotropicCompression(source=b, strain_rate_per_us=0.1), "strain_rate_per_us"),
+    (lambda b, s: IsotropicCompression(source=b, control="stress", stress_ratio=0.5), "stress_ratio"),
+    (lambda b, s: OedometricCompression(source=s, control="servo"), "control"),
+    (lambda b, s: SampleShear(source=b, n_steps=10 ** 7), "n_steps"),  # beyond the tilt limit
+    (lambda b, s: IsotropicCompression(source=b, checkpoint_every=301), "checkpoint_every"),
+    (lambda b, s: IsotropicCompression(source=b, timestep_us=0.01), "timestep_us"),
+    (lambda b, s: BuildAssembly(source=b), "source"),
+])
+def test_bad_protocol_input_is_refused_before_lammps_and_before_a_run_folder(built, settled,
+                                                                            tmp_path, make, name):
+    with pytest.raises(ParameterError, match=name):
+        make(str(built), str(settled)).run(tmp_path / "run", **QUIET)
+    assert not (tmp_path / "run").exists()
+
+
+def test_an_unfinished_source_folder_is_refused(built, tmp_path):
+    (tmp_path / "half").mkdir()
+    (tmp_path / "half" / "statepoint.json").write_text(
+        (built / "statepoint.json").read_text())
+    with pytest.raises(RunFolderError, match="not a completed assembly run"):
+        IsotropicCompression(source=str(tmp_path / "half")).check()
