@@ -390,6 +390,10 @@ def cmd_analyze(args):
     analysis = lookup(kind).analyse(run_dir)
     if kind == "shear":
         _print_envelope(run_dir, analysis)
+    elif kind.startswith("assembly"):
+        from .cli_assembly import print_assembly_summary
+
+        print_assembly_summary(run_dir, analysis)
     else:
         _print_summary(run_dir, {"run": analysis})
 
@@ -579,6 +583,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-shear", action="store_true", help="approach part only")
     p.add_argument("--overwrite", action="store_true")
     p.set_defaults(func=cmd_reproduce)
+
+    from .cli_assembly import add_assembly_commands
+
+    add_assembly_commands(sub)
     return parser
 
 

@@ -1,0 +1,49 @@
+"""``clayflow assembly``: build, run, analyze through the command line; bad input exits 2."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from clayflow.cli import main
+
+
+def run_cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "clayflow.cli", *args], capture_output=True,
+                          text=True, cwd=cwd)
+
+
+TINY = ["--platelets", "12", "--diameter", "0.2,0.25", "--solids-fraction", "0.04", "--seed", "9"]
+
+
+@pytest.mark.lammps
+def test_build_run_and_analyze_a_tiny_assembly(tmp_path, capsys):
+    runs = str(tmp_path / "runs")
+    assert main(["assembly", "build", *TINY, "--name", "b", "--runs-dir", runs]) == 0
+    assert main(["assembly", "run", "nve", "--from", "b", "--steps", "100", "--temperature", "3000",
+                 "--name", "free", "--runs-dir", runs]) == 0
+    assert main(["assembly", "run", "compress-iso", "--from", "b", "--steps", "200",
+                 "--strain-rate", "-1", "--deck-only", "--name", "deck", "--runs-dir", runs]) == 0
+    assert main(["analyze", f"{runs}/free"]) == 0
+    out = capsys.readouterr().out
+    assert "contacts" in out and "S_z" in out and "ns per sphere-step" in out
+    inputs = json.loads((tmp_path / "runs" / "free" / "statepoint.json").read_text())["inputs"]
+    assert inputs["protocol"] == "assembly-nve" and inputs["source"]["kind"] == "assembly-build"
+    deck = tmp_path / "runs" / "deck" / "deck"
+    assert (deck / "in.assembly-compress-iso.lmp").exists() and (deck / "data" / "start.data").exists()
+    assert not (tmp_path / "runs" / "deck" / "raw" / "record.dat").exists()
+
+
+@pytest.mark.parametrize("args,name", [
+    (["assembly", "build", "--platelets", "0"], "n_platelets"),
+    (["assembly", "build", "--solids-fraction", "0.7"], "solids_fraction"),
+    (["assembly", "build", "--diameter", "0.3,0.2"], "diameter"),
+    (["assembly", "run", "settle", "--from", "no-such-run"], "--from"),
+])
+def test_bad_assembly_input_is_one_line_exit_2(tmp_path, args, name):
+    result = run_cli(*args, "--runs-dir", str(tmp_path / "runs"))
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and name in lines[0] and "Traceback" not in result.stderr
+    assert not (tmp_path / "runs").exists()
