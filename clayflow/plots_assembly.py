@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
 from .plots import _save, plt
 
@@ -29,6 +30,7 @@ def assembly_figure(kind: str, curves: dict, frames: list[dict], path) -> Path:
         if kind == "assembly-compress-1d":
             pz = curves["pzz_kPa"][keep]
             ax.semilogx(pz[pz > 0], e[pz > 0], "--", lw=1, label="Virial P_zz")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # no overlapping minor labels
         ax.set_xlabel(label)
         ax.set_ylabel("Void ratio e")
         ax.legend(fontsize=8)

@@ -122,6 +122,27 @@ def test_platelets_stay_rigid_and_momentum_is_conserved_without_walls(dense, tmp
     assert np.abs(p1 - p0).max() < 1e-10 * body_momentum
 
 
+def test_a_tangential_law_keeps_the_masses_and_runs(dense, tmp_path):
+    from clayflow.laws import TangentialLaw
+
+    protocol = IsotropicCompression(source=str(dense), n_steps=100, strain_rate_per_us=-0.2,
+                                    tangential=TangentialLaw("coulomb", 20.0, 0.3))
+    protocol.write_deck(tmp_path / "deck")
+    deck = tmp_path / "deck" / "in.assembly-compress-iso.lmp"
+    assert "granular" in deck.read_text()
+    lmp = load_deck(deck, tmp_path / "deck", tmp_path / "raw")
+    try:
+        n = lmp.get_natoms()
+        mass = lmp.numpy.extract_atom("rmass")[:n].sum()
+        radius = lmp.numpy.extract_atom("radius")[:n].copy()
+        lmp.command("run 100")
+    finally:
+        lmp.close()
+    # granular contact starts at the law's contact distance (set diameter); the masses stay
+    assert np.allclose(radius, 0.022)
+    assert mass == pytest.approx(protocol.start.summary["total_mass_pg"], rel=1e-12)
+
+
 def test_every_protocol_runs_and_is_analysed(built, dense, settled, tmp_path):
     runs = {
         "iso-stress": IsotropicCompression(source=str(dense), control="stress", n_steps=400,

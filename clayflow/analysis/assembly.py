@@ -81,18 +81,19 @@ def frame_fabric(positions, dimensions, mol, types, periodic, contact_distance_u
 
     Non-periodic axes get a box padded beyond the cutoff, so no pair is found across a wall.
     """
-    from MDAnalysis.lib.distances import capped_distance
+    from MDAnalysis.lib.distances import self_capped_distance
 
     positions = np.asarray(positions, np.float64)
     dims = np.asarray(dimensions, np.float64).copy()
     periodic = np.asarray(periodic, bool)
     if not periodic.all():  # walled boxes are orthogonal
         dims[:3][~periodic] += 2.0 * cutoff_um + 1.0
-    pairs, r = capped_distance(positions, positions, max_cutoff=cutoff_um, box=dims,
-                               return_distances=True)
+    # pairs i < j; the periodic KD-tree took 0.5 s for 30 000 spheres where the grid search
+    # (capped_distance, nsgrid) took 40 s
+    pairs, r = self_capped_distance(positions, max_cutoff=cutoff_um, box=dims, method="pkdtree")
     i, j = pairs[:, 0], pairs[:, 1]
     mol = np.asarray(mol).astype(np.int64)
-    keep = (i < j) & (mol[i] != mol[j])
+    keep = mol[i] != mol[j]
     i, j, r = i[keep], j[keep], r[keep]
     n_platelets = int(np.unique(mol).size)
     near = r < contact_distance_um
