@@ -26,8 +26,9 @@ def lmp_executable() -> str:
 def run_lmp(deck_file: Path, cwd: Path, nprocs: int = 1, variables: dict | None = None,
             log_file: Path | None = None, timeout_s: float | None = None) -> subprocess.CompletedProcess:
     """Run a deck with the ``lmp`` executable (``mpirun -np N`` when nprocs > 1)."""
-    cmd = [lmp_executable(), "-nocite", "-in", str(deck_file), "-screen", "none"]
+    cmd = [lmp_executable(), "-nocite", "-in", str(Path(deck_file).resolve()), "-screen", "none"]
     if log_file is not None:
+        log_file = Path(log_file).resolve()  # the run starts in cwd: paths from here
         cmd += ["-log", str(log_file)]
     for name, value in (variables or {}).items():
         cmd += ["-var", name, str(value)]
