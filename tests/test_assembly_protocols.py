@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+import zlib
 
 import numpy as np
 import pytest
@@ -242,6 +243,13 @@ def test_a_killed_run_resumes_when_the_command_is_rerun(dense, tmp_path):
     rec = read_record(run / "raw" / "record.dat")  # cut lines and steps written twice: gone
     np.testing.assert_array_equal(rec["step"], np.arange(0, 4001, 20))
     assert (run / "raw" / "final.data").exists()
+    # the snapshots: one gzip stream (what OVITO reads), one frame per step, all of them
+    data = (run / "raw" / "dump.lammpstrj.gz").read_bytes()
+    inflater = zlib.decompressobj(wbits=31)
+    text = inflater.decompress(data)
+    assert inflater.eof and not inflater.unused_data
+    steps = [int(chunk.split(b"\n", 1)[0]) for chunk in text.split(b"ITEM: TIMESTEP\n")[1:]]
+    assert steps == list(range(0, 4001, 1000))
 
 
 def test_a_snapshot_file_cut_by_a_kill_is_cut_back_to_whole_frames(dense, tmp_path):

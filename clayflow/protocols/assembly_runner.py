@@ -9,7 +9,9 @@ figures, report; locked while this process writes it). One run per folder:
   rerunning the same command after a kill or Ctrl-C continues it; a checkpoint that LAMMPS
   cannot read (cut short by the kill) is set aside as ``*.broken`` and the one before is used;
   the snapshot file a kill left with a cut gzip stream is cut back to its last whole frame
-  first (the resumed run appends to it);
+  first (the resumed run appends to it), and after the resumed run it is rewritten as one gzip
+  stream with one frame per step, the last written (OVITO reads only the first stream of a
+  file that LAMMPS appended to);
 - otherwise the run starts afresh from ``deck/in.<kind>.lmp`` (``raw/`` emptied first).
 
 In-process runs go in chunks (progress, NaN watch, Ctrl-C between chunks, all but the two
@@ -85,6 +87,26 @@ def repair_dump(path: Path) -> int:
     return frames
 
 
+def consolidate_dump(path: Path) -> int:
+    """Rewrite a gzipped dump that runs appended to as one gzip stream, one frame per step (the
+    last written wins, steps ascending); returns the frames kept. OVITO 3.17 reads only the
+    first stream of a multi-stream file; Python's gzip and MDAnalysis read them all."""
+    path = Path(path)
+    if not path.exists():
+        return 0
+    with gzip.open(path, "rb") as handle:
+        text = handle.read()
+    frames = {}
+    for chunk in text.split(b"ITEM: TIMESTEP\n")[1:]:
+        frames[int(chunk.split(b"\n", 1)[0])] = chunk
+    tmp = path.with_name(path.name + ".tmp")
+    with gzip.open(tmp, "wb") as handle:
+        for step in sorted(frames):
+            handle.write(b"ITEM: TIMESTEP\n" + frames[step])
+    os.replace(tmp, path)
+    return len(frames)
+
+
 def run_assembly(protocol, run_dir, overwrite: bool = False, progress=None,
                  chunk_steps: int = 2000, nprocs: int = 1, analyse: bool = True,
                  figures: bool = True) -> RunResult:
@@ -146,6 +168,8 @@ def _run_or_resume(folder, protocol, say, chunk_steps: int, nprocs: int) -> None
             folder.set_status("failed", [], str(exc))
             raise
         folder.record_case_time(tag, wall)
+        if found:
+            consolidate_dump(folder.raw / DUMP_FILE)
         prune_checkpoints(folder.raw, keep=1)
         folder.set_status("running", [], message)
         return
