@@ -11,6 +11,10 @@ The contract a protocol meets (the runner, the CLI and the study rely on nothing
   (nN) that the runner watches between chunks; then the loop deck ``in.<kind>.lmp``;
 - ``to_dict()``: every input, JSON-ready (the statepoint);
 - its analysis function is registered in :mod:`clayflow.protocols.registry`.
+
+Assembly protocols (:mod:`clayflow.protocols.assembly_base`) meet it with one case named after
+the kind: their one deck ``in.<kind>.lmp`` writes to ``${out}`` itself, defines ``phi`` and ``p``
+(watched), and has a resume deck ``in.<kind>.resume.lmp``; :mod:`.assembly_runner` runs them.
 """
 
 from __future__ import annotations
