@@ -55,6 +55,24 @@ def settled(tmp_path_factory):
     return root / "settle"
 
 
+def test_an_oedometer_cell_records_its_side_walls(tmp_path):
+    """Walls on all six faces: settle, then 1-D compression with the lateral stress from the
+    side walls as well as from the virial."""
+    spec = AssemblySpec(solids_fraction=0.025, boundary="walls", box_aspect=(1, 1, 2), **TINY)
+    BuildAssembly(source=spec).run(tmp_path / "build", **QUIET)
+    SettleProtocol(source=str(tmp_path / "build"), n_steps=2000).run(tmp_path / "settle", **QUIET)
+    result = OedometricCompression(source=str(tmp_path / "settle"), n_steps=1200,
+                                   strain_rate_per_us=-0.5).run(tmp_path / "oedo", **QUIET)
+    rec = read_record(tmp_path / "oedo" / "raw" / "record.dat")
+    assert rec["lid_stress_kPa"].max() > 0
+    side = np.concatenate([rec["x_wall_stress_kPa"], rec["y_wall_stress_kPa"]])
+    assert np.isfinite(side).all() and side.min() >= 0.0  # pushes in, never pulls
+    assert np.ptp(rec["lx_um"]) == 0 and np.ptp(rec["ly_um"]) == 0  # zero lateral strain
+    assert "lateral_stress_ratio_walls" in result.analysis.results
+    deck = (tmp_path / "oedo" / "deck" / "in.assembly-compress-1d.lmp").read_text()
+    assert "boundary        f f f" in deck and "remap none" in deck
+
+
 def test_build_starts_with_zero_pair_energy_and_whole_bodies(built):
     rec = read_record(built / "raw" / "record.dat")
     assert rec["pe_fJ"][0] == 0.0  # no two platelets within the law's cutoff
