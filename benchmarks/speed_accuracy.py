@@ -164,41 +164,66 @@ def part_engines(out: Path, lines: list) -> None:
 def part_pair_styles(out: Path, lines: list) -> None:
     base = ShearProtocol(loads_nN=(10.0,))
     rows = {}
-    for name, tangential in (("table", TangentialLaw()),
-                             ("table + granular", TangentialLaw("coulomb", 20.0, 0.2))):
-        run_dir = out / "pairs" / name.replace(" ", "")
-        replace(base, tangential=tangential).run(run_dir, overwrite=True, progress=lambda line: None,
-                                                 analyse=False)
+    for name, tangential, backend in (("table", TangentialLaw(), "auto"),
+                                      ("table + granular", TangentialLaw("coulomb", 20.0, 0.2), "granular"),
+                                      ("clayflow/table", TangentialLaw("coulomb", 20.0, 0.2), "plugin")):
+        run_dir = out / "pairs" / name.replace(" ", "").replace("/", "-")
+        replace(base, tangential=tangential, tangential_backend=backend).run(
+            run_dir, overwrite=True, progress=lambda line: None, analyse=False)
         log = read_log(next((run_dir / "raw").glob("*/log.lammps")))
         rows[name] = log
-    lines += ["## 4. Table alone against table + granular (shear, 10 nN, default scene)", "",
+    lines += ["## 4. Table alone against table + granular and the clayflow/table plugin (shear, 10 nN, "
+              "default scene, each backend's planned timestep)", "",
               "| pair styles | steps | pair (ms/step) | neighbour (ms/step) | total (ms/step) |",
               "|---|---|---|---|---|"]
     for name, log in rows.items():
         s = log["sections_s"]
         lines.append(f"| {name} | {log['steps']} | {1e3 * s['Pair'] / log['steps']:.3f} | "
                      f"{1e3 * s['Neigh'] / log['steps']:.3f} | {1e3 * log['loop_s'] / log['steps']:.3f} |")
-    a, b = rows["table"], rows["table + granular"]
-    lines += ["", f"Pair time, table + granular / table: "
-              f"{(b['sections_s']['Pair'] / b['steps']) / (a['sections_s']['Pair'] / a['steps']):.2f}x.", ""]
+    def per_step(log):
+        return log["loop_s"] / log["steps"]
+
+    a = rows["table"]
+    lines += [""] + [f"Loop time per step, {name} / table: {per_step(rows[name]) / per_step(a):.2f}x; "
+                     f"per run (steps x per step): {rows[name]['loop_s'] / a['loop_s']:.2f}x."
+                     for name in ("table + granular", "clayflow/table")]
+    lines += ["", "One run each on a shared machine: benchmarks/results/plugin_cost.md has the "
+              "repeated, same-timestep comparison.", ""]
+
+
+PARTS = ("study", "crop", "engines", "pairs")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="/tmp/speed_accuracy")
     parser.add_argument("--quick", action="store_true", help="3 rotations instead of 12")
+    parser.add_argument("--parts", default=",".join(PARTS),
+                        help="comma-separated subset of " + ", ".join(PARTS) + "; a subset "
+                             "replaces only its own sections of the results file")
     args = parser.parse_args()
     out = Path(args.out)
+    parts = args.parts.split(",")
     rotations = (0.0, 30.0, 60.0) if args.quick else tuple(15.0 * k for k in range(12))
+    run = {"study": lambda lines: part_study(out, rotations, lines), "crop": lambda lines: part_crop(out, lines),
+           "engines": lambda lines: part_engines(out, lines), "pairs": lambda lines: part_pair_styles(out, lines)}
+    sections = {}
+    for name in PARTS:
+        if name in parts:
+            sections[name] = []
+            run[name](sections[name])
+    if set(parts) != set(PARTS) and RESULTS.exists():  # keep the other parts' sections
+        text = RESULTS.read_text()
+        old = text.split("\n## ")[1:]
+        for name, body in zip(PARTS, old):
+            sections.setdefault(name, ("## " + body.split("\n- machine after")[0]).rstrip().splitlines() + [""])
     lines = ["# Speed against accuracy: the Fig. 5 study and the engine modes", "",
              "- command: `.venv/bin/python benchmarks/speed_accuracy.py"
-             f"{' --quick' if args.quick else ''}`",
-             f"- date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
+             f"{' --quick' if args.quick else ''}` (sections rerun alone: `--parts NAME`)",
+             f"- date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} (parts {', '.join(parts)})",
              f"- machine before: {machine()}", ""]
-    part_study(out, rotations, lines)
-    part_crop(out, lines)
-    part_engines(out, lines)
-    part_pair_styles(out, lines)
+    for name in PARTS:
+        lines += sections.get(name, [])
     lines += [f"- machine after: {machine()}"]
     RESULTS.write_text("\n".join(lines) + "\n")
     print(f"wrote {RESULTS}")

@@ -142,6 +142,10 @@ def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0
     Returns the calibration (``law_csv`` loads with ``--law``); raises
     :class:`CalibrationError` when the target is out of reach, keeping every iterate.
     """
+    if not (isinstance(tolerance, (int, float)) and 0 < tolerance < 1):
+        raise ParameterError("tolerance", tolerance, "a fraction of max |F| in (0, 1)")
+    if not (isinstance(max_iterations, int) and max_iterations >= 0):
+        raise ParameterError("max_iterations", max_iterations, "an integer >= 0")
     if target.interaction != base.interaction:
         raise ParameterError("target interaction", target.interaction,
                              f"the protocol's interaction ({base.interaction})")

@@ -26,9 +26,10 @@ def lmp_executable() -> str:
 def run_lmp(deck_file: Path, cwd: Path, nprocs: int = 1, variables: dict | None = None,
             log_file: Path | None = None, timeout_s: float | None = None) -> subprocess.CompletedProcess:
     """Run a deck with the ``lmp`` executable (``mpirun -np N`` when nprocs > 1)."""
-    cmd = [lmp_executable(), "-nocite", "-in", str(deck_file), "-screen", "none"]
+    cmd = [lmp_executable(), "-nocite", "-in", str(Path(deck_file).resolve()), "-screen", "none"]
     if log_file is not None:
-        Path(log_file).parent.mkdir(parents=True, exist_ok=True)  # else LAMMPS aborts silently
+        log_file = Path(log_file).resolve()  # the run starts in cwd: paths from here
+        log_file.parent.mkdir(parents=True, exist_ok=True)  # else LAMMPS aborts silently
         cmd += ["-log", str(log_file)]
     for name, value in (variables or {}).items():
         cmd += ["-var", name, str(value)]
@@ -39,5 +40,14 @@ def run_lmp(deck_file: Path, cwd: Path, nprocs: int = 1, variables: dict | None 
                             env={**os.environ})
     if result.returncode != 0:
         tail = (result.stdout + result.stderr).strip().splitlines()[-5:]
-        raise translate_error("\n".join(tail), run_dir=cwd)
+        raise translate_error("\n".join(_log_errors(log_file) + tail), run_dir=cwd)
     return result
+
+
+def _log_errors(log_file: Path | None) -> list[str]:
+    """The ERROR lines of a log (with ``-screen none`` the message is only there)."""
+    try:
+        lines = Path(log_file).read_text().splitlines() if log_file is not None else []
+    except OSError:
+        return []
+    return [line for line in lines if line.startswith("ERROR")][-2:]
