@@ -36,12 +36,12 @@ import numpy as np
 
 from ..deck import pair_values, render
 from ..errors import LawError, ParameterError, RunFolderError, require_positive
-from ..laws import (BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, contact_spring,
-                    pair_laws)
+from ..laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, contact_spring
 from ..runfolder import RunFolder
 from ..scenes.assembly import BOUNDARIES, AssemblySpec, build_assembly, owner_extent
 from .assembly_records import SAMPLE_RECORD
 from .backend import TangentialPairs, check_backend_name, plugin_file
+from .base import PairLaws
 from .records import record_values
 from .timestep import TIMESTEP_REFUSED_ABOVE, choose_timestep, stiffest_mode
 
@@ -145,7 +145,7 @@ def _sha256(path: Path) -> str:
 
 
 @dataclass(frozen=True)
-class AssemblyProtocol(TangentialPairs):
+class AssemblyProtocol(PairLaws, TangentialPairs):
     """Fields every assembly protocol has (lengths um, time us, stresses kPa).
 
     ``source``: an AssemblySpec, or the path of a completed assembly run folder. ``None``
@@ -213,16 +213,6 @@ class AssemblyProtocol(TangentialPairs):
         if not (isinstance(self.seed, int) and 0 < self.seed < 900_000_000):
             raise ParameterError("seed", self.seed, "an integer in 1..9e8 (LAMMPS seeds)")
         check_backend_name(self.tangential_backend)
-
-    # ---------------------------------------------------------------- laws
-    @property
-    def laws(self) -> dict[str, SphereLaw]:
-        """Law per type pair: face-face, edge-face, edge-edge."""
-        return pair_laws(self.law, self.edge_face_law, self.edge_edge_law)
-
-    @property
-    def max_cutoff_um(self) -> float:
-        return max(law.cutoff_um for law in self.laws.values())
 
     # ---------------------------------------------------------------- start state
     @functools.cached_property

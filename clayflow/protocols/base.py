@@ -28,12 +28,8 @@ _STRUCTURED = ("law", "edge_face_law", "edge_edge_law", "big", "small", "tangent
                "edge_face_tangential", "edge_edge_tangential")
 
 
-class TwoPlatelets:
-    """Mixin for protocol dataclasses with fields big, small, law, edge_face_law, edge_edge_law."""
-
-    @property
-    def thickness_um(self) -> float:
-        return self.big.thickness_um
+class PairLaws:
+    """Mixin for protocol dataclasses with fields law, edge_face_law, edge_edge_law."""
 
     @property
     def laws(self) -> dict[str, SphereLaw]:
@@ -44,6 +40,14 @@ class TwoPlatelets:
     def max_cutoff_um(self) -> float:
         """The longest cutoff of all pair laws (um): the range of the interaction."""
         return max(law.cutoff_um for law in self.laws.values())
+
+
+class TwoPlatelets(PairLaws):
+    """Mixin for protocol dataclasses with fields big, small and the pair laws."""
+
+    @property
+    def thickness_um(self) -> float:
+        return self.big.thickness_um
 
     def check_same_thickness(self) -> None:
         """Both platelets must be equally thick (the separation and the scenes assume it)."""
