@@ -24,7 +24,8 @@ from ..laws.continuum import sheet_stiffness
 from ..laws.pairs import max_stiffness
 
 #: dt = TIMESTEP_SAFETY * critical timestep (omega dt = 0.8: about 8 steps per period of the
-#: stiffest mode; measured errors against smaller steps in benchmarks/results/tradeoff.md)
+#: stiffest mode; the error against 0.2 x is in benchmarks/results/tradeoff-*/, where runs
+#: really fail in benchmarks/results/stability/)
 TIMESTEP_SAFETY = 0.4
 #: a timestep above this fraction of the critical one is refused before LAMMPS starts
 TIMESTEP_REFUSED_ABOVE = 0.5
