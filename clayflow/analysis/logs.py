@@ -19,26 +19,17 @@ _OTHER = re.compile(r"^Other\s+\|\s*\|\s*(\S+)")
 
 
 def read_log(path) -> dict:
-    """Sums over every run in a log: loop time (s), steps; the last run's atoms, neighbour
-    pairs (at the end of the last run with a summary) and average time per section (s)."""
-    out = {"loop_s": 0.0, "steps": 0, "atoms": 0, "neighbor_pairs": None, "procs": 1,
-           "sections_s": {name: 0.0 for name in SECTIONS}}
-    try:
-        lines = Path(path).read_text().splitlines()
-    except OSError:
-        return out
-    for line in lines:
-        if m := _LOOP.match(line):
-            out["loop_s"] += float(m.group(1))
-            out["procs"], out["steps"] = int(m.group(2)), out["steps"] + int(m.group(3))
-            out["atoms"] = int(m.group(4))
-        elif m := _NEIGH.match(line):
-            out["neighbor_pairs"] = int(m.group(1))
-        elif (m := _ROW.match(line)) and m.group(1) in SECTIONS:
-            out["sections_s"][m.group(1)] += float(m.group(3))  # average over ranks
-        elif m := _OTHER.match(line):
-            out["sections_s"]["Other"] += float(m.group(1))
-    return out
+    """Sums over every run in a log (:func:`read_runs`): loop time (s), steps; the last run's
+    atoms and procs, the last neighbour-pair count printed, and the time per section (s,
+    averaged over ranks, summed over runs)."""
+    runs = read_runs(path)
+    pairs = [run["neighbor_pairs"] for run in runs if run["neighbor_pairs"] is not None]
+    return {"loop_s": sum(run["loop_s"] for run in runs),
+            "steps": sum(run["steps"] for run in runs),
+            "atoms": runs[-1]["atoms"] if runs else 0, "procs": runs[-1]["procs"] if runs else 1,
+            "neighbor_pairs": pairs[-1] if pairs else None,
+            "sections_s": {name: sum(run["sections"].get(name, {}).get("avg") or 0.0 for run in runs)
+                           for name in SECTIONS}}
 
 
 _CPU = re.compile(r"^([\d.]+)% CPU use with (\d+) MPI tasks x (\d+) OpenMP threads")
@@ -48,7 +39,7 @@ _PER_RANK = re.compile(r"^(Nlocal|Nghost|Neighs):\s+(\S+) ave\s+(\S+) max\s+(\S+
 def read_runs(path) -> list[dict]:
     """Every run of a log with its loop time (s), procs, steps, atoms and, where LAMMPS printed
     its breakdown, ``sections`` {name: {min, avg, max}} (s), ``per_rank`` {Nlocal, Nghost,
-    Neighs: {ave, max, min}} and ``cpu_percent``."""
+    Neighs: {ave, max, min}}, ``cpu_percent`` and ``neighbor_pairs``."""
     runs, current = [], None
     try:
         lines = Path(path).read_text().splitlines()
@@ -58,12 +49,14 @@ def read_runs(path) -> list[dict]:
         if m := _LOOP.match(line):
             current = {"loop_s": float(m.group(1)), "procs": int(m.group(2)),
                        "steps": int(m.group(3)), "atoms": int(m.group(4)), "sections": {},
-                       "per_rank": {}, "cpu_percent": None}
+                       "per_rank": {}, "cpu_percent": None, "neighbor_pairs": None}
             runs.append(current)
         elif current is None:
             continue
         elif m := _CPU.match(line):
             current["cpu_percent"] = float(m.group(1))
+        elif m := _NEIGH.match(line):
+            current["neighbor_pairs"] = int(m.group(1))
         elif (m := _ROW.match(line)) and m.group(1) in SECTIONS:
             current["sections"][m.group(1)] = {"min": float(m.group(2)), "avg": float(m.group(3)),
                                                "max": float(m.group(4))}
