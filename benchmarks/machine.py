@@ -4,21 +4,19 @@ from __future__ import annotations
 
 import importlib.metadata as md
 import os
-import platform
 from datetime import datetime
-from pathlib import Path
+
+from clayflow.tradeoff.charts import machine
 
 
 def machine_lines(command: str) -> list[str]:
-    """Markdown bullet lines: command, date, machine (cores, CPU, versions), load average."""
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.processor() or "unknown")
+    """Markdown bullet lines: command, date, machine (cores, CPU, Python, versions), load average."""
     versions = ", ".join(f"{p} {md.version(p)}" for p in ("lammps", "mpich", "clayflow", "numpy",
                                                           "MDAnalysis"))
     load = os.getloadavg()
     return [f"- command: `{command}`",
             f"- date: {datetime.now().astimezone():%Y-%m-%d %H:%M %Z}",
-            f"- machine: {os.cpu_count()} cores (nproc {len(os.sched_getaffinity(0))}), {cpu}; "
-            f"Python {platform.python_version()}, {versions}",
+            f"- machine: {machine(with_load=False)} (nproc {len(os.sched_getaffinity(0))}); "
+            f"{versions}",
             f"- load average when it started (1/5/15 min): {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}"
             " (the 2 cores are shared with other work: read ratios and medians, not absolute times)"]

@@ -38,8 +38,9 @@ DEFAULT_SETTINGS = [
 ]
 
 
-def machine() -> str:
-    """One line describing this machine (for every committed result)."""
+def machine(with_load: bool = True) -> str:
+    """One line describing this machine (for every committed result), with the 1-min load
+    average unless ``with_load`` is false."""
     cpu = ""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -48,9 +49,11 @@ def machine() -> str:
                 break
     except OSError:
         pass
+    described = f"{os.cpu_count()} cores, {cpu or platform.processor()}, Python {platform.python_version()}"
+    if not with_load:
+        return described
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
-    return (f"{os.cpu_count()} cores, {cpu or platform.processor()}, Python "
-            f"{platform.python_version()}, load average {load:.2f}")
+    return f"{described}, load average {load:.2f}"
 
 
 def tradeoff_chart(base, out_dir, settings=None, reference=None, tolerance: float = 0.01,
