@@ -33,10 +33,14 @@ from pathlib import Path
 
 import numpy as np
 
-from clayflow.analysis.assembly import analyse_assembly, read_record, run_costs
+from clayflow.analysis.assembly import read_record, run_costs
+from clayflow.protocols.runner import analyse as analyse_assembly
 from clayflow.analysis.logs import read_runs
-from clayflow.protocols import BuildAssembly, OedometricCompression, SettleProtocol
+from clayflow.protocols.assembly.build import BuildAssembly
+from clayflow.protocols.assembly.compress import OedometricCompression
+from clayflow.protocols.assembly.settle import SettleProtocol
 from clayflow.scenes.assembly import AssemblySpec
+from clayflow.protocols.runner import run as run_protocol
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import machine_lines  # noqa: E402
@@ -52,19 +56,19 @@ def stages(out: Path, settle_steps: int, compress_steps: int, rate: float, stop:
     started = time.perf_counter()
     build.start  # the random sequential addition itself
     build_s = time.perf_counter() - started
-    build.run(out / "build", progress=say)
+    run_protocol(build, out / "build", progress=say)
     settle = SettleProtocol(source=str(out / "build"), n_steps=settle_steps)
-    settle.run(out / "settle", progress=say)
+    run_protocol(settle, out / "settle", progress=say)
     compress = OedometricCompression(source=str(out / "settle"), n_steps=compress_steps,
                                      strain_rate_per_us=rate, stop_stress_kPa=stop)
-    compress.run(out / "compress", progress=say)
+    run_protocol(compress, out / "compress", progress=say)
     return build_s, settle, compress
 
 
 def extend(out: Path, steps: int, rate: float, stop: float):
     more = OedometricCompression(source=str(out / "compress"), n_steps=steps,
                                  strain_rate_per_us=rate, stop_stress_kPa=stop)
-    more.run(out / "compress-2", progress=lambda text: print(text, flush=True))
+    run_protocol(more, out / "compress-2", progress=lambda text: print(text, flush=True))
     return more
 
 

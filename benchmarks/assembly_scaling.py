@@ -15,7 +15,7 @@ C. **Spacing and arrangement at assembly scale**: 200 platelets (D 0.2-0.4 um) i
    at solids fraction 0.05, compressed isotropically at -0.5 /us to about 0.2, in-process, for
    l = 0.025 um jitter 0.8 (the default), l = 0.025 um Poisson disk, and l = 0.035 um jitter 0.8
    with the law scaled by (l / 0.025)^4 (``clayflow.laws.scaled.ScaledLaw``: the continuum
-   face-face platelet law unchanged, as ``clayflow.tradeoff`` does): spheres, build time,
+   face-face platelet law unchanged, as ``clayflow.campaigns.tradeoff`` does): spheres, build time,
    ms/step, costs, and the end state (pressure, contacts, fabric) side by side.
 D. **The coarser spacing on two platelets**: static face-face approach of the default scene,
    jitter 0.8, rotations 0 and 30 deg, l = 0.025 and 0.035 um (law scaled as in C): zero-force
@@ -47,11 +47,14 @@ from clayflow.analysis.logs import read_runs
 from clayflow.geometry import PlateletSpec
 from clayflow.laws import BarrierWellLaw
 from clayflow.laws.scaled import ScaledLaw
-from clayflow.protocols import (ApproachProtocol, IsotropicCompression, OedometricCompression,
+from clayflow.protocols.pair.approach import ApproachProtocol
+from clayflow.protocols.assembly.compress import IsotropicCompression
+from clayflow.protocols.assembly.compress import OedometricCompression
                                 SettleProtocol)
 from clayflow.protocols.runner import open_run_folder
 from clayflow.scenes.assembly import AssemblySpec, build_assembly
-from clayflow.tradeoff.settings import apply_setting
+from clayflow.campaigns.tradeoff.settings import apply_setting
+from clayflow.protocols.runner import run as run_protocol
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import machine_lines  # noqa: E402
@@ -152,7 +155,7 @@ def part_c(out: Path) -> list[dict]:
         build_s = time.perf_counter() - started
         protocol = IsotropicCompression(source=spec, law=law, n_steps=2800,
                                         strain_rate_per_us=-0.5, dump_every=0, checkpoint_every=0)
-        result = protocol.run(out / f"spacing-{k}", overwrite=True, progress=lambda s: None, figures=False)
+        result = run_protocol(protocol, out / f"spacing-{k}", overwrite=True, progress=lambda s: None, figures=False)
         s = result.analysis.summary()
         c = s["costs"]
         curve = result.analysis.curves
@@ -183,7 +186,7 @@ def part_d(out: Path) -> list[dict]:
     for spacing in (0.025, 0.03, 0.035):
         protocol = apply_setting(base, {"spacing_um": spacing}) if spacing != 0.025 else base
         started = time.perf_counter()
-        result = protocol.run(out / f"approach-l{spacing}", overwrite=True, progress=lambda s: None,
+        result = run_protocol(protocol, out / f"approach-l{spacing}", overwrite=True, progress=lambda s: None,
                               figures=False)
         wall = time.perf_counter() - started
         for tag, case in result.analysis.per_case.items():

@@ -31,13 +31,14 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from clayflow.calibrate.normal import calibrate_normal  # noqa: E402
+from clayflow.campaigns.calibrate.normal import calibrate_normal  # noqa: E402
 from clayflow.errors import CalibrationError  # noqa: E402
 from clayflow.geometry import PlateletSpec  # noqa: E402
 from clayflow.laws import TabulatedLaw  # noqa: E402
 from clayflow.laws.targets import dlvo_target, shape_target  # noqa: E402
-from clayflow.protocols.approach import PAPER_ROTATIONS_DEG, ApproachProtocol  # noqa: E402
-from clayflow.tradeoff.charts import machine  # noqa: E402
+from clayflow.protocols.pair.approach import PAPER_ROTATIONS_DEG, ApproachProtocol  # noqa: E402
+from clayflow.store import machine  # noqa: E402
+from clayflow.protocols.runner import run as run_protocol
 
 POTENTIALS = ROOT / "potentials"
 RESULTS = ROOT / "benchmarks" / "results" / "calibration.md"
@@ -130,7 +131,7 @@ def main() -> None:
     if not args.quick:
         for spacing in (0.02, 0.0333):
             base = scene(spacing=spacing, rotations_deg=rotations)
-            res = run(f"fig5b-face-face-l{spacing:g}", base, shape_target(), out, rows)
+            res = run_protocol(f"fig5b-face-face-l{spacing:g}", base, shape_target(), out, rows)
             spacing_rows.append((spacing, base, res))
 
     # edge spreads: regular lattice vs Poisson disks, with the calibrated laws
@@ -143,7 +144,7 @@ def main() -> None:
                                small=replace(base.small, arrangement=arrangement, jitter=jitter),
                                law=ff_law, edge_face_law=ef_law, edge_edge_law=ee_law)
             folder = out / "spreads" / f"{interaction.replace(' ', '-')}-{arrangement}-{jitter:g}"
-            result = protocol.run(folder, overwrite=True, progress=lambda line: None, figures=True)
+            result = run_protocol(protocol, folder, overwrite=True, progress=lambda line: None, figures=True)
             a = result.analysis.across
             spread_rows.append({"interaction": interaction, "arrangement": arrangement, "jitter": jitter,
                                 "cases": len(result.analysis.per_case),

@@ -39,9 +39,10 @@ from pathlib import Path
 
 import numpy as np
 
-from clayflow.protocols.approach import ApproachProtocol
-from clayflow.runfolder import rotation_tag
-from clayflow.tradeoff.charts import machine
+from clayflow.protocols.pair.approach import ApproachProtocol
+from clayflow.store import rotation_tag
+from clayflow.store import machine
+from clayflow.protocols.runner import run as run_protocol
 
 ROTATIONS_DEG = (0.0, 30.0, 60.0)
 ALIGNED_DEG, MISALIGNED_DEG = (0.0, 60.0), 30.0
@@ -79,7 +80,7 @@ def main(argv=None) -> None:
     for jitter in args.jitters:
         protocol = protocol_for(jitter)
         started = time.perf_counter()
-        result = protocol.run(args.out / f"j{jitter:.2f}", overwrite=True, progress=lambda s: None)
+        result = run_protocol(protocol, args.out / f"j{jitter:.2f}", overwrite=True, progress=lambda s: None)
         wall = time.perf_counter() - started
         per = {a: result.analysis.per_case[rotation_tag(a)] for a in ROTATIONS_DEG}
         amp = bragg_amplitude(jitter, protocol.small.spacing_um)

@@ -6,7 +6,7 @@ import importlib.metadata as md
 import os
 from datetime import datetime
 
-from clayflow.tradeoff.charts import machine
+from clayflow.store import machine
 
 
 def machine_lines(command: str) -> list[str]:

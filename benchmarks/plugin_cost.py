@@ -30,8 +30,8 @@ from pathlib import Path
 
 from clayflow import engine
 from clayflow.laws import TangentialLaw
-from clayflow.protocols.shear import ShearProtocol
-from clayflow.runfolder import load_tag
+from clayflow.protocols.pair.shear import ShearProtocol
+from clayflow.store import load_tag
 
 LOAD_NN = 10.0
 SETTLE, SHEAR = 300, 1200

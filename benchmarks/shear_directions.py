@@ -24,9 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from clayflow.analysis import analyse_shear
+from clayflow.protocols.runner import analyse as analyse_shear
 from clayflow.laws import TangentialLaw
-from clayflow.protocols.shear import ShearProtocol
+from clayflow.protocols.pair.shear import ShearProtocol
+from clayflow.protocols.runner import run as run_protocol
 
 LOADS_NN = (0.0, 10.0, 20.0, 40.0)
 
@@ -41,7 +42,7 @@ def run_one(jitter: float, direction: float, mu_s: float, out: Path) -> float:
                          direction_deg=direction)
     protocol = replace(base, big=replace(base.big, jitter=jitter), small=replace(base.small, jitter=jitter))
     started = time.perf_counter()
-    protocol.run(out / name(jitter, direction), overwrite=True, progress=lambda s: None, analyse=False)
+    run_protocol(protocol, out / name(jitter, direction), overwrite=True, progress=lambda s: None, analyse=False)
     return time.perf_counter() - started
 
 

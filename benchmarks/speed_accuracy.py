@@ -6,7 +6,7 @@ Default scene (D = 2 and 1 um, l = 0.025 um), 12 rotations, four arrangements (l
 jitter 0.4, jitter 0.8, Poisson disks). Wall times are of whole ``protocol.run`` calls
 (checks, deck, LAMMPS, analysis without figures), measured one after the other in this
 process, interleaved by arrangement; errors are curve distances
-(:func:`clayflow.analysis.metrics.curve_distance`: max |F - F_ref| / max |F_ref| outside the
+(:func:`clayflow.laws.curves.curve_distance`: max |F - F_ref| / max |F_ref| outside the
 contact branch, both ways), max over rotations.
 
 1. The Fig. 5 study with the new defaults (each case planned: static scans, cropped) against
@@ -40,20 +40,21 @@ sys.path.insert(0, str(ROOT))
 from clayflow import engine  # noqa: E402
 from clayflow.analysis import read_forces_dat  # noqa: E402
 from clayflow.analysis.logs import read_log  # noqa: E402
-from clayflow.analysis.metrics import curve_distance  # noqa: E402
+from clayflow.laws.curves import curve_distance  # noqa: E402
 from clayflow.geometry import PlateletSpec  # noqa: E402
 from clayflow.laws import TangentialLaw  # noqa: E402
-from clayflow.protocols.approach import ApproachProtocol  # noqa: E402
-from clayflow.protocols.shear import ShearProtocol  # noqa: E402
-from clayflow.study import arrangement_protocols, paper_settings  # noqa: E402
-from clayflow.tradeoff.charts import machine  # noqa: E402
+from clayflow.protocols.pair.approach import ApproachProtocol  # noqa: E402
+from clayflow.protocols.pair.shear import ShearProtocol  # noqa: E402
+from clayflow.campaigns.study import arrangement_protocols, paper_settings  # noqa: E402
+from clayflow.store import machine  # noqa: E402
+from clayflow.protocols.runner import run as run_protocol
 
 RESULTS = ROOT / "benchmarks" / "results" / "speed_accuracy.md"
 
 
 def timed_run(protocol, run_dir: Path):
     started = time.perf_counter()
-    result = protocol.run(run_dir, overwrite=True, progress=lambda line: None, figures=False)
+    result = run_protocol(protocol, run_dir, overwrite=True, progress=lambda line: None, figures=False)
     return time.perf_counter() - started, result
 
 
@@ -141,7 +142,7 @@ def part_engines(out: Path, lines: list) -> None:
         protocol = ApproachProtocol(rotations_deg=(30.0,), method=method)
         run_dir = out / "engines" / method
         started = time.perf_counter()
-        protocol.run(run_dir, overwrite=True, progress=lambda line: None, analyse=False)
+        run_protocol(protocol, run_dir, overwrite=True, progress=lambda line: None, analyse=False)
         inproc = time.perf_counter() - started
         tag = protocol.case_tags()[0]
         times, diffs = [], []
@@ -168,7 +169,7 @@ def part_pair_styles(out: Path, lines: list) -> None:
                                       ("table + granular", TangentialLaw("coulomb", 20.0, 0.2), "granular"),
                                       ("clayflow/table", TangentialLaw("coulomb", 20.0, 0.2), "plugin")):
         run_dir = out / "pairs" / name.replace(" ", "").replace("/", "-")
-        replace(base, tangential=tangential, tangential_backend=backend).run(
+        run_protocol(replace(base, tangential=tangential, tangential_backend=backend), 
             run_dir, overwrite=True, progress=lambda line: None, analyse=False)
         log = read_log(next((run_dir / "raw").glob("*/log.lammps")))
         rows[name] = log

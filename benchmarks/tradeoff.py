@@ -25,9 +25,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from clayflow.geometry import PlateletSpec  # noqa: E402
-from clayflow.protocols.approach import ApproachProtocol  # noqa: E402
-from clayflow.tradeoff.charts import repeatability_map, stability_map, tradeoff_chart  # noqa: E402
-from clayflow.tradeoff.stability import small_load_scene, small_strain_scenes  # noqa: E402
+from clayflow.protocols.pair.approach import ApproachProtocol  # noqa: E402
+from clayflow.campaigns.tradeoff.charts import repeatability_map, stability_map, tradeoff_chart  # noqa: E402
+from clayflow.campaigns.tradeoff.stability import small_load_scene, small_strain_scenes  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 

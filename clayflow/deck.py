@@ -20,10 +20,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from .errors import ClayflowError, LawError
-from .laws import (TABLE_KEYWORD, TYPE_PAIRS, SphereLaw, TangentialLaw, contact_spring,
+from clayflow.errors import ClayflowError, LawError
+from clayflow.laws import (TABLE_KEYWORD, TYPE_PAIRS, SphereLaw, TangentialLaw, contact_spring,
                    table_laws, tabulate, write_table)
-from .resources import templates_dir
+from clayflow.resources import templates_dir
 
 _VALUE = re.compile(r"\{\{\s*([A-Za-z_][A-Za-z0-9_]*)\s*\}\}")
 _INCLUDE = re.compile(r"^[ \t]*\{\{>\s*([^}\s]+)\s*\}\}[ \t]*$", re.MULTILINE)
@@ -165,3 +165,9 @@ def write_loop_deck(deck_dir: Path, kind: str, tags: list[str]) -> Path:
     path.write_text(render("loop.lmp", {"kind": kind, "n_cases": len(tags),
                                         "case_includes": includes}))
     return path
+
+
+def record_values(record: list[tuple[str, str]]) -> dict:
+    """Template values ``record_row`` and ``record_title`` for a record definition."""
+    return {"record_row": " ".join(expr for _, expr in record),
+            "record_title": "# " + " ".join(name for name, _ in record)}

@@ -17,6 +17,32 @@ COLUMN_UNITS = {
     "drift_z_um": "um",
     "twist_deg": "deg",
     "tilt_rad": "rad",
+    # sphere laws (r, F tables)
+    "r_um": "um",
+    "force_nN": "nN",
+    # pair shear
+    "load_nN": "nN",
+    "shear_displacement_um": "um",
+    "tangential_force_nN": "nN",
+    "strength_nN": "nN",
+    # cost, accuracy and stability maps ("-": dimensionless)
+    "wall_s": "s",
+    "curve_error": "-",
+    "fraction": "-",
+    "stiffness_nN_per_um": "nN/um",
+    "law_width": "-",
+    "spread_attraction": "-",
+    # assemblies
+    "void_ratio": "-",
+    "solids_fraction": "-",
+    "stress_kPa": "kPa",
+    "pressure_kPa": "kPa",
+    "lid_stress_kPa": "kPa",
+    "shear_stress_kPa": "kPa",
+    "shear_strain": "-",
+    "n_contacts": "-",
+    "S_z": "-",
+    "coordination": "-",
 }
 
 _LABELS = {
@@ -25,6 +51,30 @@ _LABELS = {
     "applied_force_nN": "Applied load",
     "rotation_deg": "Rotation about normal",
     "twist_deg": "Twist",
+    "step": "Step",
+    "time_us": "Time",
+    "r_um": "Centre distance r",
+    "force_nN": "Sphere normal force",
+    "load_nN": "Normal load",
+    "shear_displacement_um": "Shear displacement",
+    "tangential_force_nN": "Tangential force",
+    "strength_nN": "Max tangential force",
+    "wall_s": "Cost: wall time of the run",
+    "curve_error": "Error: max |F - F_ref| / max |F_ref|, outside contact",
+    "fraction": "Timestep / predicted critical timestep 2/omega",
+    "stiffness_nN_per_um": "Contact stiffness",
+    "law_width": "Law feature width / default width, spacing fixed",
+    "spread_attraction": "Peak attraction: (max - min) / mean\nacross rotations",
+    "void_ratio": "Void ratio e",
+    "solids_fraction": "Solids fraction",
+    "stress_kPa": "Stress",
+    "pressure_kPa": "Mean stress p",
+    "lid_stress_kPa": "Lid stress",
+    "shear_stress_kPa": "Shear stress tau = -P_xz",
+    "shear_strain": "Shear strain gamma = xz / lz",
+    "n_contacts": "Platelet contacts",
+    "S_z": "Orientation order S_z",
+    "coordination": "Coordination Z",
 }
 
 

@@ -3,7 +3,7 @@
 from dataclasses import replace
 
 from clayflow.geometry import PlateletSpec
-from clayflow.protocols.approach import ApproachProtocol
+from clayflow.protocols.pair.approach import ApproachProtocol
 
 
 def small_approach(jitter=0.4, rotations=(0.0, 30.0), n_steps=3000, method="dynamic", **changes):

@@ -8,10 +8,13 @@ import numpy as np
 import pytest
 
 from clayflow import engine
-from clayflow.analysis import analyse_approach, curve_metrics, read_forces_dat, spread_metrics
+from clayflow.analysis import read_forces_dat
+from clayflow.laws.curves import curve_metrics, spread_metrics
+from clayflow.protocols.runner import analyse as analyse_approach
 from clayflow.errors import LawError, ParameterError, RunFolderError, SimulationError
 from clayflow.geometry import PlateletSpec
-from clayflow.protocols.approach import ApproachProtocol
+from clayflow.protocols.pair.approach import ApproachProtocol
+from clayflow.protocols.runner import run as run_protocol
 
 pytestmark = pytest.mark.lammps
 
@@ -24,7 +27,7 @@ def finished_run(tmp_path_factory):
         rotations_deg=(0.0, 45.0), n_steps=3000, sample_every=50, dump_every=150, method="dynamic")
     run_dir = tmp_path_factory.mktemp("runs") / "approach"
     lines = []
-    result = protocol.run(run_dir, progress=lines.append)
+    result = run_protocol(protocol, run_dir, progress=lines.append)
     return protocol, run_dir, result, lines
 
 
@@ -106,10 +109,10 @@ def test_mpirun_two_ranks_runs_the_same_deck(finished_run, tmp_path):
 def test_same_inputs_resume_other_inputs_are_refused(finished_run):
     protocol, run_dir, _, _ = finished_run
     lines = []
-    protocol.run(run_dir, progress=lines.append)
+    run_protocol(protocol, run_dir, progress=lines.append)
     assert sum("already complete" in line for line in lines) == 2
     with pytest.raises(RunFolderError, match="other inputs"):
-        protocol.with_(n_steps=3001).run(run_dir)
+        run_protocol(protocol.with_(n_steps=3001), run_dir)
 
 
 def test_metrics_on_a_synthetic_curve():
@@ -132,7 +135,7 @@ def test_failure_mid_run_keeps_what_was_measured(small_protocol, tmp_path):
                               load_end_nN=400.0, table_r_min_um=0.039, n_steps=4000,
                               sample_every=1)
     with pytest.raises(SimulationError) as info:
-        protocol.run(tmp_path / "fails")
+        run_protocol(protocol, tmp_path / "fails")
     message = str(info.value)
     assert "table" in message and "fails" in message and "fix:" in message
     status = json.loads((tmp_path / "fails" / "status.json").read_text())
@@ -145,7 +148,7 @@ def test_bad_protocol_input_is_refused_before_any_folder_exists(small_protocol, 
     with pytest.raises(ParameterError, match="start_separation_um"):
         small_protocol(start_separation_um=0.01)
     with pytest.raises(ParameterError, match="timestep_us"):
-        small_protocol(timestep_us=0.01).run(tmp_path / "never")
+        run_protocol(small_protocol(timestep_us=0.01), tmp_path / "never")
     with pytest.raises(LawError, match="r_min_um"):
-        small_protocol(table_r_min_um=0.041).run(tmp_path / "never")
+        run_protocol(small_protocol(table_r_min_um=0.041), tmp_path / "never")
     assert not (tmp_path / "never").exists()

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from clayflow.cli import main
+from clayflow.cli.main import main
 
 
 def run_cli(*args, cwd=None):

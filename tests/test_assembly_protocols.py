@@ -14,15 +14,16 @@ import pytest
 
 from clayflow.analysis.assembly import read_record
 from clayflow.errors import ParameterError, RunFolderError
-from clayflow.protocols.assembly_base import read_data_state
-from clayflow.protocols.assembly_build import BuildAssembly
-from clayflow.protocols.assembly_compress import IsotropicCompression, OedometricCompression
-from clayflow.protocols.assembly_nve import FreeDynamics
-from clayflow.protocols.assembly_runner import checkpoints
-from clayflow.protocols.assembly_settle import SettleProtocol
-from clayflow.protocols.assembly_shear import SampleShear
+from clayflow.protocols.assembly.base import read_data_state
+from clayflow.protocols.assembly.build import BuildAssembly
+from clayflow.protocols.assembly.compress import IsotropicCompression, OedometricCompression
+from clayflow.protocols.assembly.nve import FreeDynamics
+from clayflow.protocols.assembly.checkpoints import checkpoints
+from clayflow.protocols.assembly.settle import SettleProtocol
+from clayflow.protocols.assembly.shear import SampleShear
 from clayflow.scenes.assembly import AssemblySpec
 from helpers import load_deck
+from clayflow.protocols.runner import run as run_protocol
 
 pytestmark = pytest.mark.lammps
 QUIET = dict(progress=lambda text: None)
@@ -33,7 +34,7 @@ TINY = dict(n_platelets=12, diameter=(0.2, 0.25), seed=9)
 def built(tmp_path_factory):
     """A built periodic assembly (12 platelets, 1092 spheres)."""
     run = tmp_path_factory.mktemp("assembly") / "build"
-    BuildAssembly(source=AssemblySpec(solids_fraction=0.04, **TINY)).run(run, **QUIET)
+    run_protocol(BuildAssembly(source=AssemblySpec(solids_fraction=0.04, **TINY)), run, **QUIET)
     return run
 
 
@@ -41,7 +42,7 @@ def built(tmp_path_factory):
 def dense(built, tmp_path_factory):
     """The same assembly compressed isotropically to a solids fraction of about 0.29."""
     run = tmp_path_factory.mktemp("assembly") / "dense"
-    IsotropicCompression(source=str(built), n_steps=2000, strain_rate_per_us=-1.0).run(run, **QUIET)
+    run_protocol(IsotropicCompression(source=str(built), n_steps=2000, strain_rate_per_us=-1.0), run, **QUIET)
     return run
 
 
@@ -50,8 +51,8 @@ def settled(tmp_path_factory):
     """A walled (floor and lid) assembly, built and settled."""
     root = tmp_path_factory.mktemp("assembly")
     spec = AssemblySpec(solids_fraction=0.04, boundary="z-walls", box_aspect=(1, 1, 2), **TINY)
-    BuildAssembly(source=spec).run(root / "build", **QUIET)
-    SettleProtocol(source=str(root / "build"), n_steps=3000).run(root / "settle", **QUIET)
+    run_protocol(BuildAssembly(source=spec), root / "build", **QUIET)
+    run_protocol(SettleProtocol(source=str(root / "build"), n_steps=3000), root / "settle", **QUIET)
     return root / "settle"
 
 
@@ -59,10 +60,10 @@ def test_an_oedometer_cell_records_its_side_walls(tmp_path):
     """Walls on all six faces: settle, then 1-D compression with the lateral stress from the
     side walls as well as from the virial."""
     spec = AssemblySpec(solids_fraction=0.025, boundary="walls", box_aspect=(1, 1, 2), **TINY)
-    BuildAssembly(source=spec).run(tmp_path / "build", **QUIET)
-    SettleProtocol(source=str(tmp_path / "build"), n_steps=2000).run(tmp_path / "settle", **QUIET)
-    result = OedometricCompression(source=str(tmp_path / "settle"), n_steps=1200,
-                                   strain_rate_per_us=-0.5).run(tmp_path / "oedo", **QUIET)
+    run_protocol(BuildAssembly(source=spec), tmp_path / "build", **QUIET)
+    run_protocol(SettleProtocol(source=str(tmp_path / "build"), n_steps=2000), tmp_path / "settle", **QUIET)
+    result = run_protocol(OedometricCompression(source=str(tmp_path / "settle"), n_steps=1200,
+                                   strain_rate_per_us=-0.5), tmp_path / "oedo", **QUIET)
     rec = read_record(tmp_path / "oedo" / "raw" / "record.dat")
     assert rec["lid_stress_kPa"].max() > 0
     side = np.concatenate([rec["x_wall_stress_kPa"], rec["y_wall_stress_kPa"]])
@@ -180,7 +181,7 @@ def test_every_protocol_runs_and_is_analysed(built, dense, settled, tmp_path):
         "shear-normal": SampleShear(source=str(dense), n_steps=400, control="normal-stress"),
     }
     for name, protocol in runs.items():
-        result = protocol.run(tmp_path / name, **QUIET)
+        result = run_protocol(protocol, tmp_path / name, **QUIET)
         s = result.analysis.summary()
         assert s["final_record"]["step"] == protocol.n_steps, name
         assert (tmp_path / name / "figures" / "assembly.png").exists()
@@ -198,7 +199,7 @@ def test_every_protocol_runs_and_is_analysed(built, dense, settled, tmp_path):
 
 
 def test_mdanalysis_opens_the_snapshots_with_molecule_ids(dense):
-    from clayflow.analysis import open_dump
+    from clayflow.analysis.dump import open_dump
 
     u = open_dump(dense / "raw" / "dump.lammpstrj.gz", 3e-4)
     assert u.trajectory.n_frames >= 2
@@ -218,14 +219,14 @@ def _interrupt_at(step_text):
 def test_an_interrupted_run_resumes_from_its_last_checkpoint(dense, tmp_path):
     kw = dict(source=str(dense), n_steps=1600, strain_rate_per_us=-0.2, checkpoint_every=400,
               record_every=20)
-    IsotropicCompression(**kw).run(tmp_path / "whole", chunk_steps=200, **QUIET)
+    run_protocol(IsotropicCompression(**kw), tmp_path / "whole", chunk_steps=200, **QUIET)
     protocol = IsotropicCompression(**kw)
     with pytest.raises(KeyboardInterrupt):
-        protocol.run(tmp_path / "cut", chunk_steps=200, progress=_interrupt_at("step 1000/"))
+        run_protocol(protocol, tmp_path / "cut", chunk_steps=200, progress=_interrupt_at("step 1000/"))
     status = json.loads((tmp_path / "cut" / "status.json").read_text())
     assert status["state"] == "interrupted"
     assert [s for s, _ in checkpoints(tmp_path / "cut" / "raw")] == [401, 801]
-    protocol.run(tmp_path / "cut", chunk_steps=200, **QUIET)  # the same command again
+    run_protocol(protocol, tmp_path / "cut", chunk_steps=200, **QUIET)  # the same command again
     status = json.loads((tmp_path / "cut" / "status.json").read_text())
     assert status["state"] == "complete" and status["message"] == "resumed from ckpt.801.restart"
     a = read_record(tmp_path / "whole" / "raw" / "record.dat")
@@ -247,8 +248,9 @@ def test_a_killed_run_resumes_when_the_command_is_rerun(dense, tmp_path):
     run = tmp_path / "killed"
     kw = dict(source=str(dense), n_steps=4000, strain_rate_per_us=-0.02, checkpoint_every=200,
               record_every=20, dump_every=1000)
-    code = ("import sys; from clayflow.protocols.assembly_compress import IsotropicCompression as I;"
-            f"I(**{kw!r}).run(sys.argv[1], progress=lambda s: None)")
+    code = ("import sys; from clayflow.protocols.assembly.compress import IsotropicCompression as I;"
+            "from clayflow.protocols.runner import run; "
+            f"run(I(**{kw!r}), sys.argv[1], progress=lambda s: None)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(run)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     try:
@@ -261,7 +263,7 @@ def test_a_killed_run_resumes_when_the_command_is_rerun(dense, tmp_path):
         proc.wait()
     assert json.loads((run / "status.json").read_text())["state"] == "running"  # as it was left
     assert not (run / "raw" / "final.data").exists()
-    IsotropicCompression(**kw).run(run, **QUIET)  # the same command again
+    run_protocol(IsotropicCompression(**kw), run, **QUIET)  # the same command again
     status = json.loads((run / "status.json").read_text())
     assert status["state"] == "complete" and status["message"].startswith("resumed from ckpt.")
     rec = read_record(run / "raw" / "record.dat")  # cut lines and steps written twice: gone
@@ -279,8 +281,8 @@ def test_a_killed_run_resumes_when_the_command_is_rerun(dense, tmp_path):
 def test_a_snapshot_file_cut_by_a_kill_is_cut_back_to_whole_frames(dense, tmp_path):
     import gzip
 
-    from clayflow.analysis import open_dump
-    from clayflow.protocols.assembly_runner import repair_dump
+    from clayflow.analysis.dump import open_dump
+    from clayflow.protocols.assembly.checkpoints import repair_dump
 
     whole = (dense / "raw" / "dump.lammpstrj.gz").read_bytes()
     frames = gzip.decompress(whole).count(b"ITEM: TIMESTEP")
@@ -295,8 +297,8 @@ def test_a_snapshot_file_cut_by_a_kill_is_cut_back_to_whole_frames(dense, tmp_pa
 def test_the_same_deck_on_one_and_two_ranks(dense, tmp_path):
     protocol = FreeDynamics(source=str(dense), n_steps=60, temperature_K=3000.0, dump_every=0,
                             record_every=10)
-    one = protocol.run(tmp_path / "one", **QUIET)
-    two = protocol.run(tmp_path / "two", nprocs=2, **QUIET)
+    one = run_protocol(protocol, tmp_path / "one", **QUIET)
+    two = run_protocol(protocol, tmp_path / "two", nprocs=2, **QUIET)
     assert "on 2 procs" in (tmp_path / "two" / "raw" / "log.lammps").read_text()
     a = read_data_state(tmp_path / "one" / "raw" / "final.data")
     b = read_data_state(tmp_path / "two" / "raw" / "final.data")
@@ -320,7 +322,7 @@ def test_the_same_deck_on_one_and_two_ranks(dense, tmp_path):
 def test_bad_protocol_input_is_refused_before_lammps_and_before_a_run_folder(built, settled,
                                                                             tmp_path, make, name):
     with pytest.raises(ParameterError, match=name):
-        make(str(built), str(settled)).run(tmp_path / "run", **QUIET)
+        run_protocol(make(str(built), str(settled)), tmp_path / "run", **QUIET)
     assert not (tmp_path / "run").exists()
 
 

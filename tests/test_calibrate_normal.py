@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from clayflow.calibrate.normal import calibrate_normal, continuum_groups
+from clayflow.campaigns.calibrate.normal import calibrate_normal, continuum_groups
 from clayflow.deck import pair_values
 from clayflow.errors import CalibrationError, LawError
 from clayflow.geometry import PlateletSpec

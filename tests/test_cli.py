@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from clayflow.cli import main
+from clayflow.cli.main import main
 
 
 def run_cli(*args, cwd=None):
@@ -109,7 +109,7 @@ def test_run_names_with_paths_are_exit_2(tmp_path, name):
 
 
 def test_calibration_that_does_not_converge_is_exit_4(monkeypatch, capsys):
-    import clayflow.calibrate as calibrate
+    import clayflow.campaigns.calibrate as calibrate
     from clayflow.errors import CalibrationError
 
     def fails(*args, **kwargs):

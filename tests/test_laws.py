@@ -3,11 +3,11 @@ import math
 import numpy as np
 import pytest
 
-from clayflow import engine
 from clayflow.errors import LawError, ParameterError
 from clayflow.geometry import PlateletSpec
 from clayflow.laws import (BarrierWellLaw, LinearSpringLaw, TabulatedLaw, check_table,
                            continuum_pressure, make_law, read_table, tabulate, write_table)
+from clayflow.protocols.pair.table_check import lammps_table_forces
 from clayflow.resources import potentials_dir
 
 LAWS = [BarrierWellLaw(), LinearSpringLaw(),
@@ -94,7 +94,7 @@ def test_lammps_pair_write_reproduces_the_analytic_law(tmp_path, law):
     table = tabulate(law, 0.02, 4000)
     path = write_table(table, tmp_path / "law.table")
     r = np.linspace(table.r_min_um, table.cutoff_um, 16001)[1:-1]
-    f = engine.pair_write_forces(path, table.keyword, table.cutoff_um, r, tmp_path)
+    f = lammps_table_forces(table, path, r)
     err = np.abs(f - law.force(r)).max() / np.abs(table.force_nN).max()
     assert err < 2e-4, f"pair_write deviates by {err:.2e} of max |F|"
 

@@ -12,7 +12,8 @@ from clayflow.errors import ParameterError, SimulationError
 from clayflow.geometry import PlateletSpec
 from clayflow.laws import LinearSpringLaw
 from clayflow.protocols.timestep import critical_timestep_us
-from clayflow.tradeoff import run_sweep
+from clayflow.campaigns.tradeoff import run_sweep
+from clayflow.protocols.runner import run as run_protocol
 
 pytestmark = pytest.mark.lammps
 
@@ -26,13 +27,13 @@ def test_static_scan_equals_the_dynamic_curve_where_nothing_moves_in_plane(small
     # regular lattices, centred and aligned: every in-plane force and twist torque cancels by
     # symmetry, so the free platelet has nothing to follow
     base = small_protocol(jitter=0.0, rotations=(0.0,), n_steps=None)
-    base.with_(method="dynamic").run(tmp_path / "dyn", progress=lambda s: None, figures=False)
+    run_protocol(base.with_(method="dynamic"), tmp_path / "dyn", progress=lambda s: None, figures=False)
     h_d, f_d, dyn = _curve(tmp_path / "dyn", "rot_000.0")
     moved = np.hypot(dyn["drift_y_um"], dyn["drift_z_um"]).max()
     assert moved < 1e-9 and np.abs(dyn["twist_deg"]).max() < 1e-6, "the platelet moved in-plane"
     # a static scan at the separations the dynamic run sampled gives the same forces
     static = base.with_(method="static", separations_um=tuple(h_d))
-    static.run(tmp_path / "sta", progress=lambda s: None, figures=False)
+    run_protocol(static, tmp_path / "sta", progress=lambda s: None, figures=False)
     h_s, f_s, _ = _curve(tmp_path / "sta", "rot_000.0")
     np.testing.assert_allclose(h_s, h_d, atol=1e-12)
     scale = np.abs(f_d).max()
@@ -42,8 +43,8 @@ def test_static_scan_equals_the_dynamic_curve_where_nothing_moves_in_plane(small
 
 def test_cropping_never_changes_the_force_on_the_driven_platelet(small_protocol, tmp_path):
     base = small_protocol(rotations=(15.0,), method="static", big=PlateletSpec(0.8, seed=11))
-    base.run(tmp_path / "crop", progress=lambda s: None, figures=False)
-    base.with_(crop=False).run(tmp_path / "full", progress=lambda s: None, figures=False)
+    run_protocol(base, tmp_path / "crop", progress=lambda s: None, figures=False)
+    run_protocol(base.with_(crop=False), tmp_path / "full", progress=lambda s: None, figures=False)
     h_c, f_c, cropped = _curve(tmp_path / "crop", "rot_015.0")
     h_f, f_f, full = _curve(tmp_path / "full", "rot_015.0")
     np.testing.assert_allclose(h_c, h_f, atol=1e-12)
@@ -118,40 +119,40 @@ def test_a_timestep_above_the_limit_is_refused_and_one_far_above_blows_up(small_
     with pytest.raises(ParameterError, match="critical timestep"):
         base.with_(timestep_us=0.8 * critical).check()
     with pytest.raises(SimulationError) as info:
-        base.with_(timestep_us=3.0 * critical, timestep_limit=math.inf, n_steps=2000).run(
+        run_protocol(base.with_(timestep_us=3.0 * critical, timestep_limit=math.inf, n_steps=2000), 
             tmp_path / "boom", progress=lambda s: None)
     assert "fix:" in str(info.value)
     # the same run at the planned timestep completes, every sample finite
-    base.run(tmp_path / "fine", progress=lambda s: None, figures=False)
+    run_protocol(base, tmp_path / "fine", progress=lambda s: None, figures=False)
     _, f, data = _curve(tmp_path / "fine", "rot_000.0")
     assert np.isfinite(f).all() and data["step"][-1] >= 0.9 * base.plan.n_steps
 
 
 def test_static_scan_of_aligned_lattices_is_flagged_not_of_jittered_ones(small_protocol, tmp_path):
     lattice = small_protocol(jitter=0.0, rotations=(0.0,), method="static", offsets_um=(0.004,))
-    flags = lattice.run(tmp_path / "lat", progress=lambda s: None, figures=False).analysis.flags
+    flags = run_protocol(lattice, tmp_path / "lat", progress=lambda s: None, figures=False).analysis.flags
     assert [f.kind for f in flags] == ["static-misses-registry"]
     assert "relax" in flags[0].fix
     jittered = small_protocol(jitter=0.8, rotations=(30.0,), method="static")
-    assert not jittered.run(tmp_path / "jit", progress=lambda s: None, figures=False).analysis.flags
+    assert not run_protocol(jittered, tmp_path / "jit", progress=lambda s: None, figures=False).analysis.flags
 
 
 def test_load_control_jump_is_flagged_and_a_monotonic_law_is_not(small_protocol, tmp_path):
     through = small_protocol(rotations=(0.0,), control="load", load_start_nN=0.0, load_end_nN=3.0,
                              n_steps=None)
-    kinds = [f.kind for f in through.run(tmp_path / "snap", progress=lambda s: None,
+    kinds = [f.kind for f in run_protocol(through, tmp_path / "snap", progress=lambda s: None,
                                          figures=False).analysis.flags]
     assert "load-control-jump" in kinds
     spring = through.with_(law=LinearSpringLaw(contact_distance_um=0.05, stiffness_nN_per_um=20.0))
-    assert not spring.run(tmp_path / "smooth", progress=lambda s: None, figures=False).analysis.flags
+    assert not run_protocol(spring, tmp_path / "smooth", progress=lambda s: None, figures=False).analysis.flags
 
 
 def test_interpenetration_is_flagged(small_protocol, tmp_path):
     deep = small_protocol(rotations=(30.0,), method="static", end_separation_um=-0.004)
-    kinds = [f.kind for f in deep.run(tmp_path / "deep", progress=lambda s: None,
+    kinds = [f.kind for f in run_protocol(deep, tmp_path / "deep", progress=lambda s: None,
                                       figures=False).analysis.flags]
     assert "interpenetration" in kinds
-    kinds = [f.kind for f in deep.with_(end_separation_um=0.0).run(
+    kinds = [f.kind for f in run_protocol(deep.with_(end_separation_um=0.0), 
         tmp_path / "fine", progress=lambda s: None, figures=False).analysis.flags]
     assert "interpenetration" not in kinds
 
@@ -159,7 +160,7 @@ def test_interpenetration_is_flagged(small_protocol, tmp_path):
 def test_a_platelet_drifting_out_of_the_cropped_region_stops_the_run(small_protocol, tmp_path):
     tight = small_protocol(jitter=0.0, rotations=(0.0,), offsets_um=(0.004,), crop_margin_um=1e-4)
     with pytest.raises(SimulationError, match="drift margin"):
-        tight.run(tmp_path / "drift", progress=lambda s: None)
+        run_protocol(tight, tmp_path / "drift", progress=lambda s: None)
 
 
 def test_a_sweep_measures_cost_and_error_against_its_reference(small_protocol, tmp_path):
@@ -174,7 +175,7 @@ def test_a_sweep_measures_cost_and_error_against_its_reference(small_protocol, t
 
 
 def test_the_repeatability_map_spreads_less_without_lattice_order(small_protocol, tmp_path):
-    from clayflow.tradeoff.charts import repeatability_map
+    from clayflow.campaigns.tradeoff.charts import repeatability_map
 
     base = small_protocol(rotations=(0.0, 30.0), method="static", n_steps=None)
     summary = repeatability_map(base, tmp_path / "map", arrangements=(("jitter", 0.0), ("jitter", 0.8)),
@@ -186,7 +187,7 @@ def test_the_repeatability_map_spreads_less_without_lattice_order(small_protocol
 
 
 def test_a_repeatability_map_of_bad_settings_fails_loudly(small_protocol, tmp_path):
-    from clayflow.tradeoff.charts import repeatability_map
+    from clayflow.campaigns.tradeoff.charts import repeatability_map
 
     base = small_protocol(rotations=(0.0,), method="static", n_steps=None)
     with pytest.raises(SimulationError, match="every point"):
@@ -202,7 +203,7 @@ def test_a_sweep_point_records_how_far_the_free_platelet_moved(small_protocol, t
 
 
 def test_a_slower_load_ramp_lags_less_and_the_jump_stays(tmp_path):
-    from clayflow.tradeoff.stability import load_rate_map, small_load_scene
+    from clayflow.campaigns.tradeoff.stability import load_rate_map, small_load_scene
 
     fast, slow = load_rate_map(small_load_scene(), (0.25, 4.0), tmp_path / "rate")
     assert slow["n_steps"] > 10 * fast["n_steps"]

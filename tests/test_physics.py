@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from clayflow.runfolder import rotation_tag
+from clayflow.store import rotation_tag
 from helpers import load_deck
+from clayflow.protocols.runner import run as run_protocol
 
 pytestmark = pytest.mark.lammps
 
@@ -139,7 +140,7 @@ def test_a_load_ramp_in_chunks_is_the_ramp_lmp_runs(small_protocol, tmp_path):
 
     protocol = small_protocol(rotations=(0.0,), control="load", load_start_nN=0.0,
                               load_end_nN=2.0, n_steps=1200, sample_every=20)
-    protocol.run(tmp_path / "run", chunk_steps=300, progress=lambda s: None, analyse=False)
+    run_protocol(protocol, tmp_path / "run", chunk_steps=300, progress=lambda s: None, analyse=False)
     ours = read_forces_dat(tmp_path / "run/raw/rot_000.0/forces.dat")
     expected = 2.0 * ours["step"] / 1200
     np.testing.assert_allclose(ours["applied_force_nN"], expected, atol=1e-9)

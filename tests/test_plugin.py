@@ -20,9 +20,10 @@ from clayflow.errors import LawError, PluginBuildError
 from clayflow.geometry import PlateletSpec
 from clayflow.laws import TangentialLaw
 from clayflow.protocols import backend
-from clayflow.protocols.shear import ShearProtocol
-from clayflow.protocols.two_spheres import TwoSphereCheck
-from clayflow.runfolder import load_tag
+from clayflow.protocols.pair.shear import ShearProtocol
+from clayflow.protocols.pair.two_spheres import TwoSphereCheck
+from clayflow.store import load_tag
+from clayflow.protocols.runner import run as run_protocol
 
 COULOMB = TangentialLaw("coulomb", 20.0, 0.2, offset_nN=0.005)
 
@@ -81,7 +82,7 @@ def test_cli_without_a_compiler(no_compiler):
 @pytest.mark.lammps
 def test_deck_runs_under_lmp_and_rebuilds_from_its_own_folder(tmp_path):
     check = TwoSphereCheck(tangential=COULOMB, tangential_backend="plugin", distances_um=(0.042,))
-    in_process = next(iter(check.run(tmp_path / "run").values()))
+    in_process = next(iter(check.compare_all(run_protocol(check, tmp_path / "run").analysis).values()))
     deck = tmp_path / "run" / "deck"
     assert sorted(p.name for p in (deck / "plugin").iterdir()) == sorted(
         ["build.json", "build.sh", plugin.SOURCE_NAME, Path(check.backend.plugin_path).name])
@@ -183,7 +184,7 @@ def test_history_is_reset_once_a_pair_leaves_the_cutoff(tmp_path):
 @pytest.mark.lammps
 def test_one_and_two_ranks_give_the_same_shear_curves(tmp_path):
     protocol = cheap_plugin_shear()
-    protocol.run(tmp_path / "run", progress=lambda line: None, figures=False)
+    run_protocol(protocol, tmp_path / "run", progress=lambda line: None, figures=False)
     deck = tmp_path / "run" / "deck"
     for n in (1, 2):
         engine.run_lmp(deck / "in.shear.lmp", cwd=deck, nprocs=n,

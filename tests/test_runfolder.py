@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from clayflow.errors import ParameterError, RunFolderError
-from clayflow.runfolder import RunFolder, check_run_name
+from clayflow.store import RunFolder, check_run_name
 
 INPUTS = {"protocol": "approach", "n_steps": 10}
 
@@ -25,7 +25,7 @@ def test_plain_run_names_are_accepted(name):
 
 def test_a_second_process_on_a_locked_folder_is_refused(tmp_path):
     with RunFolder.open(tmp_path / "run", INPUTS, {}) as folder:
-        code = ("import sys; from clayflow.runfolder import RunFolder\n"
+        code = ("import sys; from clayflow.store import RunFolder\n"
                 "from clayflow.errors import RunFolderError\n"
                 f"try: RunFolder.open({str(folder.path)!r}, {INPUTS!r}, {{}})\n"
                 "except RunFolderError as e: print(e); sys.exit(7)\n")

@@ -9,12 +9,13 @@ import pytest
 
 from clayflow.analysis import read_forces_dat
 from clayflow.analysis import fit_envelope, shear_metrics
-from clayflow.calibrate import calibrate_friction
+from clayflow.campaigns.calibrate import calibrate_friction
 from clayflow.errors import CalibrationError, ParameterError
 from clayflow.geometry import PlateletSpec
 from clayflow.laws import TangentialLaw
-from clayflow.protocols.shear import ShearProtocol
-from clayflow.runfolder import load_tag
+from clayflow.protocols.pair.shear import ShearProtocol
+from clayflow.store import load_tag
+from clayflow.protocols.runner import run as run_protocol
 
 
 def cheap(**changes):
@@ -46,7 +47,7 @@ def test_mobilisation_is_detected():
 @pytest.mark.lammps
 def test_sheared_pair_balances_momentum_and_carries_the_load(tmp_path):
     protocol = cheap(loads_nN=(1.0,))
-    run = protocol.run(tmp_path / "shear", progress=lambda line: None)
+    run = run_protocol(protocol, tmp_path / "shear", progress=lambda line: None)
     data = read_forces_dat(tmp_path / "shear" / "raw" / load_tag(1.0) / "forces.dat")
     shearing = data["step"] > protocol.timing["settle_steps"]
     # the drive: displacement grows at the imposed velocity
@@ -88,7 +89,7 @@ def test_calibration_of_friction_and_strength_converges_on_a_cheap_case(tmp_path
     saved = json.loads((tmp_path / "cal" / "calibration.json").read_text())
     assert saved["offset_nN"] == pytest.approx(result.offset_nN)
     run = json.loads((Path(result.iterates[-1]["run_dir"]) / "statepoint.json").read_text())
-    assert run["inputs"]["backend"]["backend"] == "plugin"
+    assert run["resolved"]["backend"]["backend"] == "plugin"
     # a strength below the one at F_s0 = 0: unreachable (the same runs, reused from disk)
     with pytest.raises(CalibrationError, match="below what F_s0 >= 0 can give"):
         calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4), tolerance=0.005,

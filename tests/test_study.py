@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from clayflow.study import arrangement_protocols, quick_protocols, reproduce
+from clayflow.campaigns.study import arrangement_protocols, quick_protocols, reproduce
 
 pytestmark = pytest.mark.lammps
 

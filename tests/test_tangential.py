@@ -14,7 +14,8 @@ from clayflow.laws import (BarrierWellLaw, LinearSpringLaw, TabulatedLaw, Tangen
                            WithoutContactSpring, contact_spring, granular_fit, pair_laws,
                            pair_tangential_laws)
 from clayflow.protocols.backend import choose_backend
-from clayflow.protocols.two_spheres import TwoSphereCheck
+from clayflow.protocols.pair.two_spheres import TwoSphereCheck
+from clayflow.protocols.runner import run as run_protocol
 
 CONTACT, TENSILE, BARRIER = (0.040, 0.042, 0.0435), (0.046, 0.050), (0.060,)
 K_T, MU_S, F_S0 = 50.0, 0.3, 0.005
@@ -33,7 +34,7 @@ def test_table_plus_contact_spring_is_the_law():
 
 
 def by_distance(check, folder):
-    return {r["distance_um"]: r for r in check.run(folder).values()}
+    return {r["distance_um"]: r for r in check.compare_all(run_protocol(check, folder, progress=lambda s: None).analysis).values()}
 
 
 @pytest.mark.lammps
@@ -116,7 +117,7 @@ def test_each_type_pair_gets_its_own_tangential_law(tmp_path):
         check = TwoSphereCheck(tangential=laws["face-face"], edge_face_tangential=laws["edge-face"],
                                edge_edge_tangential=laws["edge-edge"], type_pair=pair,
                                tangential_backend="plugin", distances_um=(0.042,))
-        res = next(iter(check.run(tmp_path / pair).values()))
+        res = next(iter(check.compare_all(run_protocol(check, tmp_path / pair, progress=lambda s: None).analysis).values()))
         assert res["max_deviation_nN"] < 1e-7, pair  # its own law
         finals[pair] = res["measured_final_tangential_nN"]
     assert finals["face-face"] == pytest.approx(30.0 * 0.002, rel=1e-3)

@@ -1,9 +1,9 @@
-"""Assembly runs: from raw outputs to curves.csv, fabric.csv, summary.json, figures, report.md.
+"""Assembly runs: from raw outputs to curves, fabric, contacts, costs (a results object).
 
 What LAMMPS wrote into ``raw/`` is the only input (with the statepoint and ``deck/assembly.json``):
 
 - ``record.dat`` -> ``curves.csv``: the sample record (solids fraction, void ratio, stresses,
-  energies, box; walls, targets, shear: :mod:`clayflow.protocols.assembly_records`). A killed
+  energies, box; walls, targets, shear: :mod:`clayflow.protocols.assembly.records`). A killed
   and resumed run left cut lines and steps written twice: cut lines are dropped and the last
   row of each step wins. Step 0 carries rigid/small's setup estimate of the constraint virial,
   so it is left out of stress results.
@@ -27,16 +27,15 @@ from __future__ import annotations
 import json
 import math
 import warnings
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
-from ..errors import AnalysisError
-from ..runfolder import RunFolder, write_csv, write_json
-from .fabric import TYPE_PAIR_CLASSES, box_matrix, classify_contacts, orientation_tensor, platelet_normals
-from .logs import read_runs
+from clayflow.errors import AnalysisError
+from clayflow.store.runfolder import RunFolder
+from clayflow.analysis.fabric import TYPE_PAIR_CLASSES, box_matrix, classify_contacts, orientation_tensor, platelet_normals
+from clayflow.analysis.logs import read_runs
 
 FABRIC_COLUMNS = ["step", "time_us", "contacts_FF", "contacts_EF", "contacts_EE", "n_contacts",
                   "fraction_FF", "fraction_EF", "fraction_EE", "coordination", "free_fraction",
@@ -148,7 +147,7 @@ def fabric_row(step: int, time_us: float, fab: dict) -> dict:
 def dump_fabric(dump_file: Path, timestep_us: float, periodic, contact_um: float,
                 cutoff_um: float) -> list[dict]:
     """fabric.csv rows of every snapshot in a dump (a step written twice keeps the last)."""
-    from .dump import open_dump
+    from clayflow.analysis.dump import open_dump
 
     u = open_dump(dump_file, timestep_us)
     rows = AssemblyFabric(u.trajectory, u.atoms.types, periodic, contact_um, cutoff_um).run().results.rows
@@ -197,7 +196,7 @@ def run_costs(raw: Path, n_platelets: int, n_spheres: int) -> dict:
 
 # ------------------------------------------------------------------ protocol results
 
-def compression_curve(curves: dict, stress_column: str, plan: dict, inputs: dict) -> dict:
+def compression_curve(curves: dict, stress_column: str, inputs: dict) -> dict:
     """Void ratio against stress: stage ends (stress control) or the curve with its
     compression index Cc = -de/dlog10(s) over the last factor 8 of stress (strain control)."""
     keep = curves["step"] > 0
@@ -231,12 +230,11 @@ def compression_curve(curves: dict, stress_column: str, plan: dict, inputs: dict
 def protocol_results(kind: str, curves: dict, inputs: dict, summary: dict) -> dict:
     """The results that belong to one protocol kind (module docstring)."""
     last = {k: float(v[-1]) for k, v in curves.items()}
-    plan = inputs.get("plan", {})
     if kind == "assembly-compress-iso":
-        return {"compression": compression_curve(curves, "pressure_kPa", plan, inputs)}
+        return {"compression": compression_curve(curves, "pressure_kPa", inputs)}
     if kind == "assembly-compress-1d":
         lateral = 0.5 * (last["pxx_kPa"] + last["pyy_kPa"])
-        out = {"compression": compression_curve(curves, "lid_stress_kPa", plan, inputs),
+        out = {"compression": compression_curve(curves, "lid_stress_kPa", inputs),
                "lateral_stress_ratio_virial": lateral / last["pzz_kPa"] if last["pzz_kPa"] else None,
                "lid_over_virial_pzz": last["lid_stress_kPa"] / last["pzz_kPa"] if last["pzz_kPa"] else None}
         if "x_wall_stress_kPa" in last and last["lid_stress_kPa"]:
@@ -275,19 +273,30 @@ def protocol_results(kind: str, curves: dict, inputs: dict, summary: dict) -> di
 
 # ------------------------------------------------------------------ the run folder
 
-@dataclass
 class AssemblyAnalysis:
-    """What ``analyse_assembly`` found; ``summary()`` is what summary.json holds."""
+    """What an assembly run's raw outputs hold (module docstring): ``AssemblyAnalysis(run_dir)
+    .run()`` returns itself with ``curves`` (the record by column), ``frames`` (fabric.csv
+    rows), ``final`` (the end state's contacts and fabric), ``results`` (the protocol's own),
+    ``costs`` and ``start``; ``summary()`` is what summary.json holds. It writes nothing."""
 
-    run_dir: Path
-    kind: str
-    curves: dict
-    frames: list
-    final: dict
-    results: dict
-    costs: dict
-    start: dict
-    figures: list = field(default_factory=list)
+    fabric_columns = FABRIC_COLUMNS
+
+    def __init__(self, run_dir):
+        self.run_dir = Path(run_dir)
+        self.inputs: dict = {}
+        self.kind = ""
+        self.curves: dict = {}
+        self.frames: list = []
+        self.final: dict = {}
+        self.results: dict = {}
+        self.costs: dict = {}
+        self.start: dict = {}
+
+    @property
+    def rows(self) -> list[dict]:
+        """The record as curves.csv rows."""
+        return [{k: float(v[n]) for k, v in self.curves.items()}
+                for n in range(self.curves["step"].size)]
 
     def summary(self) -> dict:
         last = {k: float(v[-1]) for k, v in self.curves.items()}
@@ -296,82 +305,29 @@ class AssemblyAnalysis:
                                    ("contacts", "fractions", "sphere_pairs", "n_contacts",
                                     "coordination", "free_fraction", "interacting_pairs")},
                 "final_orientation": self.final["orientation"], **self.results,
-                "costs": self.costs, "snapshots": len(self.frames),
-                "figures": [str(Path(p).relative_to(self.run_dir)) for p in self.figures]}
+                "costs": self.costs, "snapshots": len(self.frames)}
 
-
-def analyse_assembly(run_dir, figures: bool = True) -> AssemblyAnalysis:
-    """Recompute curves.csv, fabric.csv, summary.json, figures and report.md from ``raw/``."""
-    folder = RunFolder(run_dir)
-    inputs = folder.statepoint["inputs"]
-    kind = inputs["protocol"]
-    plan = inputs["plan"]
-    try:
-        start = json.loads((folder.deck / "assembly.json").read_text())
-    except (OSError, ValueError) as exc:
-        raise AnalysisError(f"{folder.deck / 'assembly.json'} is missing or unreadable ({exc})") from None
-    curves = read_record(folder.raw / "record.dat")
-    final_data = folder.raw / "final.data"
-    if not final_data.exists():
-        raise AnalysisError(f"{final_data} is missing: the run did not finish (rerun its command "
-                            "to resume it)")
-    periodic = start.get("periodic", [True, True, True])
-    contact, cutoff = plan["contact_distance_um"], plan["pair_cutoff_um"]
-    final = data_fabric(final_data, periodic, contact, cutoff)
-    dump = folder.raw / "dump.lammpstrj.gz"
-    frames = dump_fabric(dump, plan["timestep_us"], periodic, contact, cutoff) if dump.exists() else []
-    analysis = AssemblyAnalysis(run_dir=folder.path, kind=kind, curves=curves, frames=frames,
-                                final=final, results=protocol_results(kind, curves, inputs, start),
-                                costs=run_costs(folder.raw, start["n_platelets"], start["n_spheres"]),
-                                start=start)
-    write_csv(folder.path / "curves.csv", list(curves),
-              [{k: float(v[n]) for k, v in curves.items()} for n in range(curves["step"].size)])
-    write_csv(folder.path / "fabric.csv", FABRIC_COLUMNS, frames)
-    if figures:
-        from ..plots_assembly import assembly_figure
-        from ..report import write_report
-
-        analysis.figures = [assembly_figure(kind, curves, frames, folder.figures / "assembly.png")]
-        write_report(folder.path / "report.md", report_lines(analysis, inputs))
-    write_json(folder.path / "summary.json", analysis.summary())
-    return analysis
-
-
-def report_lines(analysis: AssemblyAnalysis, inputs: dict) -> list[str]:
-    """report.md of an assembly run."""
-    from ..report import figure_links
-
-    s, f, c = analysis.start, analysis.final, analysis.costs
-    last = {k: float(v[-1]) for k, v in analysis.curves.items()}
-    q = f["orientation"]
-    lines = [f"# clayflow {analysis.kind} report", "",
-             f"{s['n_platelets']} platelets, {s['n_spheres']} spheres ({s['boundary']} box); "
-             f"{inputs['n_steps']} steps of {inputs['plan']['timestep_us']:.4g} us.", "",
-             "| end state | value |", "|---|---|",
-             f"| solids fraction | {last['solids_fraction']:.4f} |",
-             f"| void ratio | {last['void_ratio']:.4f} |",
-             f"| mean virial stress (kPa) | {last['pressure_kPa']:.4g} |",
-             f"| P_xx, P_yy, P_zz (kPa) | {last['pxx_kPa']:.4g}, {last['pyy_kPa']:.4g}, "
-             f"{last['pzz_kPa']:.4g} |",
-             f"| contacts FF / EF / EE | {f['contacts']['FF']} / {f['contacts']['EF']} / "
-             f"{f['contacts']['EE']} (fractions {f['fractions']['FF']:.3f} / "
-             f"{f['fractions']['EF']:.3f} / {f['fractions']['EE']:.3f}) |",
-             f"| coordination Z, free platelets | {f['coordination']:.3f}, "
-             f"{f['free_fraction']:.3f} |",
-             f"| orientation S_z, eigenvalues of Q | {q['S_z']:.3f}, "
-             + ", ".join(f"{v:.3f}" for v in q["eigenvalues"]) + " |"]
-    if "lid_stress_kPa" in last:
-        lines.append(f"| lid stress (kPa) | {last['lid_stress_kPa']:.4g} |")
-    for key, value in analysis.results.items():
-        lines += ["", f"{key}: `{json.dumps(value, default=float)[:600]}`"]
-    if c:
-        lines += ["", f"Cost: {c['ms_per_step']:.3g} ms per step on {c['procs']} rank(s) = "
-                      f"{c['us_per_platelet_step']:.3g} us per platelet-step = "
-                      f"{c['ns_per_sphere_step']:.3g} ns per sphere-step."]
-        if "breakdown" in c:
-            b = c["breakdown"]["ms_per_step_avg"]
-            lines.append("Breakdown (ms per step, average rank): "
-                         + ", ".join(f"{k} {v:.3g}" for k, v in b.items()) + ".")
-    lines += ["", "Plan (statepoint.json):", ""]
-    lines += [f"- {key}: {why}" for key, why in inputs["plan"]["reasons"].items()]
-    return lines + [""] + figure_links(analysis.run_dir, analysis.figures)
+    def run(self) -> "AssemblyAnalysis":
+        folder = RunFolder(self.run_dir)
+        self.inputs = inputs = folder.statepoint["inputs"]
+        self.kind = kind = inputs["protocol"]
+        plan = inputs["plan"]
+        try:
+            self.start = start = json.loads((folder.deck / "assembly.json").read_text())
+        except (OSError, ValueError) as exc:
+            raise AnalysisError(f"{folder.deck / 'assembly.json'} is missing or unreadable "
+                                f"({exc})") from None
+        self.curves = read_record(folder.raw / "record.dat")
+        final_data = folder.raw / "final.data"
+        if not final_data.exists():
+            raise AnalysisError(f"{final_data} is missing: the run did not finish (rerun its "
+                                "command to resume it)")
+        periodic = start.get("periodic", [True, True, True])
+        contact, cutoff = plan["contact_distance_um"], plan["pair_cutoff_um"]
+        self.final = data_fabric(final_data, periodic, contact, cutoff)
+        dump = folder.raw / "dump.lammpstrj.gz"
+        self.frames = (dump_fabric(dump, plan["timestep_us"], periodic, contact, cutoff)
+                       if dump.exists() else [])
+        self.results = protocol_results(kind, self.curves, inputs, start)
+        self.costs = run_costs(folder.raw, start["n_platelets"], start["n_spheres"])
+        return self

@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .metrics import INTERPENETRATION_TOLERANCE_UM
+from clayflow.laws.curves import INTERPENETRATION_TOLERANCE_UM
 
 #: in-plane force (or twist torque / radius) the driven platelet may feel, as a fraction of
 #: the largest normal force, before a static point or a quasi-static sample is suspect

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import AnalysisError
+from clayflow.errors import AnalysisError
 
 
 def read_forces_dat(path) -> dict[str, np.ndarray]:

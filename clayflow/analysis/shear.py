@@ -9,15 +9,13 @@ slope is the inter-platelet friction coefficient mu_p, its intercept the strengt
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import AnalysisError
-from ..report import figure_links, write_report
-from ..runfolder import RunFolder, load_tag, write_csv, write_json
-from .forces import read_forces_dat
+from clayflow.errors import AnalysisError
+from clayflow.store.runfolder import RunFolder, load_tag
+from clayflow.analysis.forces import read_forces_dat
 
 SHEAR_COLUMNS = ["load_nN", "step", "shear_displacement_um", "tangential_force_nN",
                  "separation_um", "normal_force_nN"]
@@ -79,93 +77,55 @@ def fit_envelope(loads_nN, strengths_nN) -> dict:
             "r_squared": r2, "n_loads": int(x.size)}
 
 
-@dataclass
 class ShearAnalysis:
-    """Curves per load, strengths, the envelope fit."""
+    """Curves per load, strengths, the envelope fit of a shear run, from its raw outputs.
 
-    run_dir: Path
-    curves: dict = field(default_factory=dict)  # load -> dict of arrays
-    per_load: dict = field(default_factory=dict)  # load -> metrics
-    envelope: dict = field(default_factory=dict)  # fit of the peak strengths (the paper's)
-    envelope_steady: dict = field(default_factory=dict)  # fit of the steady sliding forces
-    figures: list = field(default_factory=list)
+    ``ShearAnalysis(run_dir).run()`` returns itself with ``curves`` (load -> arrays),
+    ``rows`` (curves.csv), ``per_load`` metrics, ``envelope`` (the paper's: peak strengths)
+    and ``envelope_steady`` (mean sliding forces). It writes nothing.
+    """
+
+    columns = SHEAR_COLUMNS
+
+    def __init__(self, run_dir):
+        self.run_dir = Path(run_dir)
+        self.inputs: dict = {}
+        self.resolved: dict = {}
+        self.curves: dict = {}
+        self.rows: list = []
+        self.per_load: dict = {}
+        self.envelope: dict = {}
+        self.envelope_steady: dict = {}
 
     def summary(self) -> dict:
         return {"per_load": {f"{k:g}": v for k, v in self.per_load.items()},
                 "envelope": self.envelope, "envelope_steady": self.envelope_steady,
-                "not_mobilised_loads": [k for k, v in self.per_load.items() if not v["mobilised"]],
-                "figures": [str(Path(p).relative_to(self.run_dir)) for p in self.figures]}
+                "not_mobilised_loads": [k for k, v in self.per_load.items() if not v["mobilised"]]}
 
-
-def analyse_shear(run_dir, figures: bool = True) -> ShearAnalysis:
-    """Recompute curves.csv, summary.json, figures and report.md of a shear run from raw/."""
-    folder = RunFolder(run_dir)
-    inputs = folder.statepoint["inputs"]
-    result = ShearAnalysis(run_dir=folder.path)
-    rows = []
-    for load in inputs["loads_nN"]:
-        path = folder.raw / load_tag(float(load)) / "forces.dat"
-        if not path.exists():
-            continue
-        data = shear_phase(read_forces_dat(path), int(inputs["timing"]["settle_steps"]))
-        result.curves[float(load)] = data
-        metrics = shear_metrics(data["shear_displacement_um"], data["tangential_force_nN"],
-                                steady_from_um=float(inputs["big"]["spacing_um"]))
-        metrics["mean_separation_um"] = float(data["separation_um"].mean())
-        metrics["mean_normal_force_nN"] = float(data["normal_force_nN"].mean())
-        result.per_load[float(load)] = metrics
-        rows += [{"load_nN": float(load), **{c: float(data[c][i]) if c != "step" else int(data[c][i])
-                                           for c in SHEAR_COLUMNS[1:]}}
-                 for i in range(len(data["step"]))]
-    if not result.per_load:
-        raise AnalysisError(f"{folder.path} has no shear outputs to analyse (raw/ is empty)")
-    if len(result.per_load) >= 2:
-        loads = sorted(result.per_load)
-        result.envelope = fit_envelope(loads, [result.per_load[x]["strength_nN"] for x in loads])
-        result.envelope_steady = fit_envelope(
-            loads, [result.per_load[x]["steady_tangential_nN"] for x in loads])
-    write_csv(folder.path / "curves.csv", SHEAR_COLUMNS, rows)
-    if figures:
-        from ..plots import envelope_figure, shear_curves_figure
-
-        result.figures = [shear_curves_figure(result.curves, folder.figures / "shear_curves.png"),
-                          envelope_figure({folder.path.name: result}, folder.figures / "envelope.png")]
-    write_json(folder.path / "summary.json", result.summary())
-    write_report(folder.path / "report.md",
-                 shear_report_lines(folder.path, inputs, {folder.path.name: result}))
-    return result
-
-
-def shear_report_lines(folder: Path, inputs: dict, analyses: dict, figures=None,
-                       extra: str = "") -> list[str]:
-    """The shear report: envelope table, per-load strengths, figures."""
-    folder = Path(folder)
-    lines = ["# clayflow shear report", "",
-             f"Shear direction {inputs.get('direction_deg', 0):g} deg; loads "
-             f"{', '.join(f'{x:g}' for x in inputs.get('loads_nN', []))} nN "
-             "(positive pushes the platelets together)."
-             + (f" Tangential backend: {inputs['backend']['backend']} "
-                f"({inputs['backend']['reason']})." if "backend" in inputs else ""), "",
-             "Envelope of the peak tangential force per load (the paper's strength); the "
-             "steady column fits the mean sliding force beyond the first lattice spacing instead.", "",
-             "| case | mu_p | +- | strength at zero load (nN) | +- | R^2 | mu_p (steady) | "
-             "not mobilised |", "|---|---|---|---|---|---|---|---|"]
-    for name, a in analyses.items():
-        e = a.envelope
-        bad = [f"{k:g}" for k, v in a.per_load.items() if not v["mobilised"]]
-        if e:
-            lines.append(f"| {name} | {e['mu_p']:.4f} | {e['mu_p_std_error']:.4f} | "
-                         f"{e['intercept_nN']:.4g} | {e['intercept_std_error_nN']:.3g} | "
-                         f"{e['r_squared']:.3f} | {a.envelope_steady.get('mu_p', math.nan):.4f} | "
-                         f"{', '.join(bad) if bad else 'none'} |")
-    lines += ["", "| case | load (nN) | strength (nN) | steady (nN) | mean h (um) | mobilised |",
-              "|---|---|---|---|---|---|"]
-    for name, a in analyses.items():
-        for load, m in sorted(a.per_load.items()):
-            lines.append(f"| {name} | {load:g} | {m['strength_nN']:.4g} | "
-                         f"{m['steady_tangential_nN']:.4g} | {m['mean_separation_um']:.5f} | "
-                         f"{'yes' if m['mobilised'] else 'NO: longer travel or stiffer k_t'} |")
-    if extra:
-        lines += ["", extra]
-    figures = figures or [p for a in analyses.values() for p in a.figures]
-    return lines + [""] + figure_links(folder, figures)
+    def run(self) -> "ShearAnalysis":
+        folder = RunFolder(self.run_dir)
+        statepoint = folder.statepoint
+        self.inputs = inputs = statepoint["inputs"]
+        self.resolved = statepoint.get("resolved", {})
+        for load in inputs["loads_nN"]:
+            path = folder.raw / load_tag(float(load)) / "forces.dat"
+            if not path.exists():
+                continue
+            data = shear_phase(read_forces_dat(path), int(inputs["timing"]["settle_steps"]))
+            self.curves[float(load)] = data
+            metrics = shear_metrics(data["shear_displacement_um"], data["tangential_force_nN"],
+                                    steady_from_um=float(inputs["big"]["spacing_um"]))
+            metrics["mean_separation_um"] = float(data["separation_um"].mean())
+            metrics["mean_normal_force_nN"] = float(data["normal_force_nN"].mean())
+            self.per_load[float(load)] = metrics
+            self.rows += [{"load_nN": float(load),
+                           **{c: float(data[c][i]) if c != "step" else int(data[c][i])
+                              for c in SHEAR_COLUMNS[1:]}} for i in range(len(data["step"]))]
+        if not self.per_load:
+            raise AnalysisError(f"{folder.path} has no shear outputs to analyse (raw/ is empty)")
+        if len(self.per_load) >= 2:
+            loads = sorted(self.per_load)
+            self.envelope = fit_envelope(loads, [self.per_load[x]["strength_nN"] for x in loads])
+            self.envelope_steady = fit_envelope(
+                loads, [self.per_load[x]["steady_tangential_nN"] for x in loads])
+        return self

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..errors import SimulationError
+from clayflow.errors import SimulationError
 
 # (pattern in the LAMMPS message, cause, fix)
 _KNOWN_FAILURES = [
@@ -39,7 +39,7 @@ _KNOWN_FAILURES = [
      "lower the timestep or the strain rate, raise the damping, keep clayflow's ghost cutoff"),
     ("Particle on or inside fix wall surface",
      "a sphere centre reached a wall plane: the harmonic wall is too soft for the stress on it",
-     "raise wall_stiffness, or stop at a lower stress (stop_stress_kPa, stress_max_kPa)"),
+     "raise wall_epsilon_fJ_per_um2 (--wall-epsilon), or stop at a lower stress (stop_stress_kPa, stress_max_kPa)"),
     ("Rigid fixes must come before any box changing fix",
      "the deck defines fix deform before fix rigid/small (command order)",
      "write the deck with clayflow and keep its order: force fixes, rigid/small, computes, "

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from .failures import translate_error
-from .session import new_lammps
+from clayflow.engine.failures import translate_error
+from clayflow.engine.session import new_lammps
 
 
 def logical_lines(path: Path) -> list[str]:

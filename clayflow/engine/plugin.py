@@ -27,7 +27,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from ..errors import PluginBuildError
+from clayflow.errors import PluginBuildError
 
 PAIR_STYLE = "clayflow/table"
 SOURCE_NAME = "pair_clayflow_table.cpp"

@@ -1,9 +1,9 @@
 """Platelets made of spheres: outline, sphere arrangement, edge/face typing, rotation."""
 
-from .platelet import (EDGE_TYPE, FACE_TYPE, KAOLINITE_DENSITY_PG_PER_UM3, PAPER_SPHERE_COUNTS,
+from clayflow.geometry.platelet import (EDGE_TYPE, FACE_TYPE, KAOLINITE_DENSITY_PG_PER_UM3, PAPER_SPHERE_COUNTS,
                        Platelet, PlateletSpec, build_platelet, count_report,
                        hexagon_distance_inside)
-from .arrangements import lattice_sites
+from clayflow.geometry.arrangements import lattice_sites
 
 __all__ = ["EDGE_TYPE", "FACE_TYPE", "KAOLINITE_DENSITY_PG_PER_UM3", "PAPER_SPHERE_COUNTS",
            "Platelet", "PlateletSpec", "build_platelet", "count_report", "hexagon_distance_inside",

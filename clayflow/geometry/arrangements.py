@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from ..errors import ParameterError
+from clayflow.errors import ParameterError
 
 
 def lattice_sites(spacing: float, reach: float) -> np.ndarray:

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .platelet import Platelet
+from clayflow.geometry.platelet import Platelet
 
 
 def first_shell(spacing_um: float, rotation_deg: float = 0.0) -> np.ndarray:

@@ -29,8 +29,8 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from ..errors import ParameterError, require_positive
-from .arrangements import POISSON_MIN_DISTANCE_FRACTION, jitter_offsets, lattice_sites, poisson_disk
+from clayflow.errors import ParameterError, require_positive
+from clayflow.geometry.arrangements import POISSON_MIN_DISTANCE_FRACTION, jitter_offsets, lattice_sites, poisson_disk
 
 ARRANGEMENTS = ("jitter", "poisson-disk")
 
@@ -41,6 +41,15 @@ MAX_SPHERES = 2_000_000
 FACE_TYPE = 1  # LAMMPS atom type of face spheres
 EDGE_TYPE = 2  # LAMMPS atom type of rim spheres
 
+
+
+def lattice_face_density(spacing_um: float) -> float:
+    """Spheres per um^2 of a hexagonal lattice of spacing l: 2 / (sqrt(3) l^2).
+
+    >>> round(lattice_face_density(0.025), 1)
+    1847.5
+    """
+    return 2.0 / (math.sqrt(3.0) * spacing_um ** 2)
 
 @dataclass(frozen=True)
 class PlateletSpec:
@@ -99,7 +108,7 @@ class PlateletSpec:
     def face_density_per_um2(self) -> float:
         """Spheres per um^2 inside the platelet: the lattice's 2 / (sqrt(3) l^2), which every
         arrangement keeps (the rim ring beyond D/2 makes N / area a little larger)."""
-        return 2.0 / (math.sqrt(3.0) * self.spacing_um ** 2)
+        return lattice_face_density(self.spacing_um)
 
     @property
     def mass_pg(self) -> float:
@@ -126,6 +135,13 @@ class Platelet:
     @property
     def n_spheres(self) -> int:
         return int(self.uv.shape[0])
+
+    @property
+    def sphere_density_per_um2(self) -> float:
+        """All its spheres over the nominal hexagon's area (per um^2): what the whole platelet
+        presents to a sphere facing it, the rim ring included (a little above
+        :attr:`PlateletSpec.face_density_per_um2`)."""
+        return self.n_spheres / self.spec.area_um2
 
     @property
     def n_edge(self) -> int:

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .normal import SphereLaw
+from clayflow.laws.normal import SphereLaw
 
 
 def continuum_pressure(law: SphereLaw, midplane_distance_um, density_per_um2: float):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-from ..errors import LawError
+from clayflow.errors import LawError
 
 
 def read_columns(path, required: tuple, what: str, optional: tuple = ()) -> dict[str, list[float]]:

@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import LawError
-from .normal import SphereLaw, TabulatedLaw
+from clayflow.errors import LawError
+from clayflow.laws.normal import SphereLaw, TabulatedLaw
 
 KERNELS = ("sheet", "row", "cross")
 

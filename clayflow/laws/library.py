@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import json
 
-from ..errors import ParameterError
-from ..resources import potentials_dir
-from .normal import SphereLaw, TabulatedLaw, make_law
+from clayflow.errors import ParameterError
+from clayflow.resources import potentials_dir
+from clayflow.laws.normal import SphereLaw, TabulatedLaw, make_law
 
 
 def entries() -> dict[str, dict]:
@@ -34,3 +34,18 @@ def load(name: str) -> SphereLaw:
         return make_law(entry["family"], **entry.get("parameters", {}))
     law = TabulatedLaw.from_csv(potentials_dir() / entry["file"])
     return TabulatedLaw(r_um=law.r_um, force_nN=law.force_nN, source=f"library:{name}")
+
+
+def resolve_law(text: str, params: dict | None = None, option: str = "--law") -> SphereLaw:
+    """A sphere law named on the command line or in a spec: a CSV file of r_um, force_nN, a
+    library law (:func:`entries`), or a family (``barrier-well``, ``linear-spring``) with
+    ``params``."""
+    from pathlib import Path
+
+    if text.lower().endswith(".csv"):
+        if not Path(text).is_file():
+            raise ParameterError(option, text, "a law family, a library law or an existing CSV file")
+        return TabulatedLaw.from_csv(text)
+    if text in entries():
+        return load(text)
+    return make_law(text, **(params or {}))

@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import LawError, ParameterError, require_non_negative, require_positive
+from clayflow.errors import LawError, ParameterError, require_non_negative, require_positive
 
 
 def _bump_energy(r, centre, halfwidth, amplitude):
@@ -197,7 +197,7 @@ class TabulatedLaw(SphereLaw):
     @classmethod
     def from_csv(cls, path) -> "TabulatedLaw":
         """Read columns ``r_um, force_nN`` (a header row is required)."""
-        from .csvfile import read_columns
+        from clayflow.laws.csvfile import read_columns
 
         columns = read_columns(path, ("r_um", "force_nN"), "law")
         return cls(r_um=tuple(columns["r_um"]), force_nN=tuple(columns["force_nN"]), source=str(path))

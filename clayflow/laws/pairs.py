@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .normal import SphereLaw
-from .tables import check_table, tabulate
-from .tangential import TangentialLaw, WithoutContactSpring
+from clayflow.laws.normal import SphereLaw
+from clayflow.laws.tables import check_table, tabulate
+from clayflow.laws.tangential import TangentialLaw, WithoutContactSpring
 
 #: LAMMPS atom-type pairs and the name of the law that acts between them (1 = face, 2 = edge)
 TYPE_PAIRS = {"face-face": (1, 1), "edge-face": (1, 2), "edge-edge": (2, 2)}

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from ..errors import ParameterError, require_positive
-from .normal import BarrierWellLaw, SphereLaw
+from clayflow.errors import ParameterError, require_positive
+from clayflow.laws.normal import BarrierWellLaw, SphereLaw
 
 
 @dataclass(frozen=True)

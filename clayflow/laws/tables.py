@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import LawError, ParameterError
-from .normal import SphereLaw
+from clayflow.errors import LawError, ParameterError
+from clayflow.laws.normal import SphereLaw
 
 TABLE_KEYWORD = "CLAYFLOW"
 

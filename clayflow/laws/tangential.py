@@ -13,8 +13,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import LawError, ParameterError, require_non_negative, require_positive
-from .normal import BarrierWellLaw, LinearSpringLaw, SphereLaw
+from clayflow.errors import LawError, ParameterError, require_non_negative, require_positive
+from clayflow.laws.normal import BarrierWellLaw, LinearSpringLaw, SphereLaw
 
 #: tangential stiffness (nN/um) used when none is given: "suitably high" for the default scene
 #: (mobilises the strength within one sphere spacing of travel, docs/shear.md)
@@ -23,6 +23,10 @@ TANGENTIAL_KINDS = ("none", "spring", "coulomb")
 #: the "unlimited" spring's Coulomb coefficient on granular: large, but not so large that
 #: granular stops re-projecting the spring into the contact plane (docs/lammps-notes.md)
 UNLIMITED_MU = 1.0e7
+
+
+#: the sphere friction coefficient of the paper's Fig. 8a (giving mu_p = 0.20 there)
+PAPER_MU_S = 0.18
 
 
 @dataclass(frozen=True)

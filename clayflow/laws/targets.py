@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import LawError, ParameterError, require_positive
+from clayflow.errors import LawError, ParameterError, require_positive
 
 BOLTZMANN_J_PER_K = 1.380649e-23
 ELEMENTARY_CHARGE_C = 1.602176634e-19
@@ -85,7 +85,7 @@ class PlateletTarget:
     def zero_force_um(self) -> float:
         """The innermost separation where the force turns from attraction to repulsion as h
         falls (NaN if it never attracts)."""
-        from ..analysis.metrics import curve_metrics
+        from clayflow.laws.curves import curve_metrics
 
         return curve_metrics(self.h_um[::-1], self.force_nN[::-1])["zero_force_separation_um"]
 
@@ -119,7 +119,7 @@ class PlateletTarget:
     @classmethod
     def from_csv(cls, path, interaction: str = "face-face", area_um2: float | None = None):
         """Columns ``h_um`` and ``force_nN`` (nN), or ``pressure_nN_per_um2`` with ``area_um2``."""
-        from .csvfile import read_columns
+        from clayflow.laws.csvfile import read_columns
 
         columns = read_columns(path, ("h_um",), "target", ("force_nN", "pressure_nN_per_um2"))
         if "force_nN" in columns:
@@ -233,3 +233,32 @@ def dlvo_target(interaction: str, area_um2: float, hamaker_J: float = 2.2e-20,
         f"DLVO: Hamaker {hamaker_J:g} J, Debye length {debye_length_um:g} um, surface potentials "
         f"{potentials_mV[0]:g}/{potentials_mV[1]:g} mV, plates {thickness_um:g} um thick, area "
         f"{area_um2:.4g} um^2, hydration contact at {contact_um:g} um"))
+
+
+#: surface potential (mV) of each plate when a DLVO target names only the other one
+DEFAULT_SURFACE_POTENTIAL_MV = -40.0
+
+
+def target_from_option(text: str, interaction: str, params: dict, area_um2: float,
+                       thickness_um: float) -> PlateletTarget:
+    """The target named by ``--target``: ``shape`` (the Fig. 5b family), ``dlvo`` or a CSV
+    file; ``params`` are its parameters (``potential_mV`` sets both plates' potential,
+    ``potential_1_mV``/``potential_2_mV`` one each). A CSV target takes no parameters."""
+    params = dict(params)
+    if text == "shape":
+        return shape_target(interaction, **params)
+    if text == "dlvo":
+        if "potential_mV" in params:
+            params["potentials_mV"] = (params.pop("potential_mV"),) * 2
+        if "potential_1_mV" in params or "potential_2_mV" in params:
+            params["potentials_mV"] = (params.pop("potential_1_mV", DEFAULT_SURFACE_POTENTIAL_MV),
+                                       params.pop("potential_2_mV", DEFAULT_SURFACE_POTENTIAL_MV))
+        return dlvo_target(interaction, area_um2, thickness_um=thickness_um, **params)
+    from pathlib import Path
+
+    if not Path(text).is_file():
+        raise ParameterError("--target", text, "shape, dlvo or an existing CSV file")
+    if params:
+        raise ParameterError("--target-param", ", ".join(sorted(params)),
+                             "none for a CSV target (its curve is the file's)")
+    return PlateletTarget.from_csv(text, interaction, area_um2)

@@ -16,8 +16,8 @@ import logging
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import LawError, ParameterError, PluginBuildError
-from ..laws import SphereLaw, TangentialLaw, contact_spring, granular_fit, pair_tangential_laws
+from clayflow.errors import LawError, ParameterError, PluginBuildError
+from clayflow.laws import SphereLaw, TangentialLaw, contact_spring, granular_fit, pair_tangential_laws
 
 BACKENDS = ("auto", "granular", "plugin")
 _log = logging.getLogger("clayflow")
@@ -91,7 +91,7 @@ def choose_backend(requested: str, laws: dict[str, SphereLaw],
         return BackendChoice(requested, "granular", "granular is the paper's law exactly here "
                              "(Coulomb, F_s0 = 0, linear contact spring, no repulsion beyond "
                              "contact)")
-    from ..engine.plugin import available_plugin  # compiles on first use (no lammps import)
+    from clayflow.engine.plugin import available_plugin  # compiles on first use (no lammps import)
 
     needs = "; ".join(([f"granular cannot express {'; '.join(cannot)}"] if cannot else [])
                       + ([f"granular would miss {'; '.join(missed)}"] if missed else []))
@@ -127,6 +127,18 @@ def plugin_file(choice: BackendChoice, deck_dir) -> str | None:
     """Install the chosen plugin into ``deck/plugin/`` (plugin backend); its file name."""
     if choice.backend != "plugin":
         return None
-    from ..engine.plugin import install_plugin
+    from clayflow.engine.plugin import install_plugin
 
     return install_plugin(Path(deck_dir), Path(choice.plugin_path))
+
+
+def plugin_unavailable() -> str | None:
+    """Why the clayflow/table plugin cannot be built here (one line), or None when it can
+    (building it on first use, cached)."""
+    from clayflow.engine.plugin import available_plugin
+
+    try:
+        available_plugin()
+    except PluginBuildError as exc:
+        return str(exc)
+    return None

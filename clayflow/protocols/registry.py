@@ -1,8 +1,11 @@
-"""Protocol kinds: the class that writes and runs the deck, and the analysis of its outputs.
+"""Protocol kinds: the one table of what clayflow can run.
 
-The runner, ``clayflow analyze`` and the study look protocols up here by the ``kind`` their
-run folders record, so a new protocol is one entry (see :mod:`clayflow.protocols.base` for
-the contract it meets).
+Each kind names its protocol class, its command-line name and group (``clayflow <name>`` for
+the two-platelet protocols, ``clayflow assembly run <name>`` for assemblies), the analysis that
+turns its raw outputs into a results object (``Analysis(run_dir).run()``) and the presenter that
+writes that object's curves, summary, figures and report into the run folder. The runner,
+``clayflow analyze``, the CLI's subcommands and the campaigns look kinds up here by the
+``kind`` their run folders record, so a new protocol is one entry.
 """
 
 from __future__ import annotations
@@ -10,46 +13,60 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from ..errors import RunFolderError
+from clayflow.analysis.approach import ApproachAnalysis
+from clayflow.analysis.assembly import AssemblyAnalysis
+from clayflow.analysis.shear import ShearAnalysis
+from clayflow.analysis.two_spheres import TwoSphereAnalysis
+from clayflow.errors import RunFolderError
+from clayflow.present import runs as presenters
+from clayflow.protocols.assembly.build import BuildAssembly
+from clayflow.protocols.assembly.compress import IsotropicCompression, OedometricCompression
+from clayflow.protocols.assembly.nve import FreeDynamics
+from clayflow.protocols.assembly.settle import SettleProtocol
+from clayflow.protocols.assembly.shear import SampleShear
+from clayflow.protocols.pair.approach import ApproachProtocol
+from clayflow.protocols.pair.shear import ShearProtocol
+from clayflow.protocols.pair.two_spheres import TwoSphereCheck
 
 
 @dataclass(frozen=True)
-class ProtocolKind:
-    """One protocol kind: its class and ``analyse(run_dir, figures=True)``."""
+class Kind:
+    """One protocol kind (see the module docstring)."""
 
     protocol: type
-    analyse: Callable
+    cli_name: str
+    group: str  # "pair", "assembly" or "check"
+    analysis: type
+    present: Callable  # present(analysis, folder, figures=True)
+
+    @property
+    def name(self) -> str:
+        return self.protocol.kind
 
 
-def protocol_kinds() -> dict[str, ProtocolKind]:
-    """Every registered protocol kind by name."""
-    from ..analysis import analyse_approach, analyse_shear
-    from .approach import ApproachProtocol
-    from .shear import ShearProtocol
-
-    kinds = {"approach": ProtocolKind(ApproachProtocol, analyse_approach),
-             "shear": ProtocolKind(ShearProtocol, analyse_shear)}
-    kinds.update(assembly_kinds())
-    return kinds
-
-
-def assembly_kinds() -> dict[str, ProtocolKind]:
-    """The many-platelet assembly protocols (one analysis for all of them)."""
-    from ..analysis.assembly import analyse_assembly
-    from .assembly_build import BuildAssembly
-    from .assembly_compress import IsotropicCompression, OedometricCompression
-    from .assembly_nve import FreeDynamics
-    from .assembly_settle import SettleProtocol
-    from .assembly_shear import SampleShear
-
-    return {cls.kind: ProtocolKind(cls, analyse_assembly)
-            for cls in (BuildAssembly, SettleProtocol, IsotropicCompression,
-                        OedometricCompression, SampleShear, FreeDynamics)}
+KINDS: dict[str, Kind] = {k.name: k for k in (
+    Kind(ApproachProtocol, "approach", "pair", ApproachAnalysis, presenters.present_approach),
+    Kind(ShearProtocol, "shear", "pair", ShearAnalysis, presenters.present_shear),
+    Kind(TwoSphereCheck, "tangential-check", "check", TwoSphereAnalysis,
+         presenters.present_two_spheres),
+    Kind(BuildAssembly, "build", "assembly", AssemblyAnalysis, presenters.present_assembly),
+    Kind(SettleProtocol, "settle", "assembly", AssemblyAnalysis, presenters.present_assembly),
+    Kind(IsotropicCompression, "compress-iso", "assembly", AssemblyAnalysis,
+         presenters.present_assembly),
+    Kind(OedometricCompression, "compress-1d", "assembly", AssemblyAnalysis,
+         presenters.present_assembly),
+    Kind(SampleShear, "shear", "assembly", AssemblyAnalysis, presenters.present_assembly),
+    Kind(FreeDynamics, "nve", "assembly", AssemblyAnalysis, presenters.present_assembly),
+)}
 
 
-def lookup(kind: str) -> ProtocolKind:
-    """The registered protocol kind ``kind``; :class:`RunFolderError` for an unknown one."""
-    kinds = protocol_kinds()
-    if kind not in kinds:
-        raise RunFolderError(f"unknown protocol kind {kind!r} (known: {', '.join(sorted(kinds))})")
-    return kinds[kind]
+def lookup(kind: str) -> Kind:
+    """The registered kind ``kind``; :class:`RunFolderError` for an unknown one."""
+    if kind not in KINDS:
+        raise RunFolderError(f"unknown protocol kind {kind!r} (known: {', '.join(sorted(KINDS))})")
+    return KINDS[kind]
+
+
+def group(name: str) -> dict[str, Kind]:
+    """The kinds of one group by command-line name, in table order."""
+    return {k.cli_name: k for k in KINDS.values() if k.group == name}

@@ -18,10 +18,10 @@ import math
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..laws import SphereLaw
-from ..laws.continuum import sheet_stiffness
-from ..laws.pairs import max_stiffness
+from clayflow.errors import ParameterError
+from clayflow.laws import SphereLaw, contact_spring
+from clayflow.laws.continuum import sheet_stiffness
+from clayflow.laws.pairs import max_stiffness
 
 #: dt = TIMESTEP_SAFETY * critical timestep (omega dt = 0.8: about 8 steps per period of the
 #: stiffest mode; the error against 0.2 x is in benchmarks/results/tradeoff-*/, where runs
@@ -86,3 +86,18 @@ def choose_timestep(mode: dict, sphere_mass_pg: float, given_us: float | None,
                              f"{sphere_mass_pg:.3g} pg)")
     record["reason"] = f"given ({given_us / critical:.3g} x the critical timestep)"
     return given_us, record
+
+
+def tangential_spring(laws: dict[str, SphereLaw], tangential: dict, backend: str) -> tuple[float, float]:
+    """(k_t nN/um, reach um) of the stiffest tangential spring among the type pairs: the
+    granular backend's springs act in contact only (up to the law's contact distance), the
+    plugin's on every pair within the cutoff; (0, 0) without a tangential law."""
+    active = [p for p, t in tangential.items() if t.active]
+    if not active:
+        return 0.0, 0.0
+    k_t = max(tangential[p].stiffness_nN_per_um for p in active)
+    if backend == "granular":
+        reach = max(contact_spring(laws[p])[1] for p in active)
+    else:
+        reach = max(laws[p].cutoff_um for p in active)
+    return k_t, reach

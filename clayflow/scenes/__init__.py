@@ -2,12 +2,12 @@
 
 from dataclasses import replace
 
-from ..errors import ParameterError
-from .datafile import DATA_ATOM_STYLE, MDANALYSIS_ATOM_STYLE, write_atoms, write_single_platelet
-from .edge_edge import edge_edge
-from .edge_face import edge_face
-from .face_face import face_face
-from .pair import ANCHOR_ID, BIG, SMALL, PairScene
+from clayflow.errors import ParameterError
+from clayflow.scenes.datafile import DATA_ATOM_STYLE, MDANALYSIS_ATOM_STYLE, write_atoms, write_single_platelet
+from clayflow.scenes.edge_edge import edge_edge
+from clayflow.scenes.edge_face import edge_face
+from clayflow.scenes.face_face import face_face
+from clayflow.scenes.pair import ANCHOR_ID, BIG, SMALL, PairScene
 
 INTERACTIONS = ("face-face", "edge-face", "edge-edge")
 
@@ -30,3 +30,11 @@ def pair_scene(interaction: str, big, small, separation_um: float, rotation_deg:
 __all__ = ["ANCHOR_ID", "BIG", "DATA_ATOM_STYLE", "INTERACTIONS", "MDANALYSIS_ATOM_STYLE",
            "PairScene", "SMALL", "edge_edge", "edge_face", "face_face", "pair_scene",
            "write_atoms", "write_single_platelet"]
+
+
+def interaction_area_um2(interaction: str, small) -> float:
+    """Area (um^2) that turns a platelet pressure into a force: the small platelet's face
+    (face-face) or its edge strip, edge length x thickness (edge-face, edge-edge)."""
+    if interaction == "face-face":
+        return small.area_um2
+    return (small.diameter_um / 2.0) * small.thickness_um

@@ -38,9 +38,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError, require_positive
-from ..geometry import EDGE_TYPE, FACE_TYPE, PlateletSpec, build_platelet
-from .datafile import write_box_atoms
+from clayflow.errors import ParameterError, require_positive
+from clayflow.geometry import EDGE_TYPE, FACE_TYPE, PlateletSpec, build_platelet
+from clayflow.scenes.datafile import write_box_atoms
 
 DISTRIBUTIONS = {"fixed": 1, "uniform": 2, "lognormal": 4}  # name -> numbers it takes
 FABRICS = ("random", "aligned")

@@ -10,12 +10,13 @@ whole, which ``fix rigid/small`` needs (:func:`write_box_atoms`).
 
 from __future__ import annotations
 
+import hashlib
 import math
 from pathlib import Path
 
 import numpy as np
 
-from ..geometry import EDGE_TYPE, FACE_TYPE, Platelet
+from clayflow.geometry import EDGE_TYPE, FACE_TYPE, Platelet
 
 DATA_ATOM_STYLE = "hybrid sphere molecular"
 #: the atom_style string MDAnalysis needs to read these data files correctly
@@ -95,3 +96,44 @@ def _write(path, lines: list[str]) -> Path:
     tmp.write_text("\n".join(lines) + "\n")
     tmp.replace(path)
     return path
+
+
+def read_data_state(path: Path) -> dict:
+    """Box and sphere positions of a clayflow or ``write_data`` data file: ``box_lo``,
+    ``box_hi``, ``tilt`` (xy, xz, yz), unwrapped positions (image flags applied) and molecule
+    ids (um), in atom-id order. Columns of ``hybrid sphere molecular``: id type x y z diameter density molecule
+    ix iy iz."""
+    lo, hi, tilt = [0.0] * 3, [0.0] * 3, [0.0] * 3
+    with open(path) as handle:
+        for line in handle:
+            parts = line.split()
+            if len(parts) == 4 and parts[2] in ("xlo", "ylo", "zlo"):
+                axis = "xyz".index(parts[2][0])
+                lo[axis], hi[axis] = float(parts[0]), float(parts[1])
+            elif len(parts) == 6 and parts[3:] == ["xy", "xz", "yz"]:
+                tilt = [float(v) for v in parts[:3]]
+            elif line.startswith("Atoms"):
+                break
+        rows = []
+        for line in handle:
+            parts = line.split()
+            if not parts:
+                if rows:
+                    break
+                continue
+            rows.append(parts[:11])
+    atoms = np.array(rows, float)
+    atoms = atoms[np.argsort(atoms[:, 0])]  # write_data writes atoms in memory order
+    lengths = np.array(hi) - np.array(lo)
+    h = np.array([[lengths[0], 0.0, 0.0], [tilt[0], lengths[1], 0.0], [tilt[1], tilt[2], lengths[2]]])
+    image = atoms[:, 8:11] if atoms.shape[1] >= 11 else np.zeros((atoms.shape[0], 3))
+    return {"box_lo": tuple(lo), "box_hi": tuple(hi), "tilt": tuple(tilt),
+            "xyz": atoms[:, 2:5] + image @ h, "mol": atoms[:, 7].astype(np.int64)}
+
+
+def file_sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()

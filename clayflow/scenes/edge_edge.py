@@ -15,10 +15,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..geometry import PlateletSpec, build_platelet
-from .face_face import check_same_thickness
-from .pair import PairScene
+from clayflow.errors import ParameterError
+from clayflow.geometry import PlateletSpec, build_platelet
+from clayflow.scenes.face_face import check_same_thickness
+from clayflow.scenes.pair import PairScene
 
 #: in-plane turn that brings a flat edge of the hexagon normal to +u (its edges' normals lie
 #: at 30 + k 60 deg from the first vertex)

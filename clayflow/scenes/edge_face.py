@@ -17,10 +17,10 @@ import math
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..geometry import PlateletSpec, build_platelet
-from .face_face import check_same_thickness, in_plane
-from .pair import PairScene
+from clayflow.errors import ParameterError
+from clayflow.geometry import PlateletSpec, build_platelet
+from clayflow.scenes.face_face import check_same_thickness, in_plane
+from clayflow.scenes.pair import PairScene
 
 
 def edge_face(big: PlateletSpec, small: PlateletSpec, separation_um: float,

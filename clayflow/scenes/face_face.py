@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..geometry import Platelet, PlateletSpec, build_platelet
-from .pair import PairScene
+from clayflow.errors import ParameterError
+from clayflow.geometry import Platelet, PlateletSpec, build_platelet
+from clayflow.scenes.pair import PairScene
 
 
 def in_plane(platelet: Platelet, x_um: float) -> np.ndarray:

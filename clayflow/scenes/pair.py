@@ -24,9 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..geometry import Platelet
-from .datafile import sphere_density, write_atoms
+from clayflow.errors import ParameterError
+from clayflow.geometry import Platelet
+from clayflow.scenes.datafile import sphere_density, write_atoms
 
 BIG, SMALL = 1, 2  # molecule ids
 #: the anchor sphere (a fixed sphere) has atom id 1 in every pair-scene data file

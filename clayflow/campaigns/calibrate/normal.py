@@ -1,0 +1,341 @@
+"""Sphere normal laws for a target platelet law: face-face, edge-face, edge-edge.
+
+``calibrate_normal`` finds the sphere law of one type pair whose platelets, in the user's scene
+and arrangement, reproduce a target platelet law F(h) (:mod:`clayflow.laws.targets`):
+
+1. first guess: the continuum inverse of :mod:`clayflow.laws.inverse` for the scene's geometry
+   (every sphere of the driven platelet against a sheet for face-face and edge-face, rows
+   against rows for edge-edge), the other type pairs' laws taken as known;
+2. refinement, in the spirit of iterative Boltzmann inversion: run static approach scans at
+   every rotation and offset with the current law, average them, and add the continuum
+   inverse of the residual (target - measured mean) to the law. The same linear model that
+   gave the first guess converts a platelet-force error into a sphere-law correction;
+3. stop when the error is within tolerance, when it stops improving (less than 10 % better than
+   the best so far), or when it grows twice in a row (diverging: the step is halved first).
+
+Errors are over the scanned range outside the target's contact branch (h more than 2 % of the
+range above the target's zero-force separation, where the curve is near vertical; the
+zero-force separation itself is compared on its own), relative to the target's largest |F|
+there: max and RMS of |mean - target|, and the spread across cases (max - min). A result
+limited by that spread is reported as unreachable with this sphere density and arrangement.
+
+The calibrated law is a tabulated law (r_um, force_nN) without a linear contact branch: with a
+tangential law it needs the exact-law pair style (the plugin backend), not the granular mapping.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from clayflow.errors import CalibrationError, LawError, ParameterError
+from clayflow.geometry import build_platelet
+from clayflow.laws.inverse import Group, invert, tabulated
+from clayflow.laws.tables import tabulate, write_table
+from clayflow.laws.targets import PlateletTarget
+from clayflow.campaigns.folder import campaign_folder
+from clayflow.store import write_csv, write_json, write_text
+from clayflow.protocols.pair.approach import FLAT_EDGE_TURN_DEG
+from clayflow.protocols.runner import run as run_protocol
+
+#: sphere-law grid points of a calibrated law (from half the thickness to the cutoff)
+LAW_POINTS = 1601
+#: separations scanned per case during the refinement
+SCAN_POINTS = 120
+#: stop when an iterate is not at least this much better than the best one so far
+IMPROVEMENT = 0.9
+#: the target is smoothed over this many law-grid cells (a kink would make the law jump)
+TARGET_SMOOTHING_CELLS = 0.5
+#: the error leaves this fraction of the scanned range above the target's zero-force separation
+#: out: the curve is near vertical there (the zero-force separation is measured on its own)
+ZERO_BAND = 0.02
+#: penalties tried, in order, on a refinement's correction until the law tabulates
+CORRECTION_SMOOTHING = (1e-6, 1e-4, 1e-3, 1e-2)
+
+
+@dataclass
+class NormalCalibration:
+    """Iterations (errors, metrics, run folders) and the resulting law."""
+
+    interaction: str
+    pairs: list
+    target: dict
+    iterations: list = field(default_factory=list)
+    law_csv: str = ""
+    converged: bool = False
+    message: str = ""
+
+    @property
+    def best(self) -> dict:
+        return min(self.iterations, key=lambda it: it["error_max"])
+
+    def to_dict(self) -> dict:
+        return {"interaction": self.interaction, "pairs": self.pairs, "target": self.target,
+                "iterations": self.iterations, "law_csv": self.law_csv,
+                "converged": self.converged, "message": self.message}
+
+
+def calibrated_pairs(base) -> list[str]:
+    """Type pairs that take the calibrated law: the interaction's own pair, and for face-face
+    also the edge pairs that have no law of their own (the paper's one law for all contacts)."""
+    if base.interaction == "face-face":
+        return ["face-face"] + [p for p, law in (("edge-face", base.edge_face_law),
+                                                 ("edge-edge", base.edge_edge_law)) if law is None]
+    return [base.interaction]
+
+
+def continuum_groups(base) -> list[Group]:
+    """The driven platelet's spheres as groups against the fixed layer (see laws.inverse)."""
+    small = build_platelet(base.small)
+    n_big = base.big.face_density_per_um2
+    pair_of = {True: "edge-face", False: "face-face"}  # a driven sphere against face spheres
+    if base.interaction == "face-face":
+        n_edge = small.n_edge
+        return [Group(small.n_spheres - n_edge, 0.0, "face-face", "sheet", n_big),
+                Group(n_edge, 0.0, "edge-face", "sheet", n_big)]
+    if base.interaction == "edge-face":
+        heights = small.uv[:, 1] - small.site_uv[:, 1].min()  # the spheres, jitter included
+        return [Group(float(count), z, pair_of[edge], "sheet", n_big)
+                for (z, edge), count in _rows(heights, small.is_edge, base.max_cutoff_um).items()]
+    turned_big = build_platelet(replace(base.big, rotation_deg=FLAT_EDGE_TURN_DEG))
+    turned_small = build_platelet(replace(base.small, rotation_deg=FLAT_EDGE_TURN_DEG))
+    # rows parallel to the facing rims, binned by distance from them; for the fixed platelet a
+    # bin's line density is its count over the hexagon's chord there (s + 2 d / sqrt(3) from a
+    # flat edge of side s): 1 / l for a lattice row, and right for Poisson-disk faces too
+    depth = turned_big.site_uv[:, 0].max() - turned_big.site_uv[:, 0]
+    height = turned_small.site_uv[:, 0] - turned_small.site_uv[:, 0].min()
+    side = base.big.diameter_um / 2 + base.big.rim_offset
+    fixed_rows = _rows(depth, turned_big.is_edge, base.max_cutoff_um)
+    driven_rows = _rows(height, turned_small.is_edge, base.max_cutoff_um)
+    spacing = base.big.spacing_um
+    cross = math.sin(math.radians(base.rotations_deg[0]))
+    groups = []
+    for (zf, edge_f), count_f in fixed_rows.items():
+        density = count_f / (side + 2 * zf / math.sqrt(3))
+        for (zd, edge_d), count_d in driven_rows.items():
+            pair = {(True, True): "edge-edge", (False, False): "face-face"}.get(
+                (edge_d, edge_f), "edge-face")
+            if abs(cross) < 1e-12:
+                groups.append(Group(float(count_d), zd + zf, pair, "row", density))
+            elif zd == 0 and zf == 0:
+                groups.append(Group(1.0, 0.0, pair, "cross", density / (spacing * abs(cross))))
+    return groups
+
+
+def _rows(heights: np.ndarray, is_edge: np.ndarray, reach_um: float, resolution_um: float = 2e-3):
+    """{(row height um, edge?): sphere count} for rows within reach, heights binned."""
+    rows = {}
+    binned = np.round(heights / resolution_um) * resolution_um
+    for z, edge in zip(binned, is_edge):
+        if z < reach_um:
+            rows[(float(z), bool(edge))] = rows.get((float(z), bool(edge)), 0) + 1
+    return rows
+
+
+def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0.005,
+                     max_iterations: int = 6, progress=None,
+                     overwrite: bool = False) -> NormalCalibration:
+    """Calibrate the sphere law of ``base``'s interaction to ``target`` (module docstring).
+
+    ``base`` is an :class:`~clayflow.protocols.pair.approach.ApproachProtocol`: platelets,
+    arrangement, interaction, rotations and offsets, and the known laws of the other pairs.
+    Returns the calibration (``law_csv`` loads with ``--law``); raises
+    :class:`CalibrationError` when the target is out of reach, keeping every iterate.
+    """
+    if not (isinstance(tolerance, (int, float)) and 0 < tolerance < 1):
+        raise ParameterError("tolerance", tolerance, "a fraction of max |F| in (0, 1)")
+    if not (isinstance(max_iterations, int) and max_iterations >= 0):
+        raise ParameterError("max_iterations", max_iterations, "an integer >= 0")
+    if target.interaction != base.interaction:
+        raise ParameterError("target interaction", target.interaction,
+                             f"the protocol's interaction ({base.interaction})")
+
+    with campaign_folder(out_dir, "calibrate-normal",
+                         {"base": base.to_dict(), "target": target.to_dict(),
+                          "tolerance": tolerance, "max_iterations": max_iterations},
+                         overwrite=overwrite):
+        return _calibrate(base, target, Path(out_dir), tolerance, max_iterations,
+                          progress or (lambda text: None), overwrite)
+
+
+def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: int, say,
+               overwrite: bool) -> NormalCalibration:
+    thickness = base.thickness_um
+    given = target
+    target = target.smoothed(TARGET_SMOOTHING_CELLS * (target.range_um + 0.5 * thickness) / LAW_POINTS)
+    pairs = calibrated_pairs(base)
+    groups = [replace(g, pair="calibrated") if g.pair in pairs else g for g in continuum_groups(base)]
+    known = {p: law for p, law in base.laws.items() if p not in pairs}
+    rc = thickness + target.range_um
+    grid = np.linspace(0.5 * thickness, rc, LAW_POINTS)
+    h_grid = grid[:-1] - thickness  # the platelet curve at the grid points (laws.inverse)
+    first = invert(groups, "calibrated", target.force(h_grid), h_grid, thickness, grid, known)
+    result = NormalCalibration(base.interaction, pairs, given.to_dict())
+    scan = _scan_separations(target, base.end_separation_um)
+    force, step, previous = first, 1.0, math.inf
+    given.write_csv(out_dir / "target.csv")
+    for k in range(max_iterations + 1):
+        law = tabulated(grid, force, source=f"calibrated to {target.source} (iteration {k})")
+        laws = {p: law for p in pairs}
+        protocol = replace(base, method="static", separations_um=tuple(scan), crop=True,
+                           law=laws.get("face-face", base.law),
+                           edge_face_law=laws.get("edge-face", base.edge_face_law),
+                           edge_edge_law=laws.get("edge-edge", base.edge_edge_law),
+                           start_separation_um=None)
+        try:
+            run = run_protocol(protocol, out_dir / "iterations" / f"iter_{k:02d}", overwrite=overwrite,
+                               progress=lambda line: None, figures=False)
+        except LawError as exc:
+            if not result.iterations:
+                result.message = f"the continuum first guess cannot be tabulated ({exc})"
+                _save(result, out_dir)
+                raise CalibrationError(f"the continuum first guess for this target cannot be "
+                                       f"tabulated ({exc}): the target has features too sharp "
+                                       "for a sphere law; smooth it") from None
+            result.message = (f"the corrected law of iteration {k} cannot be tabulated ({exc}): "
+                              "the target needs sharper features than a sphere law can carry")
+            break
+        h, mean, spread = _mean_curve(run.analysis.curves)
+        record = _measure(k, h, mean, spread, target, run.folder.path)
+        law_csv = out_dir / "iterations" / f"iter_{k:02d}" / "law.csv"
+        _write_law_csv(law, law_csv)
+        record["law_csv"] = str(law_csv)
+        result.iterations.append(record)
+        say(f"iteration {k}: error max {record['error_max']:.3g} rms {record['error_rms']:.3g} "
+            f"of max |F|; zero force {record['zero_force_um']:.5f} um (target "
+            f"{record['target_zero_force_um']:.5f}); attraction {record['attraction_nN']:.4g} nN "
+            f"(target {record['target_attraction_nN']:.4g}); spread {record['spread']:.3g}")
+        _save(result, out_dir)
+        if record["error_max"] <= tolerance:
+            result.converged, result.message = True, f"within {tolerance:g} after {k} refinements"
+            break
+        best_before = min((it["error_max"] for it in result.iterations[:-1]), default=math.inf)
+        if record["error_max"] > previous:
+            if step < 0.3:
+                result.message = "diverging: the error grew although the step was halved"
+                break
+            step *= 0.5
+        elif record["error_max"] > IMPROVEMENT * best_before and k > 0:
+            result.message = "the error stopped improving"
+            break
+        previous = record["error_max"]
+        residual = _smooth_residual(h, target.force(h) - mean, h_grid, target.zero_force_um())
+        force = _corrected(force, step, groups, residual, h_grid, thickness, grid, base.table_points)
+    best = result.best
+    result.law_csv = str(out_dir / "law.csv")
+    write_text(result.law_csv, Path(best["law_csv"]).read_text())
+    write_table(tabulate(_read_law(result.law_csv), 0.5 * thickness, 4000), out_dir / "law.table",
+                header=f"calibrated sphere law ({', '.join(pairs)}) for {target.source}")
+    _save(result, out_dir)
+    if not result.converged:
+        limit = ("what a sphere law can resolve" if "tabulated" in result.message
+                 else "the spread across rotations and offsets" if best["spread"] > 0.5 * best["error_max"]
+                 else "the continuum inverse")
+        result.message = (f"{result.message or 'iterations used up'}: best error {best['error_max']:.3g} "
+                          f"(iteration {best['iteration']}) > {tolerance:g}, limited by {limit} "
+                          f"(spread {best['spread']:.3g})")
+        if limit.startswith(("the spread", "what")):
+            result.message += ("; the target is out of reach with this sphere density and "
+                               "arrangement: use a finer spacing or an arrangement without "
+                               "lattice order (jitter 0.8, poisson-disk)")
+        _save(result, out_dir)
+        raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
+    return result
+
+
+def _corrected(force, step, groups, residual, h_grid, thickness, grid, table_points):
+    """The law plus the inverse of the residual, smoothed more and more until it tabulates
+    within the table check (a rough correction would stop the next run); unchanged law plus
+    the least smooth correction if none does (the next run then reports why)."""
+    from clayflow.laws.tables import check_table
+
+    for smoothing in CORRECTION_SMOOTHING:
+        candidate = force + step * invert(groups, "calibrated", residual, h_grid, thickness, grid,
+                                          smoothing=smoothing)
+        law = tabulated(grid, candidate, source="candidate")
+        try:
+            check_table(law, tabulate(law, 0.5 * thickness, table_points))
+            return candidate
+        except LawError:
+            continue
+    return candidate
+
+
+def _scan_separations(target: PlateletTarget, end_um: float) -> np.ndarray:
+    """Scan points spread along the target curve, from just inside its range to ``end_um``."""
+    from clayflow.laws.curves import scan_separations
+
+    h = np.linspace(end_um, target.range_um, 2000)
+    return scan_separations(h, target.force(h), target.range_um, end_um, SCAN_POINTS)
+
+
+def _smooth_residual(h: np.ndarray, residual: np.ndarray, h_grid: np.ndarray,
+                     zero_um: float) -> np.ndarray:
+    """The residual at the scan points, interpolated onto the law grid, tapered to zero over
+    the last 5 % before the end of the scanned range (the law must vanish smoothly at its
+    cutoff) and inside the target's zero-force separation (the contact branch, where the error
+    is not measured: a steep residual there would reshape the whole law), then smoothed over
+    the typical scan spacing (a piecewise-linear residual would put jumps into the law)."""
+    order = np.argsort(h)
+    on_grid = np.interp(h_grid, h[order], residual[order], left=0.0, right=0.0)
+    top, span = float(h.max()), float(np.ptp(h))
+    taper = np.clip((top - h_grid) / (0.05 * span), 0.0, 1.0)
+    if math.isfinite(zero_um):
+        taper *= np.clip((h_grid - zero_um) / (0.05 * span) + 1.0, 0.0, 1.0)
+    on_grid *= taper * taper * (3 - 2 * taper)
+    sigma = max(float(np.median(np.diff(h[order]))), 0.01 * float(np.ptp(h)))
+    step = float(h_grid[1] - h_grid[0])
+    half = max(int(round(3 * sigma / step)), 1)
+    x = np.arange(-half, half + 1) * step
+    kernel = np.exp(-0.5 * (x / sigma) ** 2)
+    return np.convolve(on_grid, kernel / kernel.sum(), mode="same")
+
+
+def _mean_curve(curves: dict):
+    """(h, mean force, max - min across cases) of static scans at the same separations."""
+    rows = list(curves.values())
+    h = np.array([r["separation_um"] for r in rows[0]])
+    forces = np.array([[r["normal_force_nN"] for r in case] for case in rows])
+    return h, forces.mean(axis=0), forces.max(axis=0) - forces.min(axis=0)
+
+
+def _measure(k: int, h, mean, spread, target: PlateletTarget, run_dir) -> dict:
+    from clayflow.laws.curves import curve_metrics
+
+    zero_target = target.zero_force_um()
+    beyond = h >= ((zero_target + ZERO_BAND * float(np.ptp(h))) if math.isfinite(zero_target)
+                   else h.min())
+    wanted = target.force(h)
+    scale = max(float(np.abs(wanted[beyond]).max()), 1e-300)
+    err = np.abs(mean - wanted)[beyond] / scale
+    got, want = curve_metrics(h, mean), curve_metrics(h, wanted)  # both at the scan points
+    return {"iteration": k, "error_max": float(err.max()), "error_rms": float(np.sqrt((err ** 2).mean())),
+            "spread": float(spread[beyond].max() / scale),
+            "zero_force_um": got["zero_force_separation_um"],
+            "target_zero_force_um": want["zero_force_separation_um"],
+            "attraction_nN": got["peak_attraction_nN"], "target_attraction_nN": want["peak_attraction_nN"],
+            "barrier_nN": got["peak_repulsion_nN"], "target_barrier_nN": want["peak_repulsion_nN"],
+            "run_dir": str(run_dir)}
+
+
+def _write_law_csv(law, path: Path) -> None:
+    write_csv(path, ["r_um", "force_nN"], [{"r_um": r, "force_nN": f}
+                                          for r, f in zip(law.r_um, law.force_nN)])
+
+
+def _read_law(path):
+    from clayflow.laws import TabulatedLaw
+
+    return TabulatedLaw.from_csv(path)
+
+
+def _save(result: NormalCalibration, out_dir: Path) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_json(out_dir / "calibration.json", result.to_dict())
+    write_csv(out_dir / "iterations.csv",
+              ["iteration", "error_max", "error_rms", "spread", "zero_force_um",
+               "target_zero_force_um", "attraction_nN", "target_attraction_nN", "barrier_nN",
+               "target_barrier_nN"], result.iterations)

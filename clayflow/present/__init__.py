@@ -1,0 +1,1 @@
+"""Presentation: figures (matplotlib's object API) and reports from results objects."""

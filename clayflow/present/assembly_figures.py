@@ -1,0 +1,75 @@
+"""Figures of assembly runs (matplotlib's object API; every axis carries its unit)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
+
+from clayflow.present.figures import save_figure
+from clayflow.units import axis_label
+
+#: the stress each protocol's compression curve is drawn against: (column, axis label)
+CURVE_STRESS = {kind: (column, axis_label(column))
+                for kind, column in (("assembly-compress-iso", "pressure_kPa"),
+                                     ("assembly-compress-1d", "lid_stress_kPa"))}
+
+
+def assembly_figure(kind: str, curves: dict, frames: list[dict], path) -> Path:
+    """Four panels: the protocol's curve (void ratio against stress, shear stress against
+    strain, or the bed over time), stresses and solids fraction over time, contacts by class
+    and the fabric (S_z, coordination) per snapshot."""
+    fig = Figure(figsize=(10, 7.5))
+    axes = fig.subplots(2, 2)
+    keep = curves["step"] > 0  # step 0: rigid/small's setup estimate of the virial
+    t = curves["time_us"][keep]
+    ax = axes[0, 0]
+    if kind in CURVE_STRESS:
+        column, label = CURVE_STRESS[kind]
+        s, e = curves[column][keep], curves["void_ratio"][keep]
+        pos = s > 0
+        ax.semilogx(s[pos], e[pos], "-", lw=1.2, label=label.split(" (")[0])
+        if kind == "assembly-compress-1d":
+            pz = curves["pzz_kPa"][keep]
+            ax.semilogx(pz[pz > 0], e[pz > 0], "--", lw=1, label="Virial P_zz")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # no overlapping minor labels
+        ax.set_xlabel(label)
+        ax.set_ylabel(axis_label("void_ratio"))
+        ax.legend(fontsize=8)
+    elif kind == "assembly-shear":
+        ax.plot(curves["shear_strain"][keep], curves["shear_stress_kPa"][keep], lw=1.2)
+        ax.set_xlabel(axis_label("shear_strain"))
+        ax.set_ylabel(axis_label("shear_stress_kPa"))
+    else:
+        ax.plot(t, curves["void_ratio"][keep], lw=1.2)
+        ax.set_xlabel(axis_label("time_us"))
+        ax.set_ylabel(axis_label("void_ratio"))
+    ax = axes[0, 1]
+    for column, label in (("pressure_kPa", "p"), ("pzz_kPa", "P_zz"),
+                          ("lid_stress_kPa", "lid"), ("floor_stress_kPa", "floor")):
+        if column in curves:
+            ax.plot(t, curves[column][keep], lw=1, label=label)
+    ax.set_xlabel(axis_label("time_us"))
+    ax.set_ylabel(axis_label("stress_kPa"))
+    twin = ax.twinx()
+    twin.plot(t, curves["solids_fraction"][keep], "k:", lw=1)
+    twin.set_ylabel(axis_label("solids_fraction") + ", dotted")
+    ax.legend(fontsize=8, loc="upper left")
+    steps = np.array([f["step"] for f in frames], float)
+    ax = axes[1, 0]
+    for name in ("FF", "EF", "EE"):
+        ax.plot(steps, [f[f"contacts_{name}"] for f in frames], "o-", ms=3, label=name)
+    ax.set_xlabel(axis_label("step"))
+    ax.set_ylabel(axis_label("n_contacts"))
+    ax.legend(fontsize=8)
+    ax = axes[1, 1]
+    ax.plot(steps, [f["S_z"] for f in frames], "o-", ms=3, label="S_z = <P2(n_z)>")
+    ax.set_xlabel(axis_label("step"))
+    ax.set_ylabel(axis_label("S_z"))
+    twin = ax.twinx()
+    twin.plot(steps, [f["coordination"] for f in frames], "s--", ms=3, color="C3")
+    twin.set_ylabel(axis_label("coordination") + ", dashed")
+    fig.suptitle(kind)
+    return save_figure(fig, Path(path))

@@ -1,0 +1,421 @@
+"""What every assembly protocol shares: the start state, the laws, the plan and the deck.
+
+An assembly protocol is one long LAMMPS run on many rigid platelets (``fix rigid/small
+molecule``). It starts from ``source``: an :class:`~clayflow.scenes.assembly.AssemblySpec`
+(built into ``deck/data/start.data``) or the run folder of an earlier assembly protocol (its
+``raw/final.data``). It meets the protocol contract of :mod:`clayflow.protocols.base` with one
+case, named after its kind: ``write_deck`` writes the standalone ``deck/in.<kind>.lmp`` (from
+the data file, outputs in ``${out}``) and, when checkpoints are on, ``deck/in.<kind>.resume.lmp``
+(the same deck from a checkpoint, ``run N upto``), both rendered from the one skeleton
+``templates/assembly/run.lmp``; :mod:`.assembly_runner` runs them and resumes.
+
+The plan (recorded in the statepoint with its reasons) resolves:
+
+- the timestep: 0.4 x the critical step 2/omega of the stiffest mode, a platelet pressed face
+  on between two others (twice the sheet stiffness of :mod:`.timestep`), for the lightest sphere;
+- the ghost cutoff for rigid/small: largest body extent + longest pair cutoff + skin, rounded up
+  to 0.01 um (the extent alone is what LAMMPS checks, and it proved unsafe on 2 ranks);
+- the drag: ``fix viscous`` with gamma = mean sphere mass / damping time;
+- record, dump, thermo and checkpoint intervals from the run length; checkpoints on odd steps
+  and the box changed on even steps only (``deform_every`` = 2), see docs/assembly.md.
+
+Units: lengths um, time us, mass pg, stress kPa (= nN/um^2), acceleration um/us^2.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import math
+import shutil
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from clayflow.deck import pair_values, render
+from clayflow.errors import LawError, ParameterError, RunFolderError, require_positive
+from clayflow.laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, contact_spring
+from clayflow.store import RunFolder, write_text
+from clayflow.geometry.platelet import lattice_face_density
+from clayflow.scenes.assembly import BOUNDARIES, AssemblySpec, build_assembly, owner_extent
+from clayflow.scenes.datafile import file_sha256, read_data_state
+from clayflow.protocols.assembly.records import SAMPLE_RECORD
+from clayflow.protocols.backend import TangentialPairs, check_backend_name, plugin_file
+from clayflow.protocols.assembly.checkpoints import CheckpointPruner, read_tail
+from clayflow.protocols.base import PairLaws, ProtocolBase
+from clayflow.deck import record_values
+from clayflow.protocols.timestep import (TIMESTEP_REFUSED_ABOVE, choose_timestep, stiffest_mode,
+                                         tangential_spring)
+
+#: LAMMPS boundary of each assembly boundary kind
+LAMMPS_BOUNDARY = {"periodic": "p p p", "z-walls": "p p f", "walls": "f f f"}
+#: the box changes every this many steps, so that checkpoints (odd steps) never fall on a
+#: step where fix deform remapped the atoms off their bodies
+DEFORM_EVERY = 2
+#: default number of record rows, snapshots and checkpoints over a run
+RECORD_ROWS, DUMP_FRAMES, CHECKPOINTS = 200, 10, 10
+#: runs shorter than this write no checkpoints unless asked
+CHECKPOINT_MIN_STEPS = 20000
+#: stiffness factor of the stiffest mode: a platelet squeezed face on between two others
+TWO_SIDED = 2.0
+
+
+@dataclass(frozen=True)
+class StartState:
+    """The state an assembly protocol starts from (what its deck and plan need)."""
+
+    summary: dict  # the assembly's summary (n_platelets, solid volume, extent, masses, ...)
+    box_lo: tuple
+    box_hi: tuple
+    top_z_um: float  # highest sphere centre
+    reference: dict  # JSON-ready: the spec, or the source run folder with ids and hashes
+    assembly: object = None  # a built Assembly (spec source)
+    data_file: Path | None = None  # the source folder's final.data
+
+
+@dataclass(frozen=True)
+class AssemblyPlan:
+    """Every method choice of an assembly run, resolved (lengths um, time us)."""
+
+    timestep_us: float
+    timestep: dict
+    ghost_cutoff_um: float
+    pair_cutoff_um: float
+    body_extent_um: float
+    contact_distance_um: float
+    viscous_gamma_pg_per_us: float
+    record_every: int
+    thermo_every: int
+    dump_every: int
+    checkpoint_every: int
+    checkpoint_first: int
+    reasons: dict
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def ghost_cutoff(body_extent_um: float, pair_cutoff_um: float, skin_um: float) -> float:
+    """``comm_modify cutoff`` for rigid/small (um): body extent + pair cutoff + skin, rounded up
+    to 0.01 um, so that every atom sees its body's owner and room is left for motion.
+
+    >>> ghost_cutoff(0.2115, 0.064, 0.005)
+    0.29
+    """
+    return math.ceil(round((body_extent_um + pair_cutoff_um + skin_um) * 100.0, 9)) / 100.0
+
+
+@dataclass(frozen=True)
+class AssemblyProtocol(PairLaws, TangentialPairs, ProtocolBase):
+    """Fields every assembly protocol has (lengths um, time us, stresses kPa).
+
+    ``source``: an AssemblySpec, or the path of a completed assembly run folder. ``None``
+    means "choose for me" (the plan, see the module docstring). ``checkpoint_every`` 0: none;
+    None: 10 per run for runs of 20 000 steps or more. ``dump_every`` 0: no snapshots.
+    """
+
+    source: AssemblySpec | str = field(default_factory=AssemblySpec)
+    law: SphereLaw = field(default_factory=BarrierWellLaw)
+    edge_face_law: SphereLaw | None = None  # None: same as law
+    edge_edge_law: SphereLaw | None = None
+    tangential: TangentialLaw = field(default_factory=TangentialLaw)
+    edge_face_tangential: TangentialLaw | None = None  # None: same as tangential
+    edge_edge_tangential: TangentialLaw | None = None
+    tangential_backend: str = "auto"  # auto, granular or plugin (protocols/backend.py)
+    n_steps: int = 10000
+    timestep_us: float | None = None
+    damping_time_us: float = 0.005
+    skin_um: float = 0.005
+    table_points: int = 2000
+    table_r_min_um: float | None = None  # None: half the sphere diameter
+    record_every: int | None = None
+    thermo_every: int | None = None
+    dump_every: int | None = None
+    checkpoint_every: int | None = None
+    seed: int = 4242
+
+    kind = "assembly"
+    structured_fields = ("source", "law", "edge_face_law", "edge_edge_law", "tangential",
+                         "edge_face_tangential", "edge_edge_tangential")
+    #: picks of the deck skeleton (templates/assembly/run.lmp) that differ per protocol
+    body_force = "none"
+    drag = "viscous"
+    load = "none"
+    finish = "static"
+    prepare = "none"
+    #: run keywords when resuming: fix deform (trate, erate) restores its initial box from the
+    #: checkpoint and needs the run counted from step 0; fix deform/pressure must not (it
+    #: restarts its servo from the box it finds): see docs/assembly.md
+    resume_run_options = " upto start 0"
+    #: boundaries this protocol accepts for its start state
+    boundaries = tuple(BOUNDARIES)
+
+    def __post_init__(self):
+        if not isinstance(self.source, (AssemblySpec, str, Path)):
+            raise ParameterError("source", self.source, "an AssemblySpec or a run folder path")
+        if not (isinstance(self.n_steps, int) and self.n_steps >= 0):
+            raise ParameterError("n_steps", self.n_steps, "an integer >= 0")
+        for name in ("record_every", "thermo_every"):
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, int) and value > 0):
+                raise ParameterError(name, value, "an integer > 0")
+        for name in ("dump_every", "checkpoint_every"):
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, int) and value >= 0):
+                raise ParameterError(name, value, "an integer >= 0 (0: none)")
+        if self.checkpoint_every and self.checkpoint_every % 2:
+            raise ParameterError("checkpoint_every", self.checkpoint_every,
+                                 "an even number of steps (checkpoints go on odd steps, the box "
+                                 "changes on even ones)")
+        for name in ("damping_time_us", "skin_um"):
+            require_positive(name, getattr(self, name))
+        if self.timestep_us is not None:
+            require_positive("timestep_us", self.timestep_us)
+        if not (isinstance(self.table_points, int) and self.table_points >= 100):
+            raise ParameterError("table_points", self.table_points, "an integer >= 100")
+        if not (isinstance(self.seed, int) and 0 < self.seed < 900_000_000):
+            raise ParameterError("seed", self.seed, "an integer in 1..9e8 (LAMMPS seeds)")
+        check_backend_name(self.tangential_backend)
+
+    # ---------------------------------------------------------------- start state
+    @functools.cached_property
+    def start(self) -> StartState:
+        """The start state: the built assembly, or the source run folder's final state."""
+        if isinstance(self.source, AssemblySpec):
+            spec = self.source
+            if spec.min_centre_distance_um is None and self.max_cutoff_um > spec.min_distance_um:
+                spec = replace(spec, min_centre_distance_um=self.max_cutoff_um)
+            assembly = build_assembly(spec)
+            xyz = assembly.xyz
+            return StartState(summary=assembly.summary(), box_lo=(0.0, 0.0, 0.0),
+                              box_hi=tuple(float(v) for v in assembly.box_um),
+                              top_z_um=float(xyz[:, 2].max()),
+                              reference={"assembly": spec.to_dict()}, assembly=assembly)
+        return _run_source(Path(self.source))
+
+    @property
+    def boundary(self) -> str:
+        return self.start.summary["boundary"]
+
+    # ---------------------------------------------------------------- plan
+    @functools.cached_property
+    def plan(self) -> AssemblyPlan:
+        """Every method choice, resolved with its reason (module docstring)."""
+        summary = self.start.summary
+        r_min = self.table_r_min
+        mass_min, mass_mean = summary["sphere_mass_pg_min_mean"]
+        n_face = lattice_face_density(summary["spacing_um"])
+        k_t, reach = tangential_spring(self.laws, self.tangential_laws, self.backend.backend)
+        mode = stiffest_mode(self.laws, n_face, r_min, r_min, self.table_points, k_t, reach)
+        mode = {**mode, "stiffness_nN_per_um": TWO_SIDED * mode["stiffness_nN_per_um"],
+                "set_by": f"{mode['set_by']}, a platelet squeezed between two (x{TWO_SIDED:g})"}
+        dt, dt_record = choose_timestep(mode, mass_min, self.timestep_us, TIMESTEP_REFUSED_ABOVE)
+        extent = summary["max_body_extent_um"]
+        ghost = ghost_cutoff(extent, self.max_cutoff_um, self.skin_um)
+        n = max(self.n_steps, 1)
+        record = self.record_every or _even(n / RECORD_ROWS)
+        dump = self.dump_every if self.dump_every is not None else _even(n / DUMP_FRAMES)
+        if self.checkpoint_every is not None:
+            every = self.checkpoint_every
+        else:
+            every = _even(n / CHECKPOINTS) if self.n_steps >= CHECKPOINT_MIN_STEPS else 0
+        reasons = {
+            "timestep": dt_record["reason"],
+            "ghost_cutoff": f"body extent {extent:.4g} + pair cutoff {self.max_cutoff_um:.4g} + "
+                            f"skin {self.skin_um:g} um, rounded up to 0.01 um",
+            "drag": f"fix viscous, gamma = mean sphere mass {mass_mean:.4g} pg / damping time "
+                    f"{self.damping_time_us:g} us",
+            "checkpoints": (f"every {every} steps from step {every + 1} (odd steps; the box "
+                            f"changes every {DEFORM_EVERY} steps)" if every else "none"),
+        }
+        reasons["contact_distance"] = ("where the face-face law's repulsive core ends: platelet "
+                                       "contacts are counted within it")
+        return AssemblyPlan(timestep_us=dt, timestep=dt_record, ghost_cutoff_um=ghost,
+                            pair_cutoff_um=self.max_cutoff_um, body_extent_um=extent,
+                            contact_distance_um=contact_distance(self.law, r_min),
+                            viscous_gamma_pg_per_us=mass_mean / self.damping_time_us,
+                            record_every=record, thermo_every=self.thermo_every or _even(n / 10),
+                            dump_every=dump, checkpoint_every=every, checkpoint_first=every + 1,
+                            reasons=reasons)
+
+    @property
+    def table_r_min(self) -> float:
+        if self.table_r_min_um is not None:
+            return self.table_r_min_um
+        return 0.5 * self.start.summary["thickness_um"]
+
+    # ---------------------------------------------------------------- contract
+    def case_tags(self) -> list[str]:
+        """One case: the run itself."""
+        return [self.kind]
+
+    def check(self) -> dict:
+        """Every check that can be made before LAMMPS starts; returns what it measured."""
+        if self.boundary not in self.boundaries:
+            raise ParameterError("source", str(self.source),
+                                 f"a start state with boundary {' or '.join(self.boundaries)} "
+                                 f"for {self.kind} (this one is {self.boundary})")
+        self.check_parameters()
+        tables = check_pair_tables(self.laws, self.tangential_laws, self.backend.backend,
+                                   self.table_r_min, self.table_points, None)
+        return {"tables": tables, "plan": self.plan.to_dict(), "start": self.start.summary,
+                "tangential_backend": self.backend.to_dict()}
+
+    def check_parameters(self) -> None:
+        """Protocol-specific checks (subclasses)."""
+
+    def to_dict(self) -> dict:
+        """Every input, JSON-ready (the statepoint), with the resolved plan."""
+        return {**super().to_dict(), "source": self.start.reference, **self.laws_dict(),
+                "plan": self.plan.to_dict()}
+
+    def resolved(self) -> dict:
+        """The tangential backend this machine uses, and why (not part of the id)."""
+        return {"backend": self.backend.to_dict()}
+
+    # ---------------------------------------------------------------- deck
+    @property
+    def title(self) -> str:
+        return self.kind
+
+    def record(self) -> list[tuple[str, str]]:
+        """The record columns (subclasses add theirs)."""
+        return list(SAMPLE_RECORD)
+
+    @property
+    def walls(self) -> str:
+        """Wall block: none (periodic), z (floor and lid) or all (an oedometer cell)."""
+        return {"periodic": "none", "z-walls": "z", "walls": "all"}[self.boundary]
+
+    def deck_values(self) -> dict:
+        """Template values of this protocol (subclasses add theirs)."""
+        return {}
+
+    def common_values(self, deck_dir: Path) -> dict:
+        """Template values every assembly deck needs; writes the tables."""
+        plan, summary = self.plan, self.start.summary
+        (deck_dir / "tables").mkdir(parents=True, exist_ok=True)
+        values = {
+            **pair_values(self.laws, self.tangential_laws, self.backend.backend, deck_dir / "tables",
+                          self.table_r_min, self.table_points,
+                          plugin_file=plugin_file(self.backend, deck_dir)),
+            **record_values(self.record()),
+            "kind": self.kind, "title": self.title, "boundary": LAMMPS_BOUNDARY[self.boundary],
+            "prepare": self.prepare, "skin_um": self.skin_um,
+            "body_extent_um": round(plan.body_extent_um, 6), "pair_cutoff_um": plan.pair_cutoff_um,
+            "ghost_cutoff_um": plan.ghost_cutoff_um, "body_force": self.body_force,
+            "walls": self.walls, "wall_cutoff_um": 0.5 * summary["thickness_um"],
+            "drag": self.drag, "viscous_gamma": plan.viscous_gamma_pg_per_us,
+            "damping_time_us": self.damping_time_us, "solid_volume_um3": summary["solid_volume_um3"],
+            "volume": "box", "sphere_radius_um": 0.5 * summary["thickness_um"],
+            "thermo_every": plan.thermo_every, "record_every": plan.record_every,
+            "dump_every": plan.dump_every, "checkpoint": "on" if plan.checkpoint_every else "off",
+            "checkpoint_every": plan.checkpoint_every, "checkpoint_first": plan.checkpoint_first,
+            "deform_every": DEFORM_EVERY, "timestep_us": plan.timestep_us, "load": self.load,
+            "halt": "none", "n_steps": self.n_steps, "finish": self.finish, "seed": self.seed,
+        }
+        values.update(self.deck_values())
+        return values
+
+    def write_deck(self, deck_dir: Path) -> list[Path]:
+        """Write the standalone deck: start data, tables, ``assembly.json``, the deck (and its
+        resume deck when checkpoints are on)."""
+        deck_dir = Path(deck_dir)
+        (deck_dir / "data").mkdir(parents=True, exist_ok=True)
+        start = self.start
+        if start.assembly is not None:
+            start.assembly.write(deck_dir / "data" / "start.data")
+        else:
+            shutil.copyfile(start.data_file, deck_dir / "data" / "start.data")
+        write_text(deck_dir / "assembly.json", json.dumps(start.summary, indent=1) + "\n")
+        values = self.common_values(deck_dir)
+        paths = []
+        for resume in ((False, True) if self.plan.checkpoint_every else (False,)):
+            name = f"in.{self.kind}{'.resume' if resume else ''}.lmp"
+            path = deck_dir / name
+            mode = "restart" if resume else "data"
+            note = (f"\n# Resumes from the newest checkpoint in ${{out}} (or -var ckpt FILE) and "
+                    f"stops at step {self.n_steps}, as the deck in.{self.kind}.lmp does."
+                    if resume else "")
+            path.write_text(render("assembly/run.lmp", {
+                **values, "deck_name": name, "start": mode, "resume_note": note,
+                "dump": "none" if not self.plan.dump_every else mode,
+                "run_options": self.resume_run_options if resume else ""}))
+            paths.append(path)
+        return paths
+
+    # ---------------------------------------------------------------- run
+    watch = ("phi", "p")
+    resumable = True
+
+    def case_deck(self, deck_dir: Path, tag: str) -> Path:
+        return Path(deck_dir) / f"in.{self.kind}.lmp"
+
+    def resume_deck(self, deck_dir: Path, tag: str) -> Path | None:
+        return Path(deck_dir) / f"in.{self.kind}.resume.lmp"
+
+    def case_output(self, raw_dir: Path, tag: str) -> Path:
+        """An assembly run writes straight into ``raw/``."""
+        return Path(raw_dir)
+
+    def case_finished(self, output_dir: Path) -> bool:
+        """``final.data`` written and the newest log closed by LAMMPS (a run killed after
+        LAMMPS ended, before the status said so)."""
+        if not (Path(output_dir) / "final.data").exists():
+            return False
+        logs = sorted(Path(output_dir).glob("log*.lammps"), key=lambda p: p.stat().st_mtime)
+        return bool(logs) and "Total wall time" in read_tail(logs[-1])
+
+    def reporters(self, tag: str, run_dir: Path) -> list:
+        return [CheckpointPruner(Path(run_dir) / "raw")]
+
+    def describe(self, watched: dict) -> str:
+        return f"solids fraction {watched['phi']:.4f}  p = {watched['p']:.4g} kPa"
+
+    def blowup(self) -> tuple[str, str]:
+        return ("the sample stress or solids fraction",
+                "lower timestep_us (or let clayflow choose it), the strain rate or the body force")
+
+
+def contact_distance(law: SphereLaw, r_min_um: float) -> float:
+    """Where a law's repulsive core ends (um): its contact spring's distance, or the first r
+    beyond ``r_min_um`` where the force is no longer repulsive (the cutoff if it always is)."""
+    try:
+        return float(contact_spring(law)[1])
+    except LawError:
+        r = np.linspace(r_min_um, law.cutoff_um, 4001)
+        beyond = np.flatnonzero(np.asarray(law.force(r)) <= 0.0)
+        return float(r[beyond[0]]) if beyond.size else float(law.cutoff_um)
+
+
+def _even(x: float) -> int:
+    """The nearest even integer >= 2."""
+    return max(2, 2 * int(round(x / 2.0)))
+
+
+def _run_source(path: Path) -> StartState:
+    """The final state of a completed assembly run folder."""
+    folder = RunFolder(path)
+    statepoint = folder.statepoint  # RunFolderError when it is not a run folder
+    kind = statepoint.get("inputs", {}).get("protocol", "?")
+    if not str(kind).startswith("assembly"):
+        raise RunFolderError(f"{path} holds a {kind} run, not an assembly run")
+    final = folder.raw / "final.data"
+    summary_file = folder.deck / "assembly.json"
+    if folder.status.get("state") != "complete" or not final.is_file() or not summary_file.is_file():
+        raise RunFolderError(f"{path} is not a completed assembly run (no raw/final.data): "
+                             "finish it first (rerun its command to resume)")
+    summary = json.loads(summary_file.read_text())
+    state = read_data_state(final)
+    lo, hi = state["box_lo"], state["box_hi"]
+    top = float(state["xyz"][:, 2].max()) if not summary["periodic"][2] else hi[2]
+    # rigid/small picks each body's owner afresh from the lab-frame positions: its extent
+    # moves a little as platelets turn
+    summary = {**summary, "box_um": [h - low for low, h in zip(lo, hi)],
+               "max_body_extent_um": owner_extent(state["xyz"], state["mol"])}
+    reference = {"run_folder": str(path.resolve()), "statepoint_id": statepoint.get("id"),
+                 "kind": kind, "final_data_sha256": file_sha256(final)}
+    return StartState(summary=summary, box_lo=lo, box_hi=hi, top_z_um=top, reference=reference,
+                      data_file=final)

@@ -1,0 +1,58 @@
+"""The columns an assembly deck records (``raw/record.dat``), defined once for decks and analysis.
+
+Every assembly deck writes the sample columns; walls, stress targets, shear and the free
+dynamics add theirs. Names carry their unit; stresses are in kPa (= nN/um^2, the pressure unit
+of ``units micro``) over the sample volume, compressive positive (LAMMPS's pressure tensor,
+``pxx`` ... ``pyz``), from the virial with rigid bodies. The variables are defined in
+``templates/assembly/blocks/measure.lmp`` and the wall and load blocks.
+"""
+
+from __future__ import annotations
+
+#: (column name, LAMMPS immediate expression) in file order
+SAMPLE_RECORD = [
+    ("step", "$(step)"),
+    ("time_us", "$(time:%.10g)"),
+    ("sample_volume_um3", "$(v_vsample:%.12g)"),
+    ("solids_fraction", "$(v_phi:%.10g)"),
+    ("void_ratio", "$(v_void:%.10g)"),
+    ("pressure_kPa", "$(v_p:%.10g)"),
+    ("pxx_kPa", "$(v_pxx:%.10g)"),
+    ("pyy_kPa", "$(v_pyy:%.10g)"),
+    ("pzz_kPa", "$(v_pzz:%.10g)"),
+    ("pxy_kPa", "$(v_pxy:%.10g)"),
+    ("pxz_kPa", "$(v_pxz:%.10g)"),
+    ("pyz_kPa", "$(v_pyz:%.10g)"),
+    ("pair_only_pressure_kPa", "$(v_ppair:%.10g)"),
+    ("ke_trans_fJ", "$(c_ket:%.8g)"),
+    ("ke_rot_fJ", "$(c_ker:%.8g)"),
+    ("pe_fJ", "$(pe:%.10g)"),
+    ("lx_um", "$(lx:%.12g)"),
+    ("ly_um", "$(ly:%.12g)"),
+    ("lz_um", "$(lz:%.12g)"),
+]
+#: floor and lid (walls at the box's z faces): force of the wall on the spheres, and stress
+WALL_RECORD = [
+    ("floor_force_nN", "$(v_ffloor:%.10g)"),
+    ("lid_force_nN", "$(v_flid:%.10g)"),
+    ("floor_stress_kPa", "$(v_floorstress:%.10g)"),
+    ("lid_stress_kPa", "$(v_lidstress:%.10g)"),
+]
+#: x and y walls of an oedometer cell (boundary ``walls``)
+LATERAL_WALL_RECORD = [
+    ("x_wall_stress_kPa", "$(v_xwallstress:%.10g)"),
+    ("y_wall_stress_kPa", "$(v_ywallstress:%.10g)"),
+]
+SETTLE_RECORD = [("top_sphere_z_um", "$(c_zmax:%.12g)")]
+TARGET_RECORD = [("target_stress_kPa", "$(v_ptarget:%.10g)")]
+SAMPLE_SHEAR_RECORD = [
+    ("shear_strain", "$(xz/lz:%.10g)"),
+    ("shear_stress_kPa", "$(-v_pxz:%.10g)"),
+]
+#: free dynamics: total momentum (pg um/us) and energy (fJ), at full precision
+MOMENTUM_RECORD = [
+    ("px_pg_um_per_us", "$(vcm(all,x)*mass(all):%.17g)"),
+    ("py_pg_um_per_us", "$(vcm(all,y)*mass(all):%.17g)"),
+    ("pz_pg_um_per_us", "$(vcm(all,z)*mass(all):%.17g)"),
+    ("total_energy_fJ", "$(pe+c_ket+c_ker:%.17g)"),
+]

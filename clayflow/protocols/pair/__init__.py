@@ -1,0 +1,1 @@
+"""Two-platelet protocols: approach (static scans and dynamic drives), shear, two spheres."""
