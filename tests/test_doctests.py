@@ -9,7 +9,8 @@ import pytest
 import clayflow
 
 MODULES = sorted(m.name for m in pkgutil.walk_packages(clayflow.__path__, "clayflow.")
-                 if not m.name.startswith(("clayflow.templates", "clayflow.potentials")))
+                 if not m.name.startswith(("clayflow.templates", "clayflow.potentials"))
+                 and not m.name.endswith("__main__"))
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -10,7 +10,7 @@ import pytest
 from clayflow.analysis import read_forces_dat
 from clayflow.analysis import fit_envelope, shear_metrics
 from clayflow.campaigns.calibrate import calibrate_friction
-from clayflow.errors import CalibrationError, ParameterError
+from clayflow.errors import RunFolderError, CalibrationError, ParameterError
 from clayflow.geometry import PlateletSpec
 from clayflow.laws import TangentialLaw
 from clayflow.protocols.pair.shear import ShearProtocol
@@ -90,10 +90,14 @@ def test_calibration_of_friction_and_strength_converges_on_a_cheap_case(tmp_path
     assert saved["offset_nN"] == pytest.approx(result.offset_nN)
     run = json.loads((Path(result.iterates[-1]["run_dir"]) / "statepoint.json").read_text())
     assert run["resolved"]["backend"]["backend"] == "plugin"
-    # a strength below the one at F_s0 = 0: unreachable (the same runs, reused from disk)
-    with pytest.raises(CalibrationError, match="below what F_s0 >= 0 can give"):
+    # another target in the same folder is refused; with overwrite it reruns there
+    with pytest.raises(RunFolderError, match="other inputs"):
         calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4), tolerance=0.005,
                            target_strength_nN=0.5)
+    # a strength below the one at F_s0 = 0: unreachable
+    with pytest.raises(CalibrationError, match="below what F_s0 >= 0 can give"):
+        calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4), tolerance=0.005,
+                           target_strength_nN=0.5, overwrite=True)
     with pytest.raises(CalibrationError, match="not bracketed"):
         calibrate_friction(cheap(), 5.0, tmp_path / "cal2", bracket=(0.1, 0.2), max_iterations=1)
     with pytest.raises(ParameterError, match="tangential_backend"):

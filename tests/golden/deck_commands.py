@@ -3,7 +3,8 @@
 Each README/docs command that runs LAMMPS is written here in its deck-only form (``clayflow
 deck ...`` or ``--deck-only``) with the same options, so the decks it would run can be compared
 byte for byte with ``decks.json`` (the manifest written by ``python deck_commands.py``).
-Compiled plugin files (``*.so``) are left out: they are build products of this machine.
+The compiled plugin (``deck/plugin/``: the library and its build record) is left out: it is a
+build product of this machine.
 """
 
 from __future__ import annotations
@@ -65,9 +66,10 @@ def deck_folder(scratch: Path, args: list[str]) -> Path:
 
 
 def manifest(deck: Path) -> dict:
-    """SHA-256 of every file under a deck folder (relative path -> hex), plugins left out."""
+    """SHA-256 of every file under a deck folder (relative path -> hex), deck/plugin/ left out."""
     return {str(p.relative_to(deck)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(deck.rglob("*")) if p.is_file() and p.suffix != ".so"}
+            for p in sorted(deck.rglob("*"))
+            if p.is_file() and p.relative_to(deck).parts[0] != "plugin"}
 
 
 def write_decks(scratch: Path, names=None) -> dict:
