@@ -90,7 +90,7 @@ def run_lmp(deck_file: Path, cwd: Path, nprocs: int = 1, variables: dict | None 
     try:
         stdout, stderr = proc.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired:
-        proc.kill(); proc.communicate()
+        _end_group(proc)
         raise SimulationError(
             f"LAMMPS did not finish within timeout_s = {timeout_s:g} s and was stopped",
             run_dir=cwd, lammps_message="\n".join(_log_errors(log_file)),
@@ -108,7 +108,7 @@ def run_lmp(deck_file: Path, cwd: Path, nprocs: int = 1, variables: dict | None 
 def _lmp_command() -> tuple[str, dict]:
     """The executable to start for ``lmp`` and the environment it runs in."""
     env = dict(os.environ)
-    binary = None
+    binary = _wheel_binary()
     if binary is None:
         return lmp_executable(), env
     mpi_dir = _mpich_lib_dir()
