@@ -24,6 +24,7 @@ from clayflow.errors import ClayflowError, LawError
 from clayflow.laws import (TABLE_KEYWORD, TYPE_PAIRS, SphereLaw, TangentialLaw, contact_spring,
                    table_laws, tabulate, write_table)
 from clayflow.resources import templates_dir
+from clayflow.store import write_text
 
 _VALUE = re.compile(r"\{\{\s*([A-Za-z_][A-Za-z0-9_]*)\s*\}\}")
 _INCLUDE = re.compile(r"^[ \t]*\{\{>\s*([^}\s]+)\s*\}\}[ \t]*$", re.MULTILINE)
@@ -153,18 +154,15 @@ def granular_coeff(ti: int, tj: int, tangential: TangentialLaw, spring) -> str:
 
 def write_case_deck(deck_dir: Path, template: str, tag: str, values: dict) -> Path:
     """Render one case's deck (``template`` with the values and ``tag``) to ``<tag>.lmp``."""
-    path = Path(deck_dir) / f"{tag}.lmp"
-    path.write_text(render(template, {**values, "tag": tag}))
-    return path
+    return write_text(Path(deck_dir) / f"{tag}.lmp", render(template, {**values, "tag": tag}))
 
 
 def write_loop_deck(deck_dir: Path, kind: str, tags: list[str]) -> Path:
     """Write ``in.<kind>.lmp``, which runs every case deck in turn (``clear`` between)."""
     includes = "\n".join(f"include         ${{deck}}/{tag}.lmp\nclear" for tag in tags)
-    path = Path(deck_dir) / f"in.{kind}.lmp"
-    path.write_text(render("loop.lmp", {"kind": kind, "n_cases": len(tags),
-                                        "case_includes": includes}))
-    return path
+    return write_text(Path(deck_dir) / f"in.{kind}.lmp",
+                      render("loop.lmp", {"kind": kind, "n_cases": len(tags),
+                                          "case_includes": includes}))
 
 
 def record_values(record: list[tuple[str, str]]) -> dict:

@@ -1,5 +1,9 @@
 """Helpers shared by the tests."""
 
+import math
+
+import numpy as np
+
 from dataclasses import replace
 
 from clayflow.geometry import PlateletSpec
@@ -33,3 +37,21 @@ def load_deck(deck_file, deck_dir, out_dir, skip_run=True):
             continue
         lmp.command(line)
     return lmp
+
+
+def min_interplatelet_distance(xyz: np.ndarray, mol: np.ndarray, lengths, periodic) -> float:
+    """Smallest centre distance (um) between spheres of different platelets: brute force over
+    platelet pairs and every image within one box length (O(N^2) in platelets: an
+    independent check of the builder's KD-tree)."""
+    lengths = np.asarray(lengths, float)
+    shifts = np.array([(i, j, k) for i in ((-1, 0, 1) if periodic[0] else (0,))
+                       for j in ((-1, 0, 1) if periodic[1] else (0,))
+                       for k in ((-1, 0, 1) if periodic[2] else (0,))], float) * lengths
+    groups = [xyz[mol == m] for m in np.unique(mol)]
+    best = np.inf
+    for a in range(len(groups)):
+        for b in range(a + 1, len(groups)):
+            for s in shifts:
+                d2 = ((groups[a][:, None, :] - (groups[b] + s)[None, :, :]) ** 2).sum(axis=2)
+                best = min(best, float(d2.min()))
+    return math.sqrt(best)

@@ -11,8 +11,8 @@ from clayflow import engine
 from clayflow.analysis.fabric import orientation_tensor, platelet_normals
 from clayflow.errors import ParameterError
 from clayflow.laws import BarrierWellLaw
-from clayflow.scenes.assembly import (DEFAULT_MIN_DISTANCE_UM, AssemblySpec, build_assembly,
-                                      min_interplatelet_distance, sample_normals)
+from clayflow.scenes.assembly import DEFAULT_MIN_DISTANCE_UM, AssemblySpec, build_assembly, sample_normals
+from helpers import min_interplatelet_distance
 from clayflow.scenes.datafile import MDANALYSIS_ATOM_STYLE, wrap
 
 
@@ -20,10 +20,6 @@ def small(**changes):
     base = dict(n_platelets=20, diameter=(0.2, 0.3), solids_fraction=0.04, seed=5)
     base.update(changes)
     return AssemblySpec(**base)
-
-
-def test_default_no_overlap_distance_is_the_default_law_cutoff():
-    assert DEFAULT_MIN_DISTANCE_UM == BarrierWellLaw().cutoff_um
 
 
 @pytest.mark.parametrize("boundary", ["periodic", "z-walls", "walls"])

@@ -33,6 +33,7 @@ import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
 from clayflow.errors import AnalysisError
+from clayflow.scenes.datafile import MDANALYSIS_ATOM_STYLE
 from clayflow.store.runfolder import RunFolder
 from clayflow.analysis.fabric import TYPE_PAIR_CLASSES, box_matrix, classify_contacts, orientation_tensor, platelet_normals
 from clayflow.analysis.logs import read_runs
@@ -40,7 +41,6 @@ from clayflow.analysis.logs import read_runs
 FABRIC_COLUMNS = ["step", "time_us", "contacts_FF", "contacts_EF", "contacts_EE", "n_contacts",
                   "fraction_FF", "fraction_EF", "fraction_EE", "coordination", "free_fraction",
                   "interacting_pairs", "S_z", "Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz", "Q_yz"]
-MDANALYSIS_DATA_STYLE = "id type x y z diameter density resid"
 
 
 # ------------------------------------------------------------------ record
@@ -160,7 +160,7 @@ def data_fabric(data_file: Path, periodic, contact_um: float, cutoff_um: float) 
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        u = mda.Universe(str(data_file), atom_style=MDANALYSIS_DATA_STYLE)
+        u = mda.Universe(str(data_file), atom_style=MDANALYSIS_ATOM_STYLE)
     return frame_fabric(u.atoms.positions, u.dimensions, u.atoms.resids, u.atoms.types,
                         periodic, contact_um, cutoff_um)
 

@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 from clayflow.errors import PluginBuildError
+from clayflow.store import write_text
 
 PAIR_STYLE = "clayflow/table"
 SOURCE_NAME = "pair_clayflow_table.cpp"
@@ -182,6 +183,7 @@ def build_plugin(cache_dir=None, force: bool = False, source=None) -> Path:
     meta = {"lammps": info["version"], "compiler": compiler, "key": key,
             "int_define": info["int_define"], "compile_seconds": round(seconds, 3),
             "command": [*argv[:-3], "-o", str(target), str(source)]}
+    # a temporary name per process: two processes may build the same plugin at once
     meta_tmp = target.with_name(f"{target.stem}.json.{os.getpid()}.tmp")
     meta_tmp.write_text(json.dumps(meta, indent=1) + "\n")
     os.replace(meta_tmp, target.with_suffix(".json"))
@@ -243,7 +245,7 @@ def install_plugin(deck_dir, plugin: Path) -> str:
     os.replace(tmp, folder / plugin.name)
     shutil.copyfile(plugin_source(), folder / SOURCE_NAME)
     record = build_record(plugin)
-    (folder / "build.sh").write_text(_BUILD_SH.format(
+    write_text(folder / "build.sh", _BUILD_SH.format(
         define=record.get("int_define", "LAMMPS_SMALLBIG"), source=SOURCE_NAME))
-    (folder / "build.json").write_text(json.dumps(record, indent=1) + "\n")
+    write_text(folder / "build.json", json.dumps(record, indent=1) + "\n")
     return plugin.name

@@ -15,7 +15,6 @@ import math
 
 import numpy as np
 
-from clayflow.geometry.platelet import Platelet
 
 
 def first_shell(spacing_um: float, rotation_deg: float = 0.0) -> np.ndarray:
@@ -39,12 +38,6 @@ def first_shell(spacing_um: float, rotation_deg: float = 0.0) -> np.ndarray:
 def structure_factor(uv_um: np.ndarray, q: np.ndarray) -> np.ndarray:
     """S(q) = mean over spheres of exp(i q . r) for each wave vector q (rows of ``q``)."""
     return np.exp(1j * (uv_um @ np.atleast_2d(q).T)).mean(axis=0)
-
-
-def lattice_order(platelet: Platelet) -> float:
-    """max |S(G)| over the first shell of the platelet's own lattice: 1 regular, ~0 none."""
-    g = first_shell(platelet.spec.spacing_um, platelet.spec.rotation_deg)
-    return float(np.abs(structure_factor(platelet.uv, g)).max())
 
 
 def registry_coupling(big_uv_um: np.ndarray, small_uv_um: np.ndarray, spacing_um: float,

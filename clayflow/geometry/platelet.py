@@ -202,7 +202,7 @@ def _layout(spec: PlateletSpec):
     is_edge = depth < rim_band
     offsets = jitter_offsets(sites.shape[0], spec.jitter * spec.spacing_um, spec.seed)
     if spec.arrangement == "poisson-disk":
-        offsets = _along_rim(sites, offsets, circumradius)
+        offsets = _along_rim(sites, offsets)
     uv = sites + offsets
     if spec.arrangement == "poisson-disk":
         sites = sites.copy()
@@ -218,7 +218,7 @@ def _layout(spec: PlateletSpec):
     return _frozen(uv), _frozen(sites), _frozen(is_edge)
 
 
-def _along_rim(sites: np.ndarray, offsets: np.ndarray, circumradius: float) -> np.ndarray:
+def _along_rim(sites: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """Offsets projected on the direction of the hexagon edge nearest to each site."""
     angles = np.deg2rad(30.0 + 60.0 * np.arange(6))
     normals = np.stack([np.cos(angles), np.sin(angles)], axis=1)

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from clayflow.errors import LawError, ParameterError
+from clayflow.store import write_lines
 from clayflow.laws.normal import SphereLaw
 
 TABLE_KEYWORD = "CLAYFLOW"
@@ -59,11 +60,7 @@ def write_table(table: Table, path, header: str = "") -> Path:
               f"N {table.n_points} R {table.r_min_um:.12g} {table.cutoff_um:.12g}", ""]
     for i, (r, e, f) in enumerate(zip(table.r_um, table.energy_fJ, table.force_nN), start=1):
         lines.append(f"{i} {r:.12g} {e:.12e} {f:.12e}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text("\n".join(lines) + "\n")
-    tmp.replace(path)
-    return path
+    return write_lines(path, lines)
 
 
 def read_table(path, keyword: str = TABLE_KEYWORD) -> Table:

@@ -40,7 +40,8 @@ import numpy as np
 
 from clayflow.errors import ParameterError, require_positive
 from clayflow.geometry import EDGE_TYPE, FACE_TYPE, PlateletSpec, build_platelet
-from clayflow.scenes.datafile import write_box_atoms
+from clayflow.laws import BarrierWellLaw
+from clayflow.scenes.datafile import sphere_volume_um3, write_box_atoms
 
 DISTRIBUTIONS = {"fixed": 1, "uniform": 2, "lognormal": 4}  # name -> numbers it takes
 FABRICS = ("random", "aligned")
@@ -51,8 +52,8 @@ BOUNDARIES = {"periodic": (True, True, True), "z-walls": (True, True, False),
 #: lattice's sphere count, and builds without a second RSA inside every platelet
 ASSEMBLY_JITTER = 0.8
 #: the default no-overlap distance between sphere centres of different platelets (um): the
-#: cutoff of the default law, ``clayflow.laws.BarrierWellLaw().cutoff_um`` (tested)
-DEFAULT_MIN_DISTANCE_UM = 0.064
+#: cutoff of the default law
+DEFAULT_MIN_DISTANCE_UM = BarrierWellLaw().cutoff_um
 
 
 def default_platelet() -> PlateletSpec:
@@ -365,7 +366,7 @@ def build_assembly(spec: AssemblySpec) -> Assembly:
     mol = np.repeat(np.arange(1, len(platelets) + 1), counts)
     types = np.concatenate([np.where(p.is_edge, EDGE_TYPE, FACE_TYPE) for p in platelets])
     masses = np.array([p.spec.mass_pg for p in platelets])
-    sphere_volume = math.pi * spec.platelet.thickness_um ** 3 / 6.0
+    sphere_volume = sphere_volume_um3(spec.platelet.thickness_um)
     return Assembly(spec=spec, box_um=lengths, xyz=np.vstack(placed), types=types, mol=mol,
                     density=np.repeat(masses / counts / sphere_volume, counts), centres=centres,
                     normals=np.array(normals), platelet_diameters=diameters,
@@ -399,20 +400,3 @@ def owner_extent(xyz_unwrapped: np.ndarray, mol: np.ndarray) -> float:
         owner = p[np.argmin(((p - centre) ** 2).sum(axis=1))]
         best = max(best, float(np.sqrt(((p - owner) ** 2).sum(axis=1).max())))
     return best
-
-
-def min_interplatelet_distance(xyz: np.ndarray, mol: np.ndarray, lengths, periodic) -> float:
-    """Smallest centre distance (um) between spheres of different platelets: brute force over
-    platelet pairs and every image within one box length (for tests; O(N^2) in platelets)."""
-    lengths = np.asarray(lengths, float)
-    shifts = np.array([(i, j, k) for i in ((-1, 0, 1) if periodic[0] else (0,))
-                       for j in ((-1, 0, 1) if periodic[1] else (0,))
-                       for k in ((-1, 0, 1) if periodic[2] else (0,))], float) * lengths
-    groups = [xyz[mol == m] for m in np.unique(mol)]
-    best = np.inf
-    for a in range(len(groups)):
-        for b in range(a + 1, len(groups)):
-            for s in shifts:
-                d2 = ((groups[a][:, None, :] - (groups[b] + s)[None, :, :]) ** 2).sum(axis=2)
-                best = min(best, float(d2.min()))
-    return math.sqrt(best)

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from clayflow.geometry import EDGE_TYPE, FACE_TYPE, Platelet
+from clayflow.store import open_atomic
 
 DATA_ATOM_STYLE = "hybrid sphere molecular"
 #: the atom_style string MDAnalysis needs to read these data files correctly
@@ -25,9 +26,14 @@ MDANALYSIS_ATOM_STYLE = "id type x y z diameter density resid"
 BOX_PADDING_UM = 0.1
 
 
+def sphere_volume_um3(diameter_um: float) -> float:
+    """Volume of one sphere (um^3)."""
+    return math.pi * diameter_um ** 3 / 6.0
+
+
 def sphere_density(platelet: Platelet) -> float:
     """Density (pg/um^3) that gives each sphere its share of the platelet mass."""
-    return platelet.sphere_mass_pg / (math.pi * platelet.spec.thickness_um ** 3 / 6.0)
+    return platelet.sphere_mass_pg / sphere_volume_um3(platelet.spec.thickness_um)
 
 
 def write_single_platelet(platelet: Platelet, path) -> Path:
@@ -43,12 +49,9 @@ def write_atoms(path, xyz, types, mol, diam, dens, title: str) -> Path:
     pad = float(diam.max()) + BOX_PADDING_UM
     lo = xyz.min(axis=0) - pad
     hi = xyz.max(axis=0) + pad
-    lines = _header(title, xyz.shape[0], lo, hi)
-    for i in range(xyz.shape[0]):
-        x, y, z = xyz[i]
-        lines.append(f"{i + 1} {types[i]} {x:.15g} {y:.15g} {z:.15g} {diam[i]:.12g} "
-                     f"{dens[i]:.12g} {mol[i]}")
-    return _write(path, lines)
+    body = np.column_stack([np.arange(1, xyz.shape[0] + 1), types, xyz, diam, dens, mol])
+    return _write(path, _header(title, xyz.shape[0], lo, hi), body,
+                  "%d %d %.15g %.15g %.15g %.12g %.12g %d")
 
 
 def write_box_atoms(path, xyz, types, mol, diam, dens, lo, hi, periodic, title: str) -> Path:
@@ -63,15 +66,7 @@ def write_box_atoms(path, xyz, types, mol, diam, dens, lo, hi, periodic, title: 
     lines[-2:-2] = ["Masses", ""] + [f"{t} 1.0" for t in sorted({FACE_TYPE, EDGE_TYPE})] + [""]
     body = np.column_stack([np.arange(1, wrapped.shape[0] + 1), types, wrapped, diam, dens, mol,
                             image])
-    text = "\n".join(lines) + "\n"
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with tmp.open("w") as handle:
-        handle.write(text)
-        np.savetxt(handle, body, fmt="%d %d %.15g %.15g %.15g %.12g %.12g %d %d %d %d")
-    tmp.replace(path)
-    return path
+    return _write(path, lines, body, "%d %d %.15g %.15g %.15g %.12g %.12g %d %d %d %d")
 
 
 def wrap(xyz: np.ndarray, lo: np.ndarray, lengths: np.ndarray, periodic) -> tuple[np.ndarray, np.ndarray]:
@@ -89,13 +84,13 @@ def _header(title: str, n_atoms: int, lo, hi, fmt: str = "%.12g") -> list[str]:
     return lines + ["", f"Atoms # {DATA_ATOM_STYLE}", ""]
 
 
-def _write(path, lines: list[str]) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text("\n".join(lines) + "\n")
-    tmp.replace(path)
-    return path
+def _write(path, header: list[str], body: np.ndarray, fmt: str) -> Path:
+    """The header lines, then one row of ``body`` per atom, written atomically."""
+    with open_atomic(path) as handle:
+        handle.write("\n".join(header) + "\n")
+        np.savetxt(handle, body, fmt=fmt)
+    return Path(path)
+
 
 
 def read_data_state(path: Path) -> dict:

@@ -153,13 +153,9 @@ class PairScene:
                 "small_spheres": self.small.n_spheres}
 
 
-def _within(points: np.ndarray, others: np.ndarray, reach: float, block: int = 2048) -> np.ndarray:
-    """Mask of ``points`` within ``reach`` of any of ``others`` (blocked to bound memory)."""
-    out = np.zeros(points.shape[0], bool)
-    lo, hi = others.min(axis=0) - reach, others.max(axis=0) + reach
-    candidates = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
-    for start in range(0, candidates.size, block):
-        idx = candidates[start:start + block]
-        d2 = ((points[idx, None, :] - others[None, :, :]) ** 2).sum(axis=-1)
-        out[idx] = d2.min(axis=1) <= reach * reach
-    return out
+def _within(points: np.ndarray, others: np.ndarray, reach: float) -> np.ndarray:
+    """Mask of ``points`` within ``reach`` (um) of any of ``others`` (a KD-tree of ``others``)."""
+    from scipy.spatial import cKDTree
+
+    distance, _ = cKDTree(others).query(points, k=1, distance_upper_bound=reach * (1 + 1e-9))
+    return distance <= reach

@@ -121,7 +121,7 @@ def _repeatability_map(base, out_dir, arrangements=(("jitter", 0.0), ("jitter", 
                 for a, j in arrangements for s in spacings_um for w in widths]
     rows = []
     for setting in settings:
-        point, _ = measure_setting(base, setting, out_dir / "runs" / setting_label(setting), say)
+        point, _ = measure_setting(base, setting, out_dir / "runs" / setting_label(setting))
         rows.append({**setting, "spread_attraction": point.spread_attraction,
                      "spread_zero_force_um": point.spread_zero_force_um, "wall_s": point.wall_s,
                      "methods": point.methods, "failed": point.failed})

@@ -74,14 +74,14 @@ def run_sweep(base, settings: list[Setting], out_dir, reference: Setting | None 
     """
     out_dir = Path(out_dir)
     say = progress or (lambda text: None)
-    ref_point, ref_curves = measure_setting(base, reference or {}, out_dir / "reference", say)
+    ref_point, ref_curves = measure_setting(base, reference or {}, out_dir / "reference")
     if ref_point.failed:
         raise SimulationError(f"the reference setting failed: {ref_point.failed}",
                               fix="choose a reference setting that runs")
     _errors(ref_point, ref_curves, ref_curves, target)
     points = []
     for setting in settings:
-        point, curves = measure_setting(base, setting, out_dir / setting_label(setting), say)
+        point, curves = measure_setting(base, setting, out_dir / setting_label(setting))
         if not point.failed:
             _errors(point, curves, ref_curves, target)
         points.append(point)
@@ -90,7 +90,7 @@ def run_sweep(base, settings: list[Setting], out_dir, reference: Setting | None 
     return ref_point, points
 
 
-def measure_setting(base, setting: Setting, run_dir: Path, say) -> tuple[SweepPoint, dict]:
+def measure_setting(base, setting: Setting, run_dir: Path) -> tuple[SweepPoint, dict]:
     """Run one setting; its point (cost, spreads, flags; errors not yet) and its curves."""
     from clayflow.errors import ClayflowError
 

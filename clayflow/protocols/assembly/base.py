@@ -339,7 +339,7 @@ class AssemblyProtocol(PairLaws, TangentialPairs, ProtocolBase):
             note = (f"\n# Resumes from the newest checkpoint in ${{out}} (or -var ckpt FILE) and "
                     f"stops at step {self.n_steps}, as the deck in.{self.kind}.lmp does."
                     if resume else "")
-            path.write_text(render("assembly/run.lmp", {
+            write_text(path, render("assembly/run.lmp", {
                 **values, "deck_name": name, "start": mode, "resume_note": note,
                 "dump": "none" if not self.plan.dump_every else mode,
                 "run_options": self.resume_run_options if resume else ""}))
