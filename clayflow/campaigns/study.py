@@ -42,10 +42,13 @@ from clayflow.analysis import ApproachAnalysis
 from clayflow.campaigns.calibrate import calibrate_friction
 from clayflow.geometry import PlateletSpec
 from clayflow.laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TangentialLaw
+from clayflow.laws.tangential import PAPER_MU_S
 from clayflow.present.figures import approach_figure, envelope_figure, shear_curves_figure
 from clayflow.protocols.pair.approach import ApproachProtocol
 from clayflow.protocols.pair.shear import ShearProtocol
-from clayflow.present.report import approach_report_lines, shear_report_lines, write_report
+from clayflow.present.report import (approach_report_lines, friction_study_text,
+                                     methods_report_lines, shear_report_lines, study_report_lines,
+                                     write_report)
 from clayflow.store import write_json
 from clayflow.campaigns.folder import campaign_folder
 from clayflow.protocols.backend import plugin_unavailable
@@ -184,7 +187,7 @@ def _reproduce(out_dir: Path, base, shear, arrangements, with_shear, with_approa
             tasks[f"shear/spring-{b}"] = (_run_job, replace(
                 shear, tangential=TangentialLaw("spring", SPRING_KT), tangential_backend=b))
             tasks[f"shear/calibrate-mu-{b}"] = (_calibrate_job, replace(
-                shear, tangential=TangentialLaw("coulomb", COULOMB_KT, 0.2), tangential_backend=b))
+                shear, tangential=TangentialLaw("coulomb", COULOMB_KT, PAPER_MU_S), tangential_backend=b))
     for job, protocol in tasks.values():
         if job is _run_job:
             protocol.check()  # everything validated before anything starts
@@ -206,13 +209,9 @@ def _reproduce(out_dir: Path, base, shear, arrangements, with_shear, with_approa
     if with_methods:
         summary["methods"] = _methods_part(out_dir, results["methods/tradeoff"],
                                            results["methods/stability"])
-    lines = [f"# clayflow reproduce ({summary['wall_time_s']:.0f} s, {jobs} worker processes, "
-             f"{summary['settings']} settings)", ""]
-    for part in ("approach", "shear", "methods"):
-        if part in summary:
-            lines += ["#" + line if line.startswith("# ") else line
-                      for line in summary[part].pop("report_lines")] + [""]
-    write_report(out_dir / "report.md", lines)
+    parts = {part: summary[part].pop("report_lines")
+             for part in ("approach", "shear", "methods") if part in summary}
+    write_report(out_dir / "report.md", study_report_lines(summary, jobs, parts))
     write_json(out_dir / "summary.json", summary)
     return summary
 
@@ -256,12 +255,8 @@ def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol, backends) ->
                envelope_figure({f"mu_s = {c.mu_s:.3f}, {b}": calibrated[b]
                                 for b, c in calibrations.items()}, out_dir / "figures" / "fig8c.png")]
     ratios = {b: c.mu_p / c.mu_s for b, c in calibrations.items()}
-    text = "\n".join(["Calibration for mu_p = 0.2 (paper: mu_s = 0.18, mu_p/mu_s = 0.20/0.18 = 1.111):"]
-                     + [f"- {b}: mu_s = {c.mu_s:.4f} gives mu_p = {c.mu_p:.4f} +- {c.mu_p_std_error:.4f}; "
-                        f"mu_p/mu_s = {ratios[b]:.3f}. Iterates: "
-                        + "; ".join(f"mu_s {it['mu_s']:.4f} -> mu_p {it['mu_p']:.4f}" for it in c.iterates)
-                        for b, c in calibrations.items()]
-                     + [""] + side_by_side_lines(cases, calibrations, backends))
+    text = friction_study_text(calibrations, ratios, cases, backends, equal_mu_s(calibrations),
+                               TARGET_MU_P, PAPER_MU_S, SPRING_KT)
     lines = shear_report_lines(out_dir, shear.to_dict(), cases, figures, extra=text)
     return {"envelopes": {name: a.envelope for name, a in cases.items()},
             "envelopes_steady": {name: a.envelope_steady for name, a in cases.items()},
@@ -272,32 +267,13 @@ def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol, backends) ->
 
 
 def _methods_part(out_dir: Path, tradeoff: dict, stability: dict) -> dict:
-    """Report lines of the compact tradeoff chart and the stability map."""
-    from clayflow.present.report import figure_links
-
-    best = tradeoff["cheapest_within_tolerance"]
-    ref = tradeoff["reference"]
-    lines = ["# Methods: speed against accuracy, where methods fail", "",
-             f"Tradeoff (default scene, jitter 0.8, 30 deg; reference `{ref['label']}`, "
-             f"{ref['wall_s']:.2f} s): Pareto front "
-             f"{', '.join(f'`{x}`' for x in tradeoff['pareto_front'])}; "
-             + (f"cheapest within {tradeoff['tolerance']:g}: `{best['label']}` ({best['wall_s']:.2f} s, "
-                f"error {best['curve_error']:.3g})." if best else "no setting within the tolerance."),
-             "", "| setting | wall (s) | error | flags |", "|---|---|---|---|"]
-    lines += [f"| `{p['label']}` | {p['wall_s']:.2f} | {p['curve_error']:.3g} | "
-              f"{p['flags'] or p['failed'] or '-'} |" for p in tradeoff["points"]]
-    lines += ["", "Stability (small scenes): load-controlled approaches fail at these fractions of the "
-              "predicted critical timestep:", "",
-              "| contact stiffness (nN/um) | predicted critical dt (us) | largest stable | "
-              "smallest failing |", "|---|---|---|---|"]
-    lines += [f"| {k} | {m['predicted_critical_us']:.3g} | {m['largest_stable']:.3g} | "
-              f"{m['smallest_failing']:.3g} |" for k, m in stability["timestep"].items()]
+    """The compact tradeoff chart and the stability map, with their report lines."""
     figures = [out_dir / "methods" / "tradeoff" / "tradeoff.png",
                out_dir / "methods" / "stability" / "timestep_map.png",
                out_dir / "methods" / "stability" / "drive_map.png"]
-    lines += [""] + figure_links(out_dir, figures)
     return {"tradeoff": {k: v for k, v in tradeoff.items() if k != "points"},
-            "stability": stability, "report_lines": lines}
+            "stability": stability,
+            "report_lines": methods_report_lines(out_dir, tradeoff, stability, figures)}
 
 
 def equal_mu_s(calibrations: dict) -> list[dict]:
@@ -309,29 +285,6 @@ def equal_mu_s(calibrations: dict) -> list[dict]:
     common = sorted(set(runs[0]).intersection(*runs[1:]))
     return [{"mu_s": mu, **{f"{b}_{key}": run[mu][key] for b, run in zip(calibrations, runs)
                             for key in ("mu_p", "intercept_nN")}} for mu in common]
-
-
-def side_by_side_lines(cases: dict, calibrations: dict, backends) -> list[str]:
-    """The paper's tangential cases per backend (same scene, same loads), as a table."""
-    head = " | ".join(f"{b}: mu_p | {b}: strength at zero load (nN)" for b in backends)
-    lines = [f"| tangential law | {head} |", "|---" * (1 + 2 * len(backends)) + "|"]
-
-    def cells(names):
-        return " | ".join(f"{cases[n].envelope['mu_p']:.4f} | {cases[n].envelope['intercept_nN']:.4g}"
-                          for n in names)
-
-    none = cells(["no tangential law (jittered)"] * len(backends))
-    lines.append(f"| none (pair_style table on both) | {none} |")
-    lines.append(f"| spring k_t = {SPRING_KT:g} nN/um, no limit | "
-                 f"{cells([f'spring k_t = {SPRING_KT:g} nN/um, no limit, {b}' for b in backends])} |")
-    lines.append("| Coulomb, each backend's calibrated mu_s | "
-                 + cells([f"Coulomb mu_s = {calibrations[b].mu_s:.3f} (calibrated), {b}" for b in backends])
-                 + " |")
-    for row in equal_mu_s(calibrations):
-        lines.append(f"| Coulomb mu_s = {row['mu_s']:g} (both) | "
-                     + " | ".join(f"{row[f'{b}_mu_p']:.4f} | {row[f'{b}_intercept_nN']:.4g}"
-                                  for b in backends) + " |")
-    return lines
 
 
 def _title(spec) -> str:

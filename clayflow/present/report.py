@@ -217,3 +217,140 @@ def _(analysis: AssemblyAnalysis, run_dir) -> list[str]:
                      f"{costs['ns_per_sphere_step']:.3g} ns per sphere-step")
     return lines + [f"run folder: {run_dir} (curves.csv, fabric.csv, summary.json, figures/, "
                     "report.md)"]
+
+
+def tradeoff_report_lines(out_dir, summary: dict, ref, points, front, cheapest: dict,
+                          figures) -> list[str]:
+    """report.md of a tradeoff chart: every setting's cost and error, the Pareto front, the
+    cheapest setting within each tolerance (``cheapest``: tolerance -> index or None)."""
+    lines = ["# clayflow tradeoff", "", f"Machine: {summary['machine']}.", "",
+             f"Reference (most accurate): `{ref.label}`, {ref.wall_s:.2f} s; in it the driven "
+             f"platelet drifted up to {ref.max_drift_um:.2g} um in-plane and twisted up to "
+             f"{ref.max_twist_deg:.2g} deg. Error = max over cases "
+             "of |F - F_ref| / max |F_ref| outside the contact branch.", "",
+             "| setting | methods | wall (s) | LAMMPS (s) | steps | spheres | pairs | error | "
+             "h0 error (um) | attraction error | spread h0 (um) | drift (um) | twist (deg) | flags |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for i, p in enumerate(points):
+        mark = " (front)" if i in front else ""
+        lines.append(f"| `{p.label}`{mark} | {p.methods} | {p.wall_s:.2f} | {p.lammps_s:.2f} | "
+                     f"{p.steps} | {p.spheres} | {p.sphere_pairs} | {p.curve_error:.3g} | "
+                     f"{p.zero_force_error_um:.2g} | {p.attraction_error:.3g} | "
+                     f"{p.spread_zero_force_um:.2g} | {p.max_drift_um:.2g} | {p.max_twist_deg:.2g} | "
+                     f"{' '.join(p.flags) or p.failed or '-'} |")
+    lines.append("")
+    for within, index in cheapest.items():
+        if index is None:
+            lines.append(f"- No setting is within {within:g} of the reference.")
+            continue
+        c = points[index]
+        lines.append(f"- Cheapest within {within:g}: `{c.label}` ({c.wall_s:.2f} s, error "
+                     f"{c.curve_error:.3g}), {ref.wall_s / c.wall_s:.1f}x cheaper than the reference.")
+    return lines + [""] + figure_links(out_dir, figures)
+
+
+def repeatability_report_lines(out_dir, summary: dict, rotations_deg, rows, figures) -> list[str]:
+    """report.md of a repeatability map: the spread across rotations per setting."""
+    lines = ["# clayflow repeatability map", "", f"Machine: {summary['machine']}.", "",
+             f"Spread across rotations {', '.join(f'{a:g}' for a in rotations_deg)} deg "
+             "(max - min; attraction relative to its mean).", "",
+             "| arrangement | jitter | spacing (um) | law width x | attraction spread | "
+             "zero-force spread (um) | methods | wall (s) |", "|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['arrangement']} | {r['jitter']:g} | {r['spacing_um']:g} | {r['law_width']:g} | "
+              f"{r['spread_attraction']:.3g} | {r['spread_zero_force_um']:.2g} | {r['methods']} | "
+              f"{r['wall_s']:.1f} |" for r in rows]
+    return lines + [""] + figure_links(out_dir, figures)
+
+
+def stability_report_lines(out_dir, summary: dict, runs, measured: dict, drive_rows, rate_rows,
+                           reference_label: str, figures) -> list[str]:
+    """report.md of a stability map: timestep, drive speed and load ramp rate."""
+    lines = ["# clayflow stability map", "", f"Machine: {summary['machine']}.", "",
+             "## Timestep (load control)", "",
+             "| contact stiffness (nN/um) | predicted critical dt (us) | largest stable x | "
+             "smallest failing x |", "|---|---|---|---|"]
+    lines += [f"| {k:g} | {m['predicted_critical_us']:.3g} | {m['largest_stable']:.3g} | "
+              f"{m['smallest_failing']:.3g} |" for k, m in measured.items()]
+    lines += ["", "| stiffness | dt / predicted | outcome | cause |", "|---|---|---|---|"]
+    lines += [f"| {r.stiffness_nN_per_um:g} | {r.fraction:.3g} | {r.outcome} | {r.cause} |" for r in runs]
+    lines += ["", "## Drive speed (strain control)", "",
+              "Reference: " + reference_label + ". Drift: largest in-plane drift of the driven "
+              "platelet (um).", "",
+              "| scene | velocity factor | curve error | drift (um) | reference drift (um) | flags |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {r['scene']} | {r['velocity_factor']:g} | {r['curve_error']:.3g} | "
+              f"{r['max_drift_um']:.2g} | {r['reference_drift_um']:.2g} | {r['flags'] or '-'} |"
+              for r in drive_rows]
+    lines += ["", "## Load ramp rate (load control)", "",
+              "Lag = |F - load| / load range; the largest lag is the jump over an unstable branch.", "",
+              "| steps factor | steps | median lag | lag at the end | largest lag | flags |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {r['step_factor']:g} | {r['n_steps']} | {r['median_lag']:.3g} | {r['end_lag']:.3g} | "
+              f"{r['max_lag']:.3g} | {r['flags'] or '-'} |" for r in rate_rows]
+    return lines + [""] + figure_links(out_dir, figures)
+
+
+def study_report_lines(summary: dict, jobs: int, parts: dict) -> list[str]:
+    """report.md of ``clayflow reproduce``: its parts (approach, shear, methods) one level down."""
+    lines = [f"# clayflow reproduce ({summary['wall_time_s']:.0f} s, {jobs} worker processes, "
+             f"{summary['settings']} settings)", ""]
+    for part_lines in parts.values():
+        lines += ["#" + line if line.startswith("# ") else line for line in part_lines] + [""]
+    return lines
+
+
+def methods_report_lines(out_dir, tradeoff: dict, stability: dict, figures) -> list[str]:
+    """The study's methods part: the compact tradeoff chart and the stability map."""
+    best = tradeoff["cheapest_within_tolerance"]
+    ref = tradeoff["reference"]
+    lines = ["# Methods: speed against accuracy, where methods fail", "",
+             f"Tradeoff (default scene, jitter 0.8, 30 deg; reference `{ref['label']}`, "
+             f"{ref['wall_s']:.2f} s): Pareto front "
+             f"{', '.join(f'`{x}`' for x in tradeoff['pareto_front'])}; "
+             + (f"cheapest within {tradeoff['tolerance']:g}: `{best['label']}` ({best['wall_s']:.2f} s, "
+                f"error {best['curve_error']:.3g})." if best else "no setting within the tolerance."),
+             "", "| setting | wall (s) | error | flags |", "|---|---|---|---|"]
+    lines += [f"| `{p['label']}` | {p['wall_s']:.2f} | {p['curve_error']:.3g} | "
+              f"{p['flags'] or p['failed'] or '-'} |" for p in tradeoff["points"]]
+    lines += ["", "Stability (small scenes): load-controlled approaches fail at these fractions of the "
+              "predicted critical timestep:", "",
+              "| contact stiffness (nN/um) | predicted critical dt (us) | largest stable | "
+              "smallest failing |", "|---|---|---|---|"]
+    lines += [f"| {k} | {m['predicted_critical_us']:.3g} | {m['largest_stable']:.3g} | "
+              f"{m['smallest_failing']:.3g} |" for k, m in stability["timestep"].items()]
+    return lines + [""] + figure_links(out_dir, figures)
+
+
+def friction_study_text(calibrations: dict, ratios: dict, cases: dict, backends, equal_rows,
+                        target_mu_p: float, paper_mu_s: float, spring_kt: float) -> str:
+    """The study's friction calibration per backend, against the paper's mu_s for mu_p."""
+    return "\n".join([f"Calibration for mu_p = {target_mu_p:g} (paper: mu_s = {paper_mu_s:g}, "
+                      f"mu_p/mu_s = {target_mu_p:g}/{paper_mu_s:g} = {target_mu_p / paper_mu_s:.3f}):"]
+                     + [f"- {b}: mu_s = {c.mu_s:.4f} gives mu_p = {c.mu_p:.4f} +- {c.mu_p_std_error:.4f}; "
+                        f"mu_p/mu_s = {ratios[b]:.3f}. Iterates: "
+                        + "; ".join(f"mu_s {it['mu_s']:.4f} -> mu_p {it['mu_p']:.4f}" for it in c.iterates)
+                        for b, c in calibrations.items()]
+                     + [""] + side_by_side_lines(cases, calibrations, backends, equal_rows, spring_kt))
+
+
+def side_by_side_lines(cases: dict, calibrations: dict, backends, equal_rows, spring_kt) -> list[str]:
+    """The paper's tangential cases per backend (same scene, same loads), as a table."""
+    head = " | ".join(f"{b}: mu_p | {b}: strength at zero load (nN)" for b in backends)
+    lines = [f"| tangential law | {head} |", "|---" * (1 + 2 * len(backends)) + "|"]
+
+    def cells(names):
+        return " | ".join(f"{cases[n].envelope['mu_p']:.4f} | {cases[n].envelope['intercept_nN']:.4g}"
+                          for n in names)
+
+    none = cells(["no tangential law (jittered)"] * len(backends))
+    lines.append(f"| none (pair_style table on both) | {none} |")
+    lines.append(f"| spring k_t = {spring_kt:g} nN/um, no limit | "
+                 f"{cells([f'spring k_t = {spring_kt:g} nN/um, no limit, {b}' for b in backends])} |")
+    lines.append("| Coulomb, each backend's calibrated mu_s | "
+                 + cells([f"Coulomb mu_s = {calibrations[b].mu_s:.3f} (calibrated), {b}" for b in backends])
+                 + " |")
+    for row in equal_rows:
+        lines.append(f"| Coulomb mu_s = {row['mu_s']:g} (both) | "
+                     + " | ".join(f"{row[f'{b}_mu_p']:.4f} | {row[f'{b}_intercept_nN']:.4g}"
+                                  for b in backends) + " |")
+    return lines

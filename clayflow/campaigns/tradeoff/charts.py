@@ -11,7 +11,8 @@ from dataclasses import asdict
 from pathlib import Path
 
 from clayflow.errors import SimulationError
-from clayflow.present.report import figure_links, write_report
+from clayflow.present.report import (repeatability_report_lines, stability_report_lines,
+                                     tradeoff_report_lines, write_report)
 from clayflow.campaigns.folder import campaign_folder
 from clayflow.store import machine, write_csv, write_json
 from clayflow.campaigns.tradeoff.pareto import cheapest_within, pareto_front
@@ -66,31 +67,10 @@ def _tradeoff_chart(base, out_dir, settings=None, reference=None, tolerance: flo
                "cheapest_within_tolerance": points[chosen].to_row() if chosen is not None else None,
                "points": rows}
     write_json(out_dir / "summary.json", summary)
-    lines = ["# clayflow tradeoff", "", f"Machine: {summary['machine']}.", "",
-             f"Reference (most accurate): `{ref.label}`, {ref.wall_s:.2f} s; in it the driven "
-             f"platelet drifted up to {ref.max_drift_um:.2g} um in-plane and twisted up to "
-             f"{ref.max_twist_deg:.2g} deg. Error = max over cases "
-             "of |F - F_ref| / max |F_ref| outside the contact branch.", "",
-             "| setting | methods | wall (s) | LAMMPS (s) | steps | spheres | pairs | error | "
-             "h0 error (um) | attraction error | spread h0 (um) | drift (um) | twist (deg) | flags |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for i, p in enumerate(points):
-        mark = " (front)" if i in front else ""
-        lines.append(f"| `{p.label}`{mark} | {p.methods} | {p.wall_s:.2f} | {p.lammps_s:.2f} | "
-                     f"{p.steps} | {p.spheres} | {p.sphere_pairs} | {p.curve_error:.3g} | "
-                     f"{p.zero_force_error_um:.2g} | {p.attraction_error:.3g} | "
-                     f"{p.spread_zero_force_um:.2g} | {p.max_drift_um:.2g} | {p.max_twist_deg:.2g} | "
-                     f"{' '.join(p.flags) or p.failed or '-'} |")
-    lines.append("")
-    for within in (tolerance, 3 * tolerance, 10 * tolerance):
-        index = cheapest_within([(p.wall_s, p.curve_error) for p in points], within)
-        if index is None:
-            lines.append(f"- No setting is within {within:g} of the reference.")
-            continue
-        c = points[index]
-        lines.append(f"- Cheapest within {within:g}: `{c.label}` ({c.wall_s:.2f} s, error "
-                     f"{c.curve_error:.3g}), {ref.wall_s / c.wall_s:.1f}x cheaper than the reference.")
-    write_report(out_dir / "report.md", lines + [""] + figure_links(out_dir, [figure]))
+    cheapest = {within: cheapest_within([(p.wall_s, p.curve_error) for p in points], within)
+                for within in (tolerance, 3 * tolerance, 10 * tolerance)}
+    write_report(out_dir / "report.md",
+                 tradeoff_report_lines(out_dir, summary, ref, points, front, cheapest, [figure]))
     return summary
 
 
@@ -136,15 +116,8 @@ def _repeatability_map(base, out_dir, arrangements=(("jitter", 0.0), ("jitter", 
     figure = repeatability_figure(rows, out_dir / "repeatability.png")
     summary = {"machine": machine(), "rotations_deg": list(base.rotations_deg), "points": rows}
     write_json(out_dir / "summary.json", summary)
-    lines = ["# clayflow repeatability map", "", f"Machine: {summary['machine']}.", "",
-             f"Spread across rotations {', '.join(f'{a:g}' for a in base.rotations_deg)} deg "
-             "(max - min; attraction relative to its mean).", "",
-             "| arrangement | jitter | spacing (um) | law width x | attraction spread | "
-             "zero-force spread (um) | methods | wall (s) |", "|---|---|---|---|---|---|---|---|"]
-    lines += [f"| {r['arrangement']} | {r['jitter']:g} | {r['spacing_um']:g} | {r['law_width']:g} | "
-              f"{r['spread_attraction']:.3g} | {r['spread_zero_force_um']:.2g} | {r['methods']} | "
-              f"{r['wall_s']:.1f} |" for r in rows]
-    write_report(out_dir / "report.md", lines + [""] + figure_links(out_dir, [figure]))
+    write_report(out_dir / "report.md",
+                 repeatability_report_lines(out_dir, summary, base.rotations_deg, rows, [figure]))
     return summary
 
 
@@ -195,27 +168,7 @@ def _stability_map(load_base, strain_bases: dict, out_dir, stiffness_factors=(1.
     summary = {"machine": machine(), "timestep": {f"{k:g}": m for k, m in measured.items()},
                "drive": drive_rows, "load_rate": rate_rows}
     write_json(out_dir / "summary.json", summary)
-    lines = ["# clayflow stability map", "", f"Machine: {summary['machine']}.", "",
-             "## Timestep (load control)", "",
-             "| contact stiffness (nN/um) | predicted critical dt (us) | largest stable x | "
-             "smallest failing x |", "|---|---|---|---|"]
-    lines += [f"| {k:g} | {m['predicted_critical_us']:.3g} | {m['largest_stable']:.3g} | "
-              f"{m['smallest_failing']:.3g} |" for k, m in measured.items()]
-    lines += ["", "| stiffness | dt / predicted | outcome | cause |", "|---|---|---|---|"]
-    lines += [f"| {r.stiffness_nN_per_um:g} | {r.fraction:.3g} | {r.outcome} | {r.cause} |" for r in runs]
-    lines += ["", "## Drive speed (strain control)", "",
-              "Reference: " + REFERENCE_LABEL + ". Drift: largest in-plane drift of the driven "
-              "platelet (um).", "",
-              "| scene | velocity factor | curve error | drift (um) | reference drift (um) | flags |",
-              "|---|---|---|---|---|---|"]
-    lines += [f"| {r['scene']} | {r['velocity_factor']:g} | {r['curve_error']:.3g} | "
-              f"{r['max_drift_um']:.2g} | {r['reference_drift_um']:.2g} | {r['flags'] or '-'} |"
-              for r in drive_rows]
-    lines += ["", "## Load ramp rate (load control)", "",
-              "Lag = |F - load| / load range; the largest lag is the jump over an unstable branch.", "",
-              "| steps factor | steps | median lag | lag at the end | largest lag | flags |",
-              "|---|---|---|---|---|---|"]
-    lines += [f"| {r['step_factor']:g} | {r['n_steps']} | {r['median_lag']:.3g} | {r['end_lag']:.3g} | "
-              f"{r['max_lag']:.3g} | {r['flags'] or '-'} |" for r in rate_rows]
-    write_report(out_dir / "report.md", lines + [""] + figure_links(out_dir, figures))
+    write_report(out_dir / "report.md",
+                 stability_report_lines(out_dir, summary, runs, measured, drive_rows, rate_rows,
+                                        REFERENCE_LABEL, figures))
     return summary
