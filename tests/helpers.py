@@ -20,7 +20,7 @@ def small_approach(jitter=0.4, rotations=(0.0, 30.0), n_steps=3000, method="dyna
     return replace(base, **changes)
 
 
-def load_deck(deck_file, deck_dir, out_dir, skip_run=True):
+def load_deck(deck_file, deck_dir, out_dir):
     """A LAMMPS instance that has executed a clayflow deck up to (not including) its run.
 
     Tests use it to look inside a real run (forces, velocities) where files would round.
@@ -30,13 +30,7 @@ def load_deck(deck_file, deck_dir, out_dir, skip_run=True):
     from clayflow import engine
 
     Path(out_dir).mkdir(parents=True, exist_ok=True)
-    lmp = engine.new_lammps(["-log", "none", "-screen", "none", "-var", "deck", str(deck_dir),
-                             "-var", "out", str(out_dir)])
-    for line in engine.logical_lines(deck_file):
-        if skip_run and line.strip().startswith("run "):
-            continue
-        lmp.command(line)
-    return lmp
+    return engine.open_deck(deck_file, {"deck": deck_dir, "out": out_dir})
 
 
 def min_interplatelet_distance(xyz: np.ndarray, mol: np.ndarray, lengths, periodic) -> float:

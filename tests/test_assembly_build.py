@@ -17,7 +17,7 @@ from clayflow.scenes.datafile import MDANALYSIS_ATOM_STYLE, wrap
 
 
 def small(**changes):
-    base = dict(n_platelets=20, diameter=(0.2, 0.3), solids_fraction=0.04, seed=5)
+    base = dict(n_platelets=20, diameters_um=(0.2, 0.3), solids_fraction=0.04, seed=5)
     base.update(changes)
     return AssemblySpec(**base)
 
@@ -65,7 +65,7 @@ def test_same_spec_same_assembly_other_seed_other_assembly():
                                                    ("lognormal", (0.28, 0.3, 0.2, 0.4)),
                                                    ("fixed", (0.25,))])
 def test_diameter_distributions_stay_in_bounds(distribution, diameter):
-    spec = small(distribution=distribution, diameter=diameter, n_platelets=15, solids_fraction=0.03)
+    spec = small(distribution=distribution, diameters_um=diameter, n_platelets=15, solids_fraction=0.03)
     a = build_assembly(spec)
     lo, hi = spec.diameter_bounds
     assert lo <= a.platelet_diameters.min() and a.platelet_diameters.max() <= hi
@@ -84,9 +84,9 @@ def test_random_and_aligned_fabric():
 
 @pytest.mark.parametrize("changes,name", [
     (dict(n_platelets=0), "n_platelets"),
-    (dict(diameter=(0.2,)), "diameter"),
-    (dict(diameter=(0.4, 0.2)), "diameter"),
-    (dict(diameter=(0.01, 0.3)), "diameter"),  # below the sphere spacing
+    (dict(diameters_um=(0.2,)), "diameters_um"),
+    (dict(diameters_um=(0.4, 0.2)), "diameters_um"),
+    (dict(diameters_um=(0.01, 0.3)), "diameters_um"),  # below the sphere spacing
     (dict(distribution="gamma"), "distribution"),
     (dict(fabric="woven"), "fabric"),
     (dict(boundary="closed"), "boundary"),

@@ -27,7 +27,7 @@ from clayflow.protocols.runner import run as run_protocol
 
 pytestmark = pytest.mark.lammps
 QUIET = dict(progress=lambda text: None)
-TINY = dict(n_platelets=12, diameter=(0.2, 0.25), seed=9)
+TINY = dict(n_platelets=12, diameters_um=(0.2, 0.25), seed=9)
 
 
 @pytest.fixture(scope="module")

@@ -41,7 +41,9 @@ def test_table_that_does_not_cover_the_approach_is_refused(tmp_path):
     result = run_cli("approach", "--rotations", "0", "--law", str(csv),
                      "--runs-dir", str(tmp_path / "runs"))
     assert result.returncode == 2 and "Traceback" not in result.stderr
-    assert "NaN" in result.stderr or "r_min" in result.stderr
+    # the CSV starts at 0.045 um, the table at half the sphere diameter (0.02 um)
+    assert "NaN or infinity (first at r = 0.02 um)" in result.stderr
+    assert "raise the table's r_min_um" in result.stderr
     assert not (tmp_path / "runs").exists()
 
 

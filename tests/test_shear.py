@@ -117,7 +117,21 @@ def test_bad_shear_input_is_refused_before_lammps(changes, name):
         cheap(**changes)
 
 
-def test_tensile_limit_estimate_is_the_continuum_pull_off(tmp_path):
+def test_tensile_limit_estimate_is_the_pull_off_of_the_sphere_sum():
+    """The continuum estimate against a direct sum over every sphere pair of the two
+    platelets (face-face law), at the separation of the largest attraction."""
+    from clayflow.geometry import build_platelet
+    from clayflow.scenes import face_face
+
     protocol = cheap()
     hold = protocol.attraction_estimate_nN()
-    assert 0.5 < hold < 10 and math.isfinite(hold)
+    pulls = []
+    for h in np.linspace(0.0, protocol.law.cutoff_um - protocol.thickness_um, 60):
+        scene = face_face(protocol.big, protocol.small, h)
+        d = np.linalg.norm(scene.small_xyz[:, None, :] - scene.big_xyz[None, :, :], axis=-1)
+        dx = scene.small_xyz[:, None, 0] - scene.big_xyz[None, :, 0]
+        inside = d < protocol.law.cutoff_um
+        pulls.append(-(protocol.law.force(np.where(inside, d, 1.0)) * inside * dx / d).sum())
+    assert build_platelet(protocol.small).n_spheres > 50  # not a vacuous sum
+    assert max(pulls) > 0.5
+    assert hold == pytest.approx(max(pulls), rel=0.05)

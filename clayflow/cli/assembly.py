@@ -55,7 +55,7 @@ def _add_build_args(p) -> None:
                    help="number of platelets")
     p.add_argument("--distribution", choices=list(DISTRIBUTIONS),
                    default=options.default(spec, "distribution"), help="platelet diameters")
-    p.add_argument("--diameter", type=options.floats, default=options.default(spec, "diameter"),
+    p.add_argument("--diameter", type=options.floats, default=options.default(spec, "diameters_um"),
                    help="um: D (fixed), LO,HI (uniform) or MEDIAN,SIGMA,LO,HI (lognormal)")
     p.add_argument("--fabric", choices=FABRICS, default=options.default(spec, "fabric"),
                    help="random normals, or aligned: Fisher about z with --kappa")
@@ -178,7 +178,7 @@ def _spec(args):
     platelet = replace(default_platelet(), thickness_um=args.thickness, spacing_um=args.spacing,
                        arrangement=args.arrangement, jitter=args.jitter)
     return AssemblySpec(n_platelets=args.platelets, platelet=platelet,
-                        distribution=args.distribution, diameter=args.diameter,
+                        distribution=args.distribution, diameters_um=args.diameter,
                         fabric=args.fabric, kappa=args.kappa, boundary=args.box,
                         solids_fraction=args.solids_fraction, box_aspect=args.aspect,
                         box_um=args.box_size, min_centre_distance_um=args.min_distance,

@@ -243,6 +243,7 @@ LAW_TABLE_POINTS = 4000
 
 def build_parser() -> argparse.ArgumentParser:
     from clayflow.geometry import PlateletSpec
+    from clayflow.protocols.pair.approach import ApproachProtocol
     from clayflow.protocols.pair.two_spheres import TwoSphereCheck
     from clayflow.protocols.registry import group
 
@@ -251,7 +252,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("platelet", help="write one platelet as a LAMMPS data file")
     options.add_geometry_args(p)
-    options.add_platelet_args(p, "", 2.0, 1)
+    big = options.default(ApproachProtocol, "big")  # the paper's large platelet
+    options.add_platelet_args(p, "", big.diameter_um, big.seed)
     p.add_argument("--rotation", type=float, default=0.0, help="rotation about the normal, deg")
     p.add_argument("--out", default="platelet.data", help="data file to write (default platelet.data)")
     p.set_defaults(func=cmd_platelet)

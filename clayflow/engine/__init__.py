@@ -8,10 +8,10 @@ caches and installs the clayflow/table pair style (it imports no ``lammps`` eith
 
 from clayflow.engine.external import lmp_executable, run_lmp
 from clayflow.engine.failures import translate_error
-from clayflow.engine.inprocess import Progress, logical_lines, run_deck
+from clayflow.engine.inprocess import Progress, logical_lines, open_deck, run_deck
 from clayflow.engine.plugin import PAIR_STYLE, available_plugin, build_plugin, install_plugin
 from clayflow.engine.session import new_lammps, preload_mpi
 
 __all__ = ["PAIR_STYLE", "Progress", "available_plugin", "build_plugin", "install_plugin",
-           "lmp_executable", "logical_lines", "new_lammps", "preload_mpi",
+           "lmp_executable", "logical_lines", "new_lammps", "open_deck", "preload_mpi",
            "run_deck", "run_lmp", "translate_error"]

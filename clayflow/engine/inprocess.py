@@ -38,6 +38,8 @@ def logical_lines(path: Path) -> list[str]:
     return lines
 
 
+#: steps per in-process chunk (progress, watched values and Ctrl-C act between chunks)
+CHUNK_STEPS = 2000
 _RUN = re.compile(r"^\s*run\s+(\d+)\s*$")
 _RUN_UPTO = re.compile(r"^\s*run\s+(\d+)\s+upto(?:\s+start\s+(\d+))?\s*$")
 
@@ -51,7 +53,7 @@ class Progress:
     watched: dict
 
 
-def run_deck(deck_file: Path, variables: dict, log_file: Path, chunk_steps: int = 1000,
+def run_deck(deck_file: Path, variables: dict, log_file: Path, chunk_steps: int = CHUNK_STEPS,
              watch: tuple[str, ...] = (), on_chunk: Callable[[Progress], None] | None = None,
              run_dir: Path | None = None) -> None:
     """Execute a deck file in-process; ``run N`` lines are split into chunks.
@@ -100,6 +102,21 @@ def run_deck(deck_file: Path, variables: dict, log_file: Path, chunk_steps: int 
                     break
     finally:
         lmp.close()
+
+
+def open_deck(deck_file: Path, variables: dict):
+    """A LAMMPS instance that has executed a deck up to (not including) its first ``run``, to
+    look inside a state before it is integrated (forces, velocities at full precision). The
+    caller closes it."""
+    cmdargs = ["-log", "none", "-screen", "none"]
+    for name, value in variables.items():
+        cmdargs += ["-var", name, str(value)]
+    lmp = new_lammps(cmdargs)
+    for line in logical_lines(deck_file):
+        if _RUN.match(line) or _RUN_UPTO.match(line) or line.strip().startswith("run "):
+            break
+        send_command(lmp, line)
+    return lmp
 
 
 def send_command(lmp, line: str, run_dir=None) -> None:

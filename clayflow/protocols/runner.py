@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from clayflow import engine
+from clayflow.engine.inprocess import CHUNK_STEPS
 from clayflow.errors import ParameterError, SimulationError
 from clayflow.protocols.assembly.checkpoints import (DUMP_FILE, checkpoints, consolidate_dump,
                                                      prune_checkpoints, repair_dump,
@@ -33,8 +34,6 @@ from clayflow.protocols.base import Protocol
 from clayflow.protocols.registry import lookup
 from clayflow.store import RunFolder
 
-#: steps per in-process chunk (progress, NaN watch and Ctrl-C act between chunks)
-CHUNK_STEPS = 2000
 #: a progress line every this many chunks
 PROGRESS_EVERY_CHUNKS = 5
 

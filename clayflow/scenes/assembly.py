@@ -66,12 +66,12 @@ class AssemblySpec:
     """Everything that defines an assembly (lengths um).
 
     ``platelet`` gives thickness, spacing, arrangement, jitter and density (its diameter and
-    seed are replaced per platelet). ``diameter``: (D,) for ``fixed``, (lo, hi) for
+    seed are replaced per platelet). ``diameters_um``: (D,) for ``fixed``, (lo, hi) for
     ``uniform``, (median, sigma, lo, hi) for ``lognormal``. The box is ``box_um`` (edge
     lengths) if given, otherwise the volume at ``solids_fraction`` with edges in the ratio
     ``box_aspect``. ``min_centre_distance_um`` None: the default law's cutoff (see module).
 
-    >>> spec = AssemblySpec(n_platelets=4, diameter=(0.2,), distribution="fixed")
+    >>> spec = AssemblySpec(n_platelets=4, diameters_um=(0.2,), distribution="fixed")
     >>> a = build_assembly(spec)
     >>> a.n_platelets, round(a.solids_fraction, 6)
     (4, 0.02)
@@ -80,7 +80,7 @@ class AssemblySpec:
     n_platelets: int = 200
     platelet: PlateletSpec = field(default_factory=default_platelet)
     distribution: str = "uniform"
-    diameter: tuple = (0.2, 0.4)
+    diameters_um: tuple = (0.2, 0.4)
     fabric: str = "random"
     kappa: float = 0.0
     boundary: str = "periodic"
@@ -98,19 +98,19 @@ class AssemblySpec:
         if self.distribution not in DISTRIBUTIONS:
             raise ParameterError("distribution", self.distribution, "one of " + ", ".join(DISTRIBUTIONS))
         need = DISTRIBUTIONS[self.distribution]
-        values = tuple(self.diameter)
+        values = tuple(self.diameters_um)
         if len(values) != need or not all(isinstance(v, (int, float)) and math.isfinite(v)
                                           and v > 0 for v in values):
-            raise ParameterError("diameter", self.diameter,
+            raise ParameterError("diameters_um", self.diameters_um,
                                  f"{need} positive numbers for {self.distribution} "
                                  "((D,), (lo, hi) or (median, sigma, lo, hi), um)")
         lo, hi = self.diameter_bounds
         if not lo <= hi:
-            raise ParameterError("diameter", self.diameter, "lo <= hi")
+            raise ParameterError("diameters_um", self.diameters_um, "lo <= hi")
         if self.distribution == "lognormal" and not lo <= values[0] <= hi:
-            raise ParameterError("diameter", self.diameter, "a median inside [lo, hi]")
+            raise ParameterError("diameters_um", self.diameters_um, "a median inside [lo, hi]")
         if not self.platelet.spacing_um < lo:
-            raise ParameterError("diameter", self.diameter,
+            raise ParameterError("diameters_um", self.diameters_um,
                                  f"diameters above the sphere spacing ({self.platelet.spacing_um} um)")
         if self.fabric not in FABRICS:
             raise ParameterError("fabric", self.fabric, "one of " + ", ".join(FABRICS))
@@ -144,7 +144,7 @@ class AssemblySpec:
     @property
     def diameter_bounds(self) -> tuple[float, float]:
         """(smallest, largest) possible diameter, um."""
-        d = tuple(float(v) for v in self.diameter)
+        d = tuple(float(v) for v in self.diameters_um)
         if self.distribution == "fixed":
             return d[0], d[0]
         return (d[0], d[1]) if self.distribution == "uniform" else (d[2], d[3])
@@ -163,7 +163,7 @@ class AssemblySpec:
     def to_dict(self) -> dict:
         data = asdict(self)
         data["platelet"] = self.platelet.to_dict()
-        for key in ("diameter", "box_aspect", "box_um"):
+        for key in ("diameters_um", "box_aspect", "box_um"):
             if data[key] is not None:
                 data[key] = [float(v) for v in data[key]]
         return data
@@ -254,12 +254,12 @@ def sample_diameters(spec: AssemblySpec, rng: np.random.Generator) -> np.ndarray
     """N platelet diameters (um), largest first (RSA places the largest first)."""
     n = spec.n_platelets
     if spec.distribution == "fixed":
-        d = np.full(n, float(spec.diameter[0]))
+        d = np.full(n, float(spec.diameters_um[0]))
     elif spec.distribution == "uniform":
-        lo, hi = spec.diameter
+        lo, hi = spec.diameters_um
         d = rng.uniform(lo, hi, n)
     else:
-        median, sigma, lo, hi = spec.diameter
+        median, sigma, lo, hi = spec.diameters_um
         d = np.empty(0)
         for _ in range(1000):  # rejection keeps the lognormal shape inside [lo, hi]
             draw = median * np.exp(sigma * rng.standard_normal(2 * n))
@@ -267,7 +267,7 @@ def sample_diameters(spec: AssemblySpec, rng: np.random.Generator) -> np.ndarray
             if d.size >= n:
                 break
         else:
-            raise ParameterError("diameter", spec.diameter, "a lognormal with mass inside [lo, hi]")
+            raise ParameterError("diameters_um", spec.diameters_um, "a lognormal with mass inside [lo, hi]")
         d = d[:n]
     return np.sort(d)[::-1]
 

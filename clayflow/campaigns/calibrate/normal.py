@@ -227,7 +227,7 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
     best = result.best
     result.law_csv = str(out_dir / "law.csv")
     write_text(result.law_csv, Path(best["law_csv"]).read_text())
-    write_table(tabulate(_read_law(result.law_csv), 0.5 * thickness, 4000), out_dir / "law.table",
+    write_table(tabulate(_read_law(result.law_csv), 0.5 * thickness, base.table_points), out_dir / "law.table",
                 header=f"calibrated sphere law ({', '.join(pairs)}) for {target.source}")
     _save(result, out_dir)
     if not result.converged:

@@ -55,7 +55,7 @@ LAMMPS_BOUNDARY = {"periodic": "p p p", "z-walls": "p p f", "walls": "f f f"}
 #: step where fix deform remapped the atoms off their bodies
 DEFORM_EVERY = 2
 #: default number of record rows, snapshots and checkpoints over a run
-RECORD_ROWS, DUMP_FRAMES, CHECKPOINTS = 200, 10, 10
+RECORD_ROWS, SNAPSHOTS, CHECKPOINTS = 200, 10, 10
 #: runs shorter than this write no checkpoints unless asked
 CHECKPOINT_MIN_STEPS = 20000
 #: stiffness factor of the stiffest mode: a platelet squeezed face on between two others
@@ -216,7 +216,7 @@ class AssemblyProtocol(PairLaws, TangentialPairs, ProtocolBase):
         ghost = ghost_cutoff(extent, self.max_cutoff_um, self.skin_um)
         n = max(self.n_steps, 1)
         record = self.record_every or _even(n / RECORD_ROWS)
-        dump = self.dump_every if self.dump_every is not None else _even(n / DUMP_FRAMES)
+        dump = self.dump_every if self.dump_every is not None else _even(n / SNAPSHOTS)
         if self.checkpoint_every is not None:
             every = self.checkpoint_every
         else:

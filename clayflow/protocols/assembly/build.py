@@ -23,7 +23,7 @@ class BuildAssembly(AssemblyProtocol):
     Loop order of ``run``: build the assembly (random sequential addition), write the deck,
     run it in-process (``run 0``), analyse (fabric, contacts) into the run folder.
 
-    >>> BuildAssembly(source=AssemblySpec(n_platelets=3, diameter=(0.2,),
+    >>> BuildAssembly(source=AssemblySpec(n_platelets=3, diameters_um=(0.2,),
     ...                                   distribution="fixed")).kind
     'assembly-build'
     """

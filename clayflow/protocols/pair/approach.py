@@ -64,7 +64,7 @@ REGISTRY_TOLERANCE = 0.01
 QUASI_STATIC_FRACTION = 1.0 / 30.0
 #: samples along a dynamic approach, frames in its dump, points of a static scan (160 points
 #: interpolate the default curve to 0.3 % of max |F| against 400, 80 points to 1.05 %)
-DYNAMIC_SAMPLES, DUMP_FRAMES, STATIC_POINTS = 200, 25, 160
+DYNAMIC_SAMPLES, DYNAMIC_DUMP_FRAMES, STATIC_POINTS = 200, 25, 160
 #: start this far (um) beyond the law's range
 START_BEYOND_RANGE_UM = 0.002
 
@@ -275,7 +275,7 @@ class ApproachProtocol(TwoPlatelets):
             reasons["n_steps"] = "load ramp over the time a quasi-static drive takes for twice the range"
         sample_every = self.sample_every or max(n_steps // DYNAMIC_SAMPLES, 1)
         # dump frames on sampled steps, so MDAnalysis and LAMMPS can be compared frame by frame
-        dump_every = self.dump_every or sample_every * max(DYNAMIC_SAMPLES // DUMP_FRAMES, 1)
+        dump_every = self.dump_every or sample_every * max(DYNAMIC_SAMPLES // DYNAMIC_DUMP_FRAMES, 1)
         cases = tuple(self._case_plan(r, o) for r, o in
                       itertools.product(self.rotations_deg, self.offsets_um))
         if self.separations_um is not None:

@@ -24,6 +24,8 @@ from clayflow.protocols.base import ProtocolBase
 DEFAULT_DISTANCES_UM = (0.040, 0.042, 0.0435, 0.046, 0.050, 0.060)
 #: mass of each sphere (pg): irrelevant to the measured forces (sphere 2's motion is imposed)
 SPHERE_MASS_PG = 1.0e-4
+#: the default law checked: a stiff spring whose Coulomb limit is reached within the slide
+CHECK_STIFFNESS_NN_PER_UM, CHECK_MU_S = 50.0, 0.3
 
 
 @dataclass(frozen=True)
@@ -37,7 +39,8 @@ class TwoSphereCheck(TangentialPairs, ProtocolBase):
     """
 
     law: SphereLaw = field(default_factory=BarrierWellLaw)
-    tangential: TangentialLaw = field(default_factory=lambda: TangentialLaw("coulomb", 50.0, 0.3))
+    tangential: TangentialLaw = field(default_factory=lambda: TangentialLaw(
+        "coulomb", CHECK_STIFFNESS_NN_PER_UM, CHECK_MU_S))
     distances_um: tuple = DEFAULT_DISTANCES_UM
     travel_um: float = 0.002
     n_steps: int = 2000
