@@ -41,3 +41,39 @@ def test_reproduce_runs_approach_and_shear_in_worker_processes(small_protocol, t
     for name in ("fig5", "fig6b", "fig8b", "fig8c"):
         assert (tmp_path / "study" / "figures" / f"{name}.png").stat().st_size > 10_000
         assert f"figures/{name}.png" in report
+
+
+def test_study_workers_end_with_a_killed_parent(tmp_path):
+    """A study killed with -9 leaves no pool worker running on (one did, and wrote into the
+    rerun's folders): the workers get SIGTERM when their parent dies."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    code = ("import multiprocessing, sys, time\n"
+            "from concurrent.futures import ProcessPoolExecutor\n"
+            "from clayflow.protocols.runner import worker_process_init\n"
+            "pool = ProcessPoolExecutor(1, initializer=worker_process_init,\n"
+            "                           mp_context=multiprocessing.get_context('spawn'))\n"
+            "print(pool.submit(__import__('os').getpid).result(), flush=True)\n"
+            "pool.submit(time.sleep, 60)\n"
+            "time.sleep(60)\n")
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    worker = int(parent.stdout.readline())
+    os.kill(worker, 0)  # alive
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            with open(f"/proc/{worker}/stat") as handle:
+                if handle.read().split(")")[-1].split()[0] == "Z":
+                    break  # ended, not yet reaped
+        except FileNotFoundError:
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(worker, signal.SIGKILL)
+        raise AssertionError("the pool worker outlived its killed parent")

@@ -52,7 +52,7 @@ from clayflow.present.report import (approach_report_lines, friction_study_text,
 from clayflow.store import write_json
 from clayflow.campaigns.folder import campaign_folder
 from clayflow.protocols.backend import plugin_unavailable
-from clayflow.protocols.runner import analyse, run as run_protocol
+from clayflow.protocols.runner import analyse, run as run_protocol, worker_process_init
 
 PAPER_JITTER = 0.4
 STRONG_JITTER = 0.8
@@ -192,7 +192,7 @@ def _reproduce(out_dir: Path, base, shear, arrangements, with_shear, with_approa
         if job is _run_job:
             protocol.check()  # everything validated before anything starts
     started = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=max(1, jobs),
+    with ProcessPoolExecutor(max_workers=max(1, jobs), initializer=worker_process_init,
                              mp_context=multiprocessing.get_context("spawn")) as pool:
         # the calibration is a chain of runs: start it first so the other runs fill the pool
         order = sorted(tasks, key=lambda name: tasks[name][0] is not _calibrate_job)

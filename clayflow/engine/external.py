@@ -163,6 +163,20 @@ def _mpirun_executable(nprocs: int, cwd: Path) -> str:
         run_dir=cwd, fix=_INSTALL_FIX + ", or install MPICH (mpirun on PATH), or run with nprocs=1")
 
 
+def die_with_parent() -> bool:
+    """Have the kernel send SIGTERM to this process when its parent dies (Linux
+    ``prctl(PR_SET_PDEATHSIG)``); for worker processes, so that a killed parent leaves no
+    orphan writing its run folders. Returns whether it took effect."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return False
+    return prctl(ctypes.c_int(1), ctypes.c_ulong(int(signal.SIGTERM)), ctypes.c_ulong(0),
+                 ctypes.c_ulong(0), ctypes.c_ulong(0)) == 0  # PR_SET_PDEATHSIG = 1
+
+
 def _death_signal_preexec():
     """A ``preexec_fn`` that has the kernel send SIGTERM to the child when its parent dies.
 

@@ -227,6 +227,13 @@ def _empty(folder: Path) -> None:
             path.unlink()
 
 
+def worker_process_init() -> None:
+    """Initializer of worker processes that run protocols (the study's pool): each ends when
+    the process that started it dies, instead of running on as an orphan that keeps writing
+    its run folders."""
+    engine.die_with_parent()
+
+
 def analyse(run_dir, figures: bool = True):
     """Recompute a run folder's results from its raw outputs and present them again (curves,
     summary, figures, report); returns the results object. Any kind: the statepoint says which."""
