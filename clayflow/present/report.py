@@ -325,7 +325,7 @@ def friction_study_text(calibrations: dict, ratios: dict, cases: dict, backends,
                         target_mu_p: float, paper_mu_s: float, spring_kt: float) -> str:
     """The study's friction calibration per backend, against the paper's mu_s for mu_p."""
     return "\n".join([f"Calibration for mu_p = {target_mu_p:g} (paper: mu_s = {paper_mu_s:g}, "
-                      f"mu_p/mu_s = {target_mu_p:g}/{paper_mu_s:g} = {target_mu_p / paper_mu_s:.3f}):"]
+                      f"mu_p/mu_s = {target_mu_p:.2f}/{paper_mu_s:.2f} = {target_mu_p / paper_mu_s:.3f}):"]
                      + [f"- {b}: mu_s = {c.mu_s:.4f} gives mu_p = {c.mu_p:.4f} +- {c.mu_p_std_error:.4f}; "
                         f"mu_p/mu_s = {ratios[b]:.3f}. Iterates: "
                         + "; ".join(f"mu_s {it['mu_s']:.4f} -> mu_p {it['mu_p']:.4f}" for it in c.iterates)
