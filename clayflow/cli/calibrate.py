@@ -1,0 +1,89 @@
+"""``clayflow calibrate friction|normal``: sphere laws for a platelet law."""
+
+from __future__ import annotations
+
+
+from clayflow.cli import options
+
+
+def cmd_calibrate(args):
+    from clayflow.campaigns.calibrate import calibrate_friction
+
+    base = options.shear(args)
+    out = options.run_dir(args)
+    result = calibrate_friction(base, args.target_mu, out, bracket=args.bracket,
+                                tolerance=args.tolerance, progress=print,
+                                target_strength_nN=args.target_strength,
+                                strength_tolerance_nN=args.strength_tolerance,
+                                overwrite=args.overwrite)
+    offset = f", F_s0 = {result.offset_nN:.4g} nN" if args.target_strength is not None else ""
+    strength = (f", strength at zero load {result.strength_nN:.4g} nN (target "
+                f"{args.target_strength})" if args.target_strength is not None else "")
+    print(f"mu_s = {result.mu_s:.4f}{offset} gives mu_p = {result.mu_p:.4f} +- "
+          f"{result.mu_p_std_error:.4f} (target {args.target_mu}; ratio mu_p/mu_s = "
+          f"{result.mu_p / result.mu_s:.3f}){strength}; iterates in {out / 'calibration.csv'}")
+
+
+def cmd_calibrate_normal(args):
+    from clayflow.campaigns.calibrate.normal import calibrate_normal
+
+    base = options.approach(args)
+    target = _target(args, base)
+    out = options.run_dir(args)
+    result = calibrate_normal(base, target, out, tolerance=args.tolerance,
+                              max_iterations=args.max_iterations, progress=print,
+                              overwrite=args.overwrite)
+    best = result.best
+    print(f"{result.message}: error {best['error_max']:.3g} of max |F| (first guess "
+          f"{result.iterations[0]['error_max']:.3g}), spread across cases {best['spread']:.3g}")
+    print(f"sphere law ({', '.join(result.pairs)}): {result.law_csv}  (use --law {result.law_csv}"
+          + "; a tangential law on it needs the plugin backend)")
+
+
+def _target(args, base):
+    """The target platelet law of ``calibrate normal``: a shape, DLVO or a CSV file."""
+    from clayflow.laws.targets import target_from_option
+    from clayflow.scenes import interaction_area_um2
+
+    return target_from_option(args.target, base.interaction, dict(args.target_param),
+                              interaction_area_um2(base.interaction, base.small),
+                              base.thickness_um)
+
+
+def add_commands(sub) -> None:
+    """Add this group's subcommands to the ``clayflow`` parser."""
+    p = sub.add_parser("calibrate", help="calibrate sphere laws by inversion")
+    cal_sub = p.add_subparsers(dest="target", required=True)
+    q = cal_sub.add_parser("friction", help="find the sphere mu_s giving a target platelet mu_p")
+    options.add_shear_args(q)
+    q.add_argument("--target-mu", type=float, required=True,
+                   help="target platelet friction coefficient mu_p (required)")
+    q.add_argument("--bracket", type=options.floats, default=(0.05, 0.5), metavar="LOW,HIGH",
+                   help="mu_s bracket to search (default 0.05,0.5)")
+    q.add_argument("--tolerance", type=float, default=0.005,
+                   help="accepted |mu_p - target| (default 0.005)")
+    q.add_argument("--target-strength", type=float, default=None, metavar="NN",
+                   help="also calibrate the offset F_s0 for this strength at zero load, nN "
+                        "(the envelope's intercept; needs the plugin backend)")
+    q.add_argument("--strength-tolerance", type=float, default=None, metavar="NN",
+                   help="accepted |strength - target|, nN (default 2 %% of the target)")
+    options.add_run_folder_args(q, "calibrate-friction")
+    q.set_defaults(func=cmd_calibrate)
+
+    q = cal_sub.add_parser("normal", help="find the sphere law giving a target platelet law "
+                                          "(face-face, edge-face or edge-edge)")
+    options.add_approach_args(q)
+    q.add_argument("--target", default="shape",
+                   help="shape (the Fig. 5b family), dlvo, or a CSV file of h_um and force_nN "
+                        "(or pressure_nN_per_um2)")
+    q.add_argument("--target-param", type=options.param, action="append", default=[],
+                   metavar="NAME=VALUE",
+                   help="target parameter, e.g. attraction_nN=30 (shape) or debye_length_um=0.005, "
+                        "hamaker_J=2e-20, potential_mV=-40 (dlvo)")
+    q.add_argument("--tolerance", type=float, default=0.005,
+                   help="accepted max |mean - target| / max |target| outside contact "
+                        "(default 0.005)")
+    q.add_argument("--max-iterations", type=int, default=6,
+                   help="refinements after the continuum first guess (default 6)")
+    options.add_run_folder_args(q, "calibrate-normal")
+    q.set_defaults(func=cmd_calibrate_normal)
