@@ -21,14 +21,17 @@ from clayflow.errors import CalibrationError, ParameterError
 from clayflow.geometry import build_platelet
 from clayflow.laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TangentialLaw
 from clayflow.protocols.pair.shear import ShearProtocol
-from clayflow.store import write_csv, write_json
 from clayflow.campaigns.calibrate.solvers import broyden, illinois
 from clayflow.campaigns.folder import campaign_folder
-from clayflow.protocols.runner import analyse, run as run_protocol
+from clayflow.campaigns.calibrate.iterates import Iterates
+from clayflow.protocols.runner import analyse
 
 MEASURES = ("peak", "steady")
 #: accepted |strength - target| when none is given: this fraction of the target (or 0.05 nN)
 STRENGTH_TOLERANCE = 0.02
+
+#: the columns of calibration.csv
+ITERATE_COLUMNS = ["mu_s", "offset_nN", "mu_p", "mu_p_std_error", "intercept_nN"]
 
 
 @dataclass
@@ -132,21 +135,21 @@ def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, me
                        tangential_backend=backend)
 
     trial(hi, 0.0 if target_strength_nN is None else 1e-3).check()  # before the first run
+    iterates = Iterates(out_dir, "calibration.csv", ITERATE_COLUMNS, overwrite)
     result = FrictionCalibration(target_mu_p=float(target_mu_p), tolerance=tolerance,
                                  target_strength_nN=target_strength_nN,
                                  strength_tolerance_nN=strength_tolerance_nN)
 
     def envelope(mu_s: float, offset: float = 0.0) -> dict:
         name = f"mu_s_{mu_s:.6f}_fs0_{offset:.6f}"
-        run = run_protocol(trial(mu_s, offset), out_dir / name, overwrite=overwrite, progress=lambda line: None,
-                                      figures=False)
+        run = iterates.run(trial(mu_s, offset), name)
         env = run.analysis.envelope if measure == "peak" else run.analysis.envelope_steady
         result.iterates.append({"mu_s": mu_s, "offset_nN": offset, "mu_p": env["mu_p"],
                                 "mu_p_std_error": env["mu_p_std_error"],
                                 "intercept_nN": env["intercept_nN"], "run_dir": str(run.folder.path)})
         say(f"mu_s = {mu_s:.4f}, F_s0 = {offset:.5g} nN: mu_p = {env['mu_p']:.4f} +- "
             f"{env['mu_p_std_error']:.4f}, strength at zero load {env['intercept_nN']:.4g} nN")
-        _save(result, out_dir)
+        iterates.save(result, result.iterates)
         return env
 
     try:
@@ -168,7 +171,7 @@ def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, me
     result.mu_s, result.offset_nN, result.mu_p = best["mu_s"], best["offset_nN"], best["mu_p"]
     result.mu_p_std_error, result.strength_nN = best["mu_p_std_error"], best["intercept_nN"]
     result.converged = result.misfit(best) <= 1.0
-    _save(result, out_dir)
+    iterates.save(result, result.iterates)
     if not result.converged:
         raise CalibrationError(f"no (mu_s, F_s0) within {max_iterations} iterations reached the "
                                f"target (closest: mu_s = {result.mu_s:.4f}, F_s0 = "
@@ -201,10 +204,3 @@ def _offset_search(result: FrictionCalibration, envelope, base: ShearProtocol,
     jacobian = np.array([[slope[0], 0.0], [slope[1], interacting_pairs_estimate(base)]]) / tol[:, None]
     broyden(lambda x: scaled(envelope(float(x[0]), float(x[1]))), [a["mu_s"], 0.0], scaled(a),
             jacobian, max_iterations, lower=[0.0, 0.0])
-
-
-def _save(result: FrictionCalibration, out_dir: Path) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_json(out_dir / "calibration.json", result.to_dict())
-    write_csv(out_dir / "calibration.csv", ["mu_s", "offset_nN", "mu_p", "mu_p_std_error",
-                                            "intercept_nN"], result.iterates)

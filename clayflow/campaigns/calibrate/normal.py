@@ -36,10 +36,10 @@ from clayflow.geometry import build_platelet
 from clayflow.laws.inverse import Group, invert, tabulated
 from clayflow.laws.tables import tabulate, write_table
 from clayflow.laws.targets import PlateletTarget
+from clayflow.campaigns.calibrate.iterates import Iterates
 from clayflow.campaigns.folder import campaign_folder
-from clayflow.store import write_csv, write_json, write_text
+from clayflow.store import write_csv, write_text
 from clayflow.protocols.pair.approach import FLAT_EDGE_TURN_DEG
-from clayflow.protocols.runner import run as run_protocol
 
 #: sphere-law grid points of a calibrated law (from half the thickness to the cutoff)
 LAW_POINTS = 1601
@@ -54,6 +54,11 @@ TARGET_SMOOTHING_CELLS = 0.5
 ZERO_BAND = 0.02
 #: penalties tried, in order, on a refinement's correction until the law tabulates
 CORRECTION_SMOOTHING = (1e-6, 1e-4, 1e-3, 1e-2)
+
+#: the columns of iterations.csv
+ITERATE_COLUMNS = ["iteration", "error_max", "error_rms", "spread", "zero_force_um",
+                   "target_zero_force_um", "attraction_nN", "target_attraction_nN",
+                   "barrier_nN", "target_barrier_nN"]
 
 
 @dataclass
@@ -163,6 +168,7 @@ def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0
 
 def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: int, say,
                overwrite: bool) -> NormalCalibration:
+    iterates = Iterates(out_dir, "iterations.csv", ITERATE_COLUMNS, overwrite)
     thickness = base.thickness_um
     given = target
     target = target.smoothed(TARGET_SMOOTHING_CELLS * (target.range_um + 0.5 * thickness) / LAW_POINTS)
@@ -186,12 +192,11 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
                            edge_edge_law=laws.get("edge-edge", base.edge_edge_law),
                            start_separation_um=None)
         try:
-            run = run_protocol(protocol, out_dir / "iterations" / f"iter_{k:02d}", overwrite=overwrite,
-                               progress=lambda line: None, figures=False)
+            run = iterates.run(protocol, f"iterations/iter_{k:02d}")
         except LawError as exc:
             if not result.iterations:
                 result.message = f"the continuum first guess cannot be tabulated ({exc})"
-                _save(result, out_dir)
+                iterates.save(result, result.iterations)
                 raise CalibrationError(f"the continuum first guess for this target cannot be "
                                        f"tabulated ({exc}): the target has features too sharp "
                                        "for a sphere law; smooth it") from None
@@ -208,7 +213,7 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
             f"of max |F|; zero force {record['zero_force_um']:.5f} um (target "
             f"{record['target_zero_force_um']:.5f}); attraction {record['attraction_nN']:.4g} nN "
             f"(target {record['target_attraction_nN']:.4g}); spread {record['spread']:.3g}")
-        _save(result, out_dir)
+        iterates.save(result, result.iterations)
         if record["error_max"] <= tolerance:
             result.converged, result.message = True, f"within {tolerance:g} after {k} refinements"
             break
@@ -229,7 +234,7 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
     write_text(result.law_csv, Path(best["law_csv"]).read_text())
     write_table(tabulate(_read_law(result.law_csv), 0.5 * thickness, base.table_points), out_dir / "law.table",
                 header=f"calibrated sphere law ({', '.join(pairs)}) for {target.source}")
-    _save(result, out_dir)
+    iterates.save(result, result.iterations)
     if not result.converged:
         limit = ("what a sphere law can resolve" if "tabulated" in result.message
                  else "the spread across rotations and offsets" if best["spread"] > 0.5 * best["error_max"]
@@ -241,7 +246,7 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
             result.message += ("; the target is out of reach with this sphere density and "
                                "arrangement: use a finer spacing or an arrangement without "
                                "lattice order (jitter 0.8, poisson-disk)")
-        _save(result, out_dir)
+        iterates.save(result, result.iterations)
         raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
     return result
 
@@ -330,12 +335,3 @@ def _read_law(path):
     from clayflow.laws import TabulatedLaw
 
     return TabulatedLaw.from_csv(path)
-
-
-def _save(result: NormalCalibration, out_dir: Path) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_json(out_dir / "calibration.json", result.to_dict())
-    write_csv(out_dir / "iterations.csv",
-              ["iteration", "error_max", "error_rms", "spread", "zero_force_um",
-               "target_zero_force_um", "attraction_nN", "target_attraction_nN", "barrier_nN",
-               "target_barrier_nN"], result.iterations)
