@@ -332,3 +332,58 @@ def test_an_unfinished_source_folder_is_refused(built, tmp_path):
         (built / "statepoint.json").read_text())
     with pytest.raises(RunFolderError, match="not a completed assembly run"):
         IsotropicCompression(source=str(tmp_path / "half")).check()
+
+
+def _processes_running(marker: str) -> list[int]:
+    """Live (not zombie) processes whose command line holds ``marker``."""
+    found = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/cmdline", "rb") as handle:
+                cmdline = handle.read().decode(errors="replace")
+            with open(f"/proc/{entry}/stat") as handle:
+                state = handle.read().split(")")[-1].split()[0]
+        except OSError:
+            continue
+        if marker in cmdline and state != "Z":
+            found.append(int(entry))
+    return found
+
+
+def test_a_killed_mpirun_run_leaves_no_orphan_and_resumes(dense, tmp_path):
+    """kill -9 of the clayflow process during an --np 2 run: mpirun and its ranks end (they
+    ran on under init and wrote the folder the rerun 'resumed'), and the rerun completes with
+    a record of whole rows."""
+    run = tmp_path / "killed-mpi"
+    kw = dict(source=str(dense), n_steps=6000, strain_rate_per_us=-0.02, checkpoint_every=200,
+              record_every=20, dump_every=0)
+    code = ("import sys; from clayflow.protocols.assembly.compress import IsotropicCompression as I;"
+            "from clayflow.protocols.runner import run; "
+            f"run(I(**{kw!r}), sys.argv[1], progress=lambda s: None, nprocs=2)")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(run)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while len(checkpoints(run / "raw")) < 2 and time.monotonic() < deadline:
+            assert proc.poll() is None, "the run ended before it could be killed"
+            time.sleep(0.01)
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    marker = str((run / "deck" / "in.assembly-compress-iso.lmp").resolve())
+    deadline = time.monotonic() + 15
+    while _processes_running(marker) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _processes_running(marker), "mpirun or a rank outlived the killed clayflow"
+    run_protocol(IsotropicCompression(**kw), run, nprocs=2, **QUIET)  # the same command again
+    status = json.loads((run / "status.json").read_text())
+    assert status["state"] == "complete" and status["message"].startswith("resumed from ckpt.")
+    lines = (run / "raw" / "record.dat").read_text().splitlines()
+    width = len(next(line for line in lines if line.startswith("# step")).split()) - 1
+    rows = [line.split() for line in lines if line and not line.startswith("#")]
+    assert all(len(row) <= width for row in rows)  # no row of two writers run together
+    assert sum(len(row) < width for row in rows) <= 1  # at most the one the kill cut
+    np.testing.assert_array_equal(read_record(run / "raw" / "record.dat")["step"],
+                                  np.arange(0, 6001, 20))

@@ -86,6 +86,11 @@ def test_refinement_reduces_the_error_of_the_continuum_guess(small_protocol, tmp
     assert best["zero_force_um"] == pytest.approx(best["target_zero_force_um"], abs=5e-5)
     law_csv = tmp_path / "cal" / "law.csv"
     assert law_csv.read_text().startswith("r_um,force_nN") and (tmp_path / "cal" / "law.table").is_file()
+    # the same calibration again resumes: every iterate is kept, none rerun (each was rerun)
+    stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "cal").glob("iterations/*/raw/*/forces.dat")}
+    again = calibrate_normal(base, target, tmp_path / "cal", tolerance=0.01, max_iterations=4)
+    assert again.best["error_max"] == best["error_max"] and stamps
+    assert all(p.stat().st_mtime_ns == t for p, t in stamps.items())
 
 
 @pytest.mark.lammps

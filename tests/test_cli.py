@@ -151,3 +151,14 @@ def test_bad_normal_calibration_input_is_exit_2_before_lammps(tmp_path, args, na
     assert result.returncode == 2, result.stderr
     assert "Traceback" not in result.stderr and names in result.stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_every_calibration_and_campaign_command_takes_overwrite():
+    """calibrate friction had no --overwrite; every command that writes a folder has it now."""
+    from clayflow.cli.main import build_parser
+
+    parser = build_parser()
+    for argv in (["calibrate", "friction", "--target-mu", "0.2"], ["calibrate", "normal"],
+                 ["tradeoff"], ["stability"], ["reproduce"], ["approach"], ["shear"],
+                 ["tangential-check"], ["deck", "shear"]):
+        assert parser.parse_args(argv + ["--overwrite"]).overwrite is True, argv

@@ -135,3 +135,19 @@ def test_tensile_limit_estimate_is_the_pull_off_of_the_sphere_sum():
     assert build_platelet(protocol.small).n_spheres > 50  # not a vacuous sum
     assert max(pulls) > 0.5
     assert hold == pytest.approx(max(pulls), rel=0.05)
+
+
+@pytest.mark.lammps
+def test_without_figures_both_pair_protocols_write_the_same_outputs(small_protocol, tmp_path):
+    """Shear wrote report.md with figures off, approach did not: both do, linking nothing."""
+    from clayflow.protocols.runner import run as run_protocol
+
+    runs = {"approach": small_protocol(method="static", scan_points=8, rotations=(0.0,)),
+            "shear": cheap(shear_steps=600, settle_steps=300)}
+    for name, protocol in runs.items():
+        run_protocol(protocol, tmp_path / name, progress=lambda line: None, figures=False)
+        folder = tmp_path / name
+        assert {p.name for p in folder.iterdir()} >= {"curves.csv", "summary.json", "report.md"}
+        assert not list((folder / "figures").iterdir())
+        assert "![" not in (folder / "report.md").read_text()
+        assert json.loads((folder / "summary.json").read_text())["figures"] == []
