@@ -244,13 +244,12 @@ def test_an_interrupted_run_resumes_from_its_last_checkpoint(dense, tmp_path):
     assert np.abs(xa - xb).max() < 1e-6
 
 
-def test_a_killed_run_resumes_when_the_command_is_rerun(dense, tmp_path):
-    run = tmp_path / "killed"
-    kw = dict(source=str(dense), n_steps=4000, strain_rate_per_us=-0.02, checkpoint_every=200,
-              record_every=20, dump_every=1000)
+def _kill_after_two_checkpoints(kw: dict, run, nprocs: int = 1) -> None:
+    """Run an isotropic compression in another process and kill -9 it (no clean-up of any
+    kind) once two checkpoints exist."""
     code = ("import sys; from clayflow.protocols.assembly.compress import IsotropicCompression as I;"
             "from clayflow.protocols.runner import run; "
-            f"run(I(**{kw!r}), sys.argv[1], progress=lambda s: None)")
+            f"run(I(**{kw!r}), sys.argv[1], progress=lambda s: None, nprocs={nprocs})")
     proc = subprocess.Popen([sys.executable, "-c", code, str(run)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     try:
@@ -259,8 +258,15 @@ def test_a_killed_run_resumes_when_the_command_is_rerun(dense, tmp_path):
             assert proc.poll() is None, "the run ended before it could be killed"
             time.sleep(0.01)
     finally:
-        os.kill(proc.pid, signal.SIGKILL)  # no clean-up of any kind
+        os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
+
+
+def test_a_killed_run_resumes_when_the_command_is_rerun(dense, tmp_path):
+    run = tmp_path / "killed"
+    kw = dict(source=str(dense), n_steps=4000, strain_rate_per_us=-0.02, checkpoint_every=200,
+              record_every=20, dump_every=1000)
+    _kill_after_two_checkpoints(kw, run)
     assert json.loads((run / "status.json").read_text())["state"] == "running"  # as it was left
     assert not (run / "raw" / "final.data").exists()
     run_protocol(IsotropicCompression(**kw), run, **QUIET)  # the same command again
@@ -359,19 +365,7 @@ def test_a_killed_mpirun_run_leaves_no_orphan_and_resumes(dense, tmp_path):
     run = tmp_path / "killed-mpi"
     kw = dict(source=str(dense), n_steps=6000, strain_rate_per_us=-0.02, checkpoint_every=200,
               record_every=20, dump_every=0)
-    code = ("import sys; from clayflow.protocols.assembly.compress import IsotropicCompression as I;"
-            "from clayflow.protocols.runner import run; "
-            f"run(I(**{kw!r}), sys.argv[1], progress=lambda s: None, nprocs=2)")
-    proc = subprocess.Popen([sys.executable, "-c", code, str(run)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    try:
-        deadline = time.monotonic() + 120
-        while len(checkpoints(run / "raw")) < 2 and time.monotonic() < deadline:
-            assert proc.poll() is None, "the run ended before it could be killed"
-            time.sleep(0.01)
-    finally:
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
+    _kill_after_two_checkpoints(kw, run, nprocs=2)
     marker = str((run / "deck" / "in.assembly-compress-iso.lmp").resolve())
     deadline = time.monotonic() + 15
     while _processes_running(marker) and time.monotonic() < deadline:

@@ -66,20 +66,9 @@ def test_lammps_failures_of_rigid_bodies_are_translated():
 
 # ---------------------------------------------------------------- run_lmp: child processes
 
-ENDLESS_DECK = """units lj
-atom_style atomic
-lattice fcc 0.8442
-region box block 0 4 0 4 0 4
-create_box 1 box
-create_atoms 1 box
-mass 1 1.0
-velocity all create 1.0 87287 loop geom
-pair_style lj/cut 2.5
-pair_coeff 1 1 1.0 1.0 2.5
-fix 1 all nve
-print "running" file running.txt
-run 1000000000
-"""
+#: the small LJ system of DECK, run (practically) for ever, announcing that it started
+ENDLESS_DECK = (DECK.split("variable e equal")[0].replace("0 3 0 3 0 3", "0 4 0 4 0 4")
+                + 'print "running" file running.txt\nrun 1000000000\n')
 
 
 def _endless_deck(folder):

@@ -167,23 +167,13 @@ def die_with_parent() -> bool:
     """Have the kernel send SIGTERM to this process when its parent dies (Linux
     ``prctl(PR_SET_PDEATHSIG)``); for worker processes, so that a killed parent leaves no
     orphan writing its run folders. Returns whether it took effect."""
-    if not sys.platform.startswith("linux"):
-        return False
-    try:
-        prctl = ctypes.CDLL(None, use_errno=True).prctl
-    except (OSError, AttributeError):
-        return False
-    return prctl(ctypes.c_int(1), ctypes.c_ulong(int(signal.SIGTERM)), ctypes.c_ulong(0),
-                 ctypes.c_ulong(0), ctypes.c_ulong(0)) == 0  # PR_SET_PDEATHSIG = 1
+    prctl = _prctl()
+    return prctl is not None and prctl() == 0
 
 
-def _death_signal_preexec():
-    """A ``preexec_fn`` that has the kernel send SIGTERM to the child when its parent dies.
-
-    Linux only (``prctl(PR_SET_PDEATHSIG)``); None elsewhere or without a usable libc. The
-    signal follows the death of the parent *thread*: the thread that starts the child waits
-    for it here, so the two coincide.
-    """
+def _prctl():
+    """A callable that sets ``PR_SET_PDEATHSIG`` = SIGTERM for the calling process, or None
+    off Linux or without a usable libc."""
     if not sys.platform.startswith("linux"):
         return None
     try:
@@ -192,10 +182,22 @@ def _death_signal_preexec():
         return None
     args = (ctypes.c_int(1), ctypes.c_ulong(int(signal.SIGTERM)),  # PR_SET_PDEATHSIG = 1
             ctypes.c_ulong(0), ctypes.c_ulong(0), ctypes.c_ulong(0))
+    return lambda: prctl(*args)
+
+
+def _death_signal_preexec():
+    """A ``preexec_fn`` that has the kernel send SIGTERM to the child when its parent dies.
+
+    The signal follows the death of the parent *thread*: the thread that starts the child
+    waits for it here, so the two coincide. None where :func:`_prctl` is.
+    """
+    prctl = _prctl()
+    if prctl is None:
+        return None
     parent = os.getpid()
 
     def preexec():
-        prctl(*args)  # should it fail, the child still runs, only without the death signal
+        prctl()  # should it fail, the child still runs, only without the death signal
         if os.getppid() != parent:  # the parent died before the prctl took effect
             os._exit(1)
 
