@@ -132,3 +132,38 @@ def test_a_widened_law_keeps_its_bump_energies_and_commutes_with_scaling():
     np.testing.assert_allclose(scaled.force(r), 0.3 * wide.force(r), rtol=1e-12)
     with pytest.raises(ParameterError, match="law_width"):
         widened(LinearSpringLaw(), 2.0)
+
+
+def test_a_target_csv_reads_spaced_headers_and_refuses_two_meanings(tmp_path):
+    from clayflow.errors import LawError
+    from clayflow.laws.targets import PlateletTarget
+
+    spaced = tmp_path / "spaced.csv"
+    spaced.write_text("h_um, force_nN\n0.0, 1.0\n0.01, -0.5\n0.015, -0.2\n0.02, 0.0\n")
+    assert PlateletTarget.from_csv(spaced).force_nN == (1.0, -0.5, -0.2, 0.0)
+    both = tmp_path / "both.csv"
+    both.write_text("h_um,force_nN,pressure_nN_per_um2\n0.0,1.0,2.0\n0.01,-0.5,-1\n"
+                    "0.015,-0.2,-0.4\n0.02,0.0,0.0\n")
+    with pytest.raises(LawError, match="both force_nN and pressure_nN_per_um2"):
+        PlateletTarget.from_csv(both, area_um2=1.0)
+
+
+def test_a_csv_target_refuses_target_parameters(tmp_path):
+    from clayflow.errors import ParameterError
+    from clayflow.laws.targets import target_from_option
+
+    csv = tmp_path / "t.csv"
+    csv.write_text("h_um,force_nN\n0.0,1.0\n0.01,-0.5\n0.015,-0.2\n0.02,0.0\n")
+    with pytest.raises(ParameterError, match="bogus"):
+        target_from_option(str(csv), "face-face", {"bogus": 1.0}, 1.0, 0.04)
+
+
+def test_a_curve_without_a_barrier_has_no_peak_repulsion():
+    """A target without barrier reported target_barrier_nN = -1.78e-16 (the tail's rounding)."""
+    from clayflow.laws.curves import curve_metrics
+
+    h = np.linspace(0.02, 0.0, 41)
+    f = np.where(h > 0.004, -np.exp(-(h - 0.008) ** 2 / 2e-5) + 1e-16 * (h - 0.02), 5.0)
+    m = curve_metrics(h, f)
+    assert math.isnan(m["peak_repulsion_nN"]) and m["peak_attraction_nN"] < -0.9
+    assert curve_metrics(h, f + np.where(h > 0.015, 0.3, 0.0))["peak_repulsion_nN"] > 0.29

@@ -30,12 +30,11 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from MDAnalysis.analysis.base import AnalysisBase
 
 from clayflow.errors import AnalysisError
 from clayflow.scenes.datafile import MDANALYSIS_ATOM_STYLE
 from clayflow.store.runfolder import RunFolder
-from clayflow.analysis.fabric import TYPE_PAIR_CLASSES, box_matrix, classify_contacts, orientation_tensor, platelet_normals
+from clayflow.analysis.fabric import frame_fabric
 from clayflow.analysis.logs import read_runs
 
 FABRIC_COLUMNS = ["step", "time_us", "contacts_FF", "contacts_EF", "contacts_EE", "n_contacts",
@@ -72,82 +71,10 @@ def read_record(path) -> dict[str, np.ndarray]:
     return {name: table[:, k] for k, name in enumerate(names)}
 
 
-# ------------------------------------------------------------------ fabric per frame
-
-def frame_fabric(positions, dimensions, mol, types, periodic, contact_distance_um: float,
-                 cutoff_um: float) -> dict:
-    """Contacts by class and the orientation tensor of one configuration (um).
-
-    Non-periodic axes get a box padded beyond the cutoff, so no pair is found across a wall.
-    """
-    from MDAnalysis.lib.distances import self_capped_distance
-
-    positions = np.asarray(positions, np.float64)
-    dims = np.asarray(dimensions, np.float64).copy()
-    periodic = np.asarray(periodic, bool)
-    if not periodic.all():  # walled boxes are orthogonal
-        dims[:3][~periodic] += 2.0 * cutoff_um + 1.0
-    # pairs i < j; the periodic KD-tree took 0.5 s for 30 000 spheres where the grid search
-    # (capped_distance, nsgrid) took 40 s
-    pairs, r = self_capped_distance(positions, max_cutoff=cutoff_um, box=dims, method="pkdtree")
-    i, j = pairs[:, 0], pairs[:, 1]
-    mol = np.asarray(mol).astype(np.int64)
-    keep = mol[i] != mol[j]
-    i, j, r = i[keep], j[keep], r[keep]
-    n_platelets = int(np.unique(mol).size)
-    near = r < contact_distance_um
-    contacts = classify_contacts(i[near], j[near], r[near], mol, types, n_platelets)
-    interacting = np.unique(np.minimum(mol[i], mol[j]) * (mol.max() + 1) + np.maximum(mol[i], mol[j]))
-    _, _, normals = platelet_normals(positions, mol, box_matrix(dimensions), periodic)
-    return {**contacts, "interacting_pairs": int(interacting.size),
-            "orientation": orientation_tensor(normals)}
-
-
-class AssemblyFabric(AnalysisBase):
-    """Per snapshot: contacts by class (FF/EF/EE), coordination and the orientation tensor,
-    in the MDAnalysis ``AnalysisBase`` pattern; ``run()`` returns self, rows in
-    ``results.rows`` (one per frame; a step written twice appears twice)."""
-
-    def __init__(self, trajectory, types, periodic, contact_distance_um: float,
-                 cutoff_um: float, **kwargs):
-        super().__init__(trajectory, **kwargs)
-        self.types = np.asarray(types).astype(int)
-        self.periodic = periodic
-        self.contact_distance_um = contact_distance_um
-        self.cutoff_um = cutoff_um
-
-    def _prepare(self):
-        self.rows = []
-
-    def _single_frame(self):
-        ts = self._ts
-        fab = frame_fabric(ts.positions, ts.dimensions, ts.data["mol"], self.types,
-                           self.periodic, self.contact_distance_um, self.cutoff_um)
-        self.rows.append(fabric_row(int(ts.data["step"]), float(ts.time), fab))
-
-    def _conclude(self):
-        self.results.rows = self.rows
-
-
-def fabric_row(step: int, time_us: float, fab: dict) -> dict:
-    """One row of fabric.csv from :func:`frame_fabric`."""
-    q = np.asarray(fab["orientation"]["Q"])
-    row = {"step": step, "time_us": time_us, "n_contacts": fab["n_contacts"],
-           "coordination": fab["coordination"], "free_fraction": fab["free_fraction"],
-           "interacting_pairs": fab["interacting_pairs"], "S_z": fab["orientation"]["S_z"]}
-    for name in TYPE_PAIR_CLASSES:
-        row[f"contacts_{name}"] = fab["contacts"][name]
-        row[f"fraction_{name}"] = fab["fractions"][name]
-    for (a, b), name in zip(((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)),
-                            ("Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz", "Q_yz")):
-        row[name] = float(q[a, b])
-    return row
-
-
 def dump_fabric(dump_file: Path, timestep_us: float, periodic, contact_um: float,
                 cutoff_um: float) -> list[dict]:
     """fabric.csv rows of every snapshot in a dump (a step written twice keeps the last)."""
-    from clayflow.analysis.dump import open_dump
+    from clayflow.analysis.dump import AssemblyFabric, open_dump
 
     u = open_dump(dump_file, timestep_us)
     rows = AssemblyFabric(u.trajectory, u.atoms.types, periodic, contact_um, cutoff_um).run().results.rows

@@ -13,6 +13,8 @@ import warnings
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
+from clayflow.analysis.fabric import fabric_row, frame_fabric
+
 
 def open_dump(dump_file, timestep_us: float):
     """An MDAnalysis Universe over a clayflow dump (``dt`` given explicitly, in us)."""
@@ -82,3 +84,29 @@ def platelet_curve(universe, offset_um: float, applied_force_nN=None) -> Platele
 def _plane_normal(points: np.ndarray) -> np.ndarray:
     """Unit normal of the best plane through a platelet's spheres (smallest singular vector)."""
     return np.linalg.svd(points - points.mean(axis=0), full_matrices=False)[2][-1]
+
+
+class AssemblyFabric(AnalysisBase):
+    """Per snapshot: contacts by class (FF/EF/EE), coordination and the orientation tensor,
+    in the MDAnalysis ``AnalysisBase`` pattern; ``run()`` returns self, rows in
+    ``results.rows`` (one per frame; a step written twice appears twice)."""
+
+    def __init__(self, trajectory, types, periodic, contact_distance_um: float,
+                 cutoff_um: float, **kwargs):
+        super().__init__(trajectory, **kwargs)
+        self.types = np.asarray(types).astype(int)
+        self.periodic = periodic
+        self.contact_distance_um = contact_distance_um
+        self.cutoff_um = cutoff_um
+
+    def _prepare(self):
+        self.rows = []
+
+    def _single_frame(self):
+        ts = self._ts
+        fab = frame_fabric(ts.positions, ts.dimensions, ts.data["mol"], self.types,
+                           self.periodic, self.contact_distance_um, self.cutoff_um)
+        self.rows.append(fabric_row(int(ts.data["step"]), float(ts.time), fab))
+
+    def _conclude(self):
+        self.results.rows = self.rows

@@ -119,3 +119,47 @@ def classify_contacts(i: np.ndarray, j: np.ndarray, r: np.ndarray, mol: np.ndarr
     out.update(n_contacts=n_c, coordination=2.0 * n_c / n_platelets,
                free_fraction=1.0 - touched.size / n_platelets)
     return out
+
+
+def frame_fabric(positions, dimensions, mol, types, periodic, contact_distance_um: float,
+                 cutoff_um: float) -> dict:
+    """Contacts by class and the orientation tensor of one configuration (um).
+
+    Non-periodic axes get a box padded beyond the cutoff, so no pair is found across a wall.
+    """
+    from MDAnalysis.lib.distances import self_capped_distance
+
+    positions = np.asarray(positions, np.float64)
+    dims = np.asarray(dimensions, np.float64).copy()
+    periodic = np.asarray(periodic, bool)
+    if not periodic.all():  # walled boxes are orthogonal
+        dims[:3][~periodic] += 2.0 * cutoff_um + 1.0
+    # pairs i < j; the periodic KD-tree took 0.5 s for 30 000 spheres where the grid search
+    # (capped_distance, nsgrid) took 40 s
+    pairs, r = self_capped_distance(positions, max_cutoff=cutoff_um, box=dims, method="pkdtree")
+    i, j = pairs[:, 0], pairs[:, 1]
+    mol = np.asarray(mol).astype(np.int64)
+    keep = mol[i] != mol[j]
+    i, j, r = i[keep], j[keep], r[keep]
+    n_platelets = int(np.unique(mol).size)
+    near = r < contact_distance_um
+    contacts = classify_contacts(i[near], j[near], r[near], mol, types, n_platelets)
+    interacting = np.unique(np.minimum(mol[i], mol[j]) * (mol.max() + 1) + np.maximum(mol[i], mol[j]))
+    _, _, normals = platelet_normals(positions, mol, box_matrix(dimensions), periodic)
+    return {**contacts, "interacting_pairs": int(interacting.size),
+            "orientation": orientation_tensor(normals)}
+
+
+def fabric_row(step: int, time_us: float, fab: dict) -> dict:
+    """One row of fabric.csv from :func:`frame_fabric`."""
+    q = np.asarray(fab["orientation"]["Q"])
+    row = {"step": step, "time_us": time_us, "n_contacts": fab["n_contacts"],
+           "coordination": fab["coordination"], "free_fraction": fab["free_fraction"],
+           "interacting_pairs": fab["interacting_pairs"], "S_z": fab["orientation"]["S_z"]}
+    for name in TYPE_PAIR_CLASSES:
+        row[f"contacts_{name}"] = fab["contacts"][name]
+        row[f"fraction_{name}"] = fab["fractions"][name]
+    for (a, b), name in zip(((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)),
+                            ("Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz", "Q_yz")):
+        row[name] = float(q[a, b])
+    return row

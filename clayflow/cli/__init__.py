@@ -1,5 +1,1 @@
-"""The ``clayflow`` command line (see :mod:`clayflow.cli.main`)."""
-
-from clayflow.cli.main import main
-
-__all__ = ["main"]
+"""The ``clayflow`` command line: :func:`clayflow.cli.main.main` (one module per command group)."""

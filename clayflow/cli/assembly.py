@@ -30,7 +30,7 @@ def add_commands(sub) -> None:
                                       "checked by LAMMPS (run 0)")
     _add_build_args(q)
     _add_common_args(q, default_name="assembly")
-    q.set_defaults(func=cmd_assembly_build)
+    q.set_defaults(func=cmd_assembly_build, nprocs=1, chunk_steps=CHUNK_STEPS)  # run 0 in-process
     q = asub.add_parser("run", help="run a protocol on an assembly run folder")
     psub = q.add_subparsers(dest="assembly_protocol", required=True)
     for name, kind in group("assembly").items():
@@ -230,6 +230,5 @@ def _run(args, protocol) -> None:
               f"clayflow analyze {run_dir}")
         return
     result = run_protocol(protocol, run_dir, overwrite=args.overwrite,
-                          nprocs=getattr(args, "nprocs", 1),
-                          chunk_steps=getattr(args, "chunk_steps", CHUNK_STEPS))
+                          nprocs=args.nprocs, chunk_steps=args.chunk_steps)
     print("\n".join(headline_lines(result.analysis, run_dir)))

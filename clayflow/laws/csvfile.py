@@ -12,12 +12,14 @@ def read_columns(path, required: tuple, what: str, optional: tuple = ()) -> dict
     """The ``required`` columns (and any ``optional`` ones present) of a CSV file as floats.
 
     Every problem is a :class:`LawError` naming the file: unreadable, no header with the
-    required columns, a value that is not a number.
+    required columns, a value that is not a number. Spaces around names and values are
+    ignored (``h_um, force_nN`` is the same header as ``h_um,force_nN``).
     """
     path = Path(path)
     try:
         with path.open(newline="") as handle:
-            rows = list(csv.DictReader(handle))
+            rows = [{(k or "").strip(): v for k, v in row.items()}
+                    for row in csv.DictReader(handle, skipinitialspace=True)]
     except OSError as exc:
         raise LawError(f"cannot read {what} CSV {path}: {exc.strerror}") from exc
     if not rows or not set(required) <= set(rows[0]):

@@ -19,7 +19,8 @@ def curve_metrics(separation_um, force_nN) -> dict:
     zero-force separation: the innermost h where the force turns from attractive (< 0) to
     repulsive (>= 0) as h falls, linearly interpolated (NaN if the curve never attracts);
     peak attraction: the most negative force; peak repulsion: the largest force outside the
-    zero-force separation (the barrier); min separation: the smallest h reached.
+    zero-force separation (the barrier; NaN where nothing repels there); min separation: the
+    smallest h reached.
     """
     h = np.asarray(separation_um, float)
     f = np.asarray(force_nN, float)
@@ -30,10 +31,10 @@ def curve_metrics(separation_um, force_nN) -> dict:
             break
     i_att = int(np.argmin(f))
     outside = h > (zero if math.isfinite(zero) else h[i_att])
-    if outside.any():
-        i_rep = int(np.flatnonzero(outside)[np.argmax(f[outside])])
+    i_rep = int(np.flatnonzero(outside)[np.argmax(f[outside])]) if outside.any() else None
+    if i_rep is not None and f[i_rep] > 0.0:
         rep, rep_h = float(f[i_rep]), float(h[i_rep])
-    else:
+    else:  # nothing repels out there: no barrier (not the rounding noise of a zero tail)
         rep, rep_h = math.nan, math.nan
     return {"zero_force_separation_um": zero,
             "peak_attraction_nN": float(f[i_att]) if f[i_att] < 0 else math.nan,

@@ -122,6 +122,9 @@ class PlateletTarget:
         from clayflow.laws.csvfile import read_columns
 
         columns = read_columns(path, ("h_um",), "target", ("force_nN", "pressure_nN_per_um2"))
+        if "force_nN" in columns and "pressure_nN_per_um2" in columns:
+            raise LawError(f"{path} gives both force_nN and pressure_nN_per_um2: keep the one "
+                           "the target is")
         if "force_nN" in columns:
             force = columns["force_nN"]
         elif "pressure_nN_per_um2" in columns:

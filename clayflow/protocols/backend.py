@@ -50,6 +50,11 @@ class TangentialPairs:
         return pair_tangential_laws(self.tangential, self.edge_face_tangential,
                                     self.edge_edge_tangential)
 
+    def laws_dict(self) -> dict:
+        """The normal and the tangential law per type pair, JSON-ready."""
+        return {**super().laws_dict(),
+                "tangential": {pair: t.to_dict() for pair, t in self.tangential_laws.items()}}
+
     @functools.cached_property
     def backend(self) -> BackendChoice:
         """The tangential backend used (table, granular or plugin) and why; builds the plugin

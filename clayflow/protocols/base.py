@@ -21,7 +21,7 @@ writes a standalone deck; the runner runs that deck's cases, in-process or under
 
 from __future__ import annotations
 
-from dataclasses import asdict, fields, replace
+from dataclasses import asdict, fields, is_dataclass, replace
 from pathlib import Path
 from typing import ClassVar, Protocol as TypingProtocol, runtime_checkable
 
@@ -118,7 +118,7 @@ class ProtocolBase:
 def _plain(value):
     if isinstance(value, tuple):
         return [float(x) for x in value]
-    return asdict(value) if hasattr(value, "__dataclass_fields__") else value
+    return asdict(value) if is_dataclass(value) else value
 
 
 class PairLaws:
@@ -135,10 +135,7 @@ class PairLaws:
         return max(law.cutoff_um for law in self.laws.values())
 
     def laws_dict(self) -> dict:
-        """Normal (and, where the protocol has them, tangential) laws per type pair, JSON-ready."""
-        data = {"laws": {pair: law.to_dict() for pair, law in self.laws.items()}}
-        tangential = getattr(type(self), "tangential_laws", None)
-        if tangential is not None:
-            data["tangential"] = {pair: t.to_dict() for pair, t in self.tangential_laws.items()}
-        return data
+        """The normal law per type pair, JSON-ready (protocols with tangential laws add theirs:
+        :class:`~clayflow.protocols.backend.TangentialPairs`)."""
+        return {"laws": {pair: law.to_dict() for pair, law in self.laws.items()}}
 

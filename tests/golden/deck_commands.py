@@ -76,7 +76,7 @@ def write_decks(scratch: Path, names=None) -> dict:
     """Run the commands (all, or ``names``) in ``scratch``; return name -> deck manifest."""
     import os
 
-    from clayflow.cli import main
+    from clayflow.cli.main import main
 
     import shutil
 

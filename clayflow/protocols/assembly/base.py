@@ -108,7 +108,7 @@ def ghost_cutoff(body_extent_um: float, pair_cutoff_um: float, skin_um: float) -
 
 
 @dataclass(frozen=True)
-class AssemblyProtocol(PairLaws, TangentialPairs, ProtocolBase):
+class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
     """Fields every assembly protocol has (lengths um, time us, stresses kPa).
 
     ``source``: an AssemblySpec, or the path of a completed assembly run folder. ``None``

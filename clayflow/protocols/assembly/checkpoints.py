@@ -18,7 +18,7 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
-from clayflow.store import write_gzip
+from clayflow.store import open_atomic, write_gzip
 
 _CKPT = re.compile(r"^ckpt\.(\d+)\.restart$")
 #: checkpoints kept while a run goes (the newest may be cut short by a kill)
@@ -49,51 +49,73 @@ class CheckpointPruner:
         prune_checkpoints(self.raw)
 
 
+class _Frames:
+    """The whole frames of a gzipped LAMMPS text dump, streamed: iterating yields (step, frame
+    bytes); afterwards ``intact`` says whether the file read to its end with nothing left over
+    (a kill leaves a gzip member cut short, or a frame cut in the middle)."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.intact = True
+
+    def __iter__(self):
+        try:
+            with gzip.open(self.path, "rb") as handle:
+                while True:
+                    head = [handle.readline() for _ in range(4)]
+                    if not head[0]:
+                        return
+                    if head[0] != b"ITEM: TIMESTEP\n" or not head[3].strip().isdigit():
+                        self.intact = False
+                        return
+                    rest = [handle.readline() for _ in range(5 + int(head[3]))]
+                    if not rest[-1].endswith(b"\n"):
+                        self.intact = False
+                        return
+                    yield int(head[1]), b"".join(head + rest)
+        except (EOFError, OSError, zlib.error):
+            self.intact = False
+
+
 def repair_dump(path: Path) -> int:
     """Cut a gzipped LAMMPS text dump back to its whole frames (a kill leaves the last gzip
     member unfinished, and anything appended after it unreadable); returns the frames kept.
-    A dump that reads to its end is left as it is."""
+    A dump that reads to its end is left as it is. Streams: a frame at a time in memory."""
     path = Path(path)
     if not path.exists():
         return 0
-    raw, text = path.read_bytes(), bytearray()
-    intact = True
-    while raw:
-        inflater = zlib.decompressobj(wbits=31)
-        try:
-            text += inflater.decompress(raw)
-        except zlib.error:
-            intact = False
-            break
-        if not inflater.eof:
-            intact = False
-            text += inflater.flush()
-            break
-        raw = inflater.unused_data
-    lines = bytes(text).split(b"\n")
-    n_atoms = int(lines[3]) if len(lines) > 3 and lines[3].strip().isdigit() else 0
-    per_frame = 9 + n_atoms
-    frames = (len(lines) - 1) // per_frame if n_atoms else 0
-    if intact and n_atoms and len(lines) - 1 == frames * per_frame:
-        return frames
-    write_gzip(path, b"\n".join(lines[:frames * per_frame]) + (b"\n" if frames else b""))
-    return frames
+    frames = _Frames(path)
+    count = sum(1 for _ in frames)
+    if frames.intact:
+        return count
+    with open_atomic(path, "wb") as raw, gzip.open(raw, "wb") as out:
+        for kept, (_, frame) in enumerate(_Frames(path)):
+            if kept == count:
+                break
+            out.write(frame)
+    return count
 
 
 def consolidate_dump(path: Path) -> int:
     """Rewrite a gzipped dump that runs appended to as one gzip stream, one frame per step (the
     last written wins, steps ascending); returns the frames kept. OVITO 3.17 reads only the
-    first stream of a multi-stream file; Python's gzip and MDAnalysis read them all."""
+    first stream of a multi-stream file; Python's gzip and MDAnalysis read them all. Streams:
+    a first pass finds the last frame of each step, a second writes them."""
     path = Path(path)
     if not path.exists():
         return 0
-    with gzip.open(path, "rb") as handle:
-        text = handle.read()
-    frames = {}
-    for chunk in text.split(b"ITEM: TIMESTEP\n")[1:]:
-        frames[int(chunk.split(b"\n", 1)[0])] = chunk
-    write_gzip(path, b"".join(b"ITEM: TIMESTEP\n" + frames[step] for step in sorted(frames)))
-    return len(frames)
+    last = {step: index for index, (step, _) in enumerate(_Frames(path))}
+    in_file_order = sorted(last, key=last.get)
+    if in_file_order != sorted(last):  # not one ascending run: sort in memory
+        frames = {step: frame for step, frame in _Frames(path)}
+        write_gzip(path, b"".join(frames[step] for step in sorted(frames)))
+        return len(frames)
+    wanted = set(last.values())
+    with open_atomic(path, "wb") as raw, gzip.open(raw, "wb") as out:
+        for index, (_, frame) in enumerate(_Frames(path)):
+            if index in wanted:
+                out.write(frame)
+    return len(wanted)
 
 
 def read_tail(path: Path, n_bytes: int = 200) -> str:
