@@ -74,11 +74,13 @@ def _add_build_args(p) -> None:
     p.add_argument("--thickness", type=float, default=platelet.thickness_um,
                    help="platelet thickness = sphere diameter, um")
     p.add_argument("--spacing", type=float, default=platelet.spacing_um, help="sphere spacing l, um")
-    p.add_argument("--arrangement", choices=ARRANGEMENTS, default=platelet.arrangement)
+    p.add_argument("--arrangement", choices=ARRANGEMENTS, default=platelet.arrangement,
+                   help="spheres of each platelet: the jittered lattice or Poisson disks")
     p.add_argument("--jitter", type=float, default=platelet.jitter,
                    help="jitter as a fraction of the spacing (assembly default 0.8: no residual "
                         "lattice order)")
-    p.add_argument("--seed", type=int, default=options.default(spec, "seed"))
+    p.add_argument("--seed", type=int, default=options.default(spec, "seed"),
+                   help="seed of the sizes, orientations, positions and every platelet's jitter")
     options.add_law_args(p)
     options.add_tangential_args(p)
 
@@ -104,7 +106,8 @@ def _add_run_args(p, cls) -> None:
 
 
 def _stage_args(p, cls) -> None:
-    p.add_argument("--control", choices=("strain", "stress"), default=options.default(cls, "control"))
+    p.add_argument("--control", choices=("strain", "stress"), default=options.default(cls, "control"),
+                   help="strain: a fixed strain rate; stress: staged stress targets, held by a servo")
     p.add_argument("--strain-rate", type=float, default=options.default(cls, "strain_rate_per_us"),
                    help="1/us, negative compresses")
     p.add_argument("--stress-start", type=float, default=options.default(cls, "stress_start_kPa"),
@@ -113,7 +116,8 @@ def _stage_args(p, cls) -> None:
                    help="stress control: target ratio between stages")
     p.add_argument("--stress-max", type=float, default=options.default(cls, "stress_max_kPa"),
                    help="stress control: highest target, kPa")
-    p.add_argument("--stage-steps", type=int, default=options.default(cls, "stage_steps"))
+    p.add_argument("--stage-steps", type=int, default=options.default(cls, "stage_steps"),
+                   help="stress control: steps per stress stage")
     p.add_argument("--gain", type=float, default=options.default(cls, "gain_per_kPa_us"),
                    help="servo gain, 1/(kPa us)")
     p.add_argument("--max-rate", type=float, default=options.default(cls, "max_rate_per_us"),
@@ -141,13 +145,16 @@ def _oedo_args(p, cls) -> None:
 
 def _shear_args(p, cls) -> None:
     p.add_argument("--control", choices=("volume", "normal-stress"),
-                   default=options.default(cls, "control"))
+                   default=options.default(cls, "control"),
+                   help="volume: constant volume; normal-stress: P_zz held by a servo")
     p.add_argument("--shear-rate", type=float, default=options.default(cls, "shear_rate_per_us"),
                    help="engineering shear rate, 1/us")
     p.add_argument("--normal-stress", type=float, default=options.default(cls, "normal_stress_kPa"),
                    help="normal-stress control: P_zz, kPa")
-    p.add_argument("--gain", type=float, default=options.default(cls, "gain_per_kPa_us"))
-    p.add_argument("--max-rate", type=float, default=options.default(cls, "max_rate_per_us"))
+    p.add_argument("--gain", type=float, default=options.default(cls, "gain_per_kPa_us"),
+                   help="normal-stress control: servo gain, 1/(kPa us)")
+    p.add_argument("--max-rate", type=float, default=options.default(cls, "max_rate_per_us"),
+                   help="normal-stress control: servo rate cap, 1/us")
 
 
 def _nve_args(p, cls) -> None:

@@ -17,9 +17,9 @@ EXIT_BAD_INPUT, EXIT_SIMULATION, EXIT_CALIBRATION, EXIT_INTERRUPTED = 2, 3, 4, 1
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``clayflow`` parser: one module per command group."""
-    from clayflow.cli import assembly, calibrate, laws, methods, pair
+    from clayflow.cli import assembly, calibrate, laws, methods, options, pair
 
-    parser = argparse.ArgumentParser(prog="clayflow", description=__doc__.splitlines()[0])
+    parser = options.Parser(prog="clayflow", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     for group in (laws, pair, calibrate, methods, assembly):
         group.add_commands(sub)

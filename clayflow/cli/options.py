@@ -11,6 +11,27 @@ from clayflow.errors import ParameterError
 from clayflow.laws.tangential import PAPER_MU_S
 
 
+class DefaultsFormatter(argparse.HelpFormatter):
+    """Help that shows each option's default where its text does not say it already."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if (action.option_strings and action.default not in (None, False, argparse.SUPPRESS)
+                and "default" not in text.lower()):
+            shown = (",".join(f"{v:g}" if isinstance(v, float) else str(v) for v in action.default)
+                     if isinstance(action.default, tuple) else action.default)
+            text += f" (default {shown})".replace("%", "%%")
+        return text
+
+
+class Parser(argparse.ArgumentParser):
+    """The ``clayflow`` parsers (subcommands inherit the class): defaults in every help."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", DefaultsFormatter)
+        super().__init__(*args, **kwargs)
+
+
 def default(cls, name: str):
     """The default of a dataclass field, so the CLI never repeats (and drifts from) the API's."""
     f = cls.__dataclass_fields__[name]
@@ -114,7 +135,9 @@ def add_approach_args(p):
                         "0,15,...,165; edge-edge: the cross angle, 0 coplanar, 90 crossed)")
     p.add_argument("--offsets", type=floats, default=default(A, "offsets_um"),
                    help="lateral offsets of the driven platelet, um, comma-separated")
-    p.add_argument("--control", choices=CONTROLS, default=default(A, "control"))
+    p.add_argument("--control", choices=CONTROLS, default=default(A, "control"),
+                   help="strain: the driven platelet at a set separation or velocity; load: "
+                        "driven by an applied normal force ramp")
     p.add_argument("--method", choices=METHODS, default=default(A, "method"),
                    help="auto: static scan where registry cannot matter, dynamic elsewhere "
                         "(recorded with the reason); dynamic: quasi-static drive; static: forces "
