@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from clayflow.errors import AnalysisError
+from clayflow.scenes.datafile import read_data_state
 from clayflow.store.runfolder import RunFolder
 from clayflow.analysis import failures
 from clayflow.analysis.forces import read_forces_dat
@@ -46,6 +47,7 @@ class ApproachAnalysis:
         self.across: dict = {}
         self.cross_check: dict = {}
         self.flags: list = []
+        self.scene: dict | None = None  # the first case's data file (read_data_state)
 
     def summary(self) -> dict:
         return {"per_case": self.per_case, "across_cases": self.across,
@@ -79,12 +81,18 @@ class ApproachAnalysis:
                                                     inputs["control"] == "load")
         if not self.curves:
             raise AnalysisError(f"{folder.path} has no raw outputs to analyse (raw/ is empty)")
+        self.scene = _scene(folder.deck / "data" / f"{plan['cases'][0]['tag']}.data")
         self.across = spread_metrics(list(self.per_case.values()))
         self.across["missing_cases"] = missing
         completed = set(folder.status.get("completed", []))
         self.across["incomplete_cases"] = [t for t in self.curves if t not in completed]
         self.across["outlier_cases"] = outliers(self.per_case)
         return self
+
+
+def _scene(data_file: Path) -> dict | None:
+    """The scene LAMMPS read (positions, types, molecules), or None without its data file."""
+    return read_data_state(data_file) if data_file.is_file() else None
 
 
 def _flags(tag: str, data: dict, case: dict, control: str) -> list:

@@ -34,7 +34,8 @@ import numpy as np
 from clayflow.errors import AnalysisError
 from clayflow.scenes.datafile import MDANALYSIS_ATOM_STYLE
 from clayflow.store.runfolder import RunFolder
-from clayflow.analysis.fabric import frame_fabric
+from clayflow.analysis.fabric import frame_fabric, platelet_normals
+from clayflow.scenes.datafile import read_data_state
 from clayflow.analysis.logs import read_runs
 
 FABRIC_COLUMNS = ["step", "time_us", "contacts_FF", "contacts_EF", "contacts_EE", "n_contacts",
@@ -218,6 +219,7 @@ class AssemblyAnalysis:
         self.results: dict = {}
         self.costs: dict = {}
         self.start: dict = {}
+        self.final_state: dict = {}  # final.data (read_data_state) with each platelet's normal
 
     @property
     def rows(self) -> list[dict]:
@@ -252,6 +254,9 @@ class AssemblyAnalysis:
         periodic = start.get("periodic", [True, True, True])
         contact, cutoff = plan["contact_distance_um"], plan["pair_cutoff_um"]
         self.final = data_fabric(final_data, periodic, contact, cutoff)
+        state = read_data_state(final_data)  # unwrapped: whole platelets, no image needed
+        _, _, normals = platelet_normals(state["xyz"], state["mol"], np.eye(3), (False,) * 3)
+        self.final_state = {**state, "normals": normals}
         dump = folder.raw / "dump.lammpstrj.gz"
         self.frames = (dump_fabric(dump, plan["timestep_us"], periodic, contact, cutoff)
                        if dump.exists() else [])

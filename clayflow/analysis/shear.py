@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from clayflow.errors import AnalysisError
+from clayflow.scenes.datafile import read_data_state
 from clayflow.store.runfolder import RunFolder, load_tag
 from clayflow.analysis.forces import read_forces_dat
 
@@ -96,6 +97,7 @@ class ShearAnalysis:
         self.per_load: dict = {}
         self.envelope: dict = {}
         self.envelope_steady: dict = {}
+        self.scene: dict | None = None  # the scene's data file (read_data_state)
 
     def summary(self) -> dict:
         return {"per_load": {f"{k:g}": v for k, v in self.per_load.items()},
@@ -123,6 +125,8 @@ class ShearAnalysis:
                               for c in SHEAR_COLUMNS[1:]}} for i in range(len(data["step"]))]
         if not self.per_load:
             raise AnalysisError(f"{folder.path} has no shear outputs to analyse (raw/ is empty)")
+        data_file = folder.deck / "data" / "shear.data"
+        self.scene = read_data_state(data_file) if data_file.is_file() else None
         if len(self.per_load) >= 2:
             loads = sorted(self.per_load)
             self.envelope = fit_envelope(loads, [self.per_load[x]["strength_nN"] for x in loads])

@@ -17,11 +17,11 @@ EXIT_BAD_INPUT, EXIT_SIMULATION, EXIT_CALIBRATION, EXIT_INTERRUPTED = 2, 3, 4, 1
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``clayflow`` parser: one module per command group."""
-    from clayflow.cli import assembly, calibrate, laws, methods, options, pair, runs
+    from clayflow.cli import assembly, calibrate, laws, methods, options, pair, pictures, runs
 
     parser = options.Parser(prog="clayflow", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
-    for group in (laws, pair, calibrate, methods, assembly, runs):
+    for group in (laws, pair, calibrate, methods, assembly, pictures, runs):
         group.add_commands(sub)
     return parser
 

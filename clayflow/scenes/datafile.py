@@ -95,9 +95,9 @@ def _write(path, header: list[str], body: np.ndarray, fmt: str) -> Path:
 
 def read_data_state(path: Path) -> dict:
     """Box and sphere positions of a clayflow or ``write_data`` data file: ``box_lo``,
-    ``box_hi``, ``tilt`` (xy, xz, yz), unwrapped positions (image flags applied) and molecule
-    ids (um), in atom-id order. Columns of ``hybrid sphere molecular``: id type x y z diameter density molecule
-    ix iy iz."""
+    ``box_hi``, ``tilt`` (xy, xz, yz), unwrapped positions ``xyz`` (image flags applied, um),
+    molecule ids ``mol``, sphere ``types`` and ``diameter_um``, in atom-id order. Columns of
+    ``hybrid sphere molecular``: id type x y z diameter density molecule ix iy iz."""
     lo, hi, tilt = [0.0] * 3, [0.0] * 3, [0.0] * 3
     with open(path) as handle:
         for line in handle:
@@ -123,7 +123,8 @@ def read_data_state(path: Path) -> dict:
     h = np.array([[lengths[0], 0.0, 0.0], [tilt[0], lengths[1], 0.0], [tilt[1], tilt[2], lengths[2]]])
     image = atoms[:, 8:11] if atoms.shape[1] >= 11 else np.zeros((atoms.shape[0], 3))
     return {"box_lo": tuple(lo), "box_hi": tuple(hi), "tilt": tuple(tilt),
-            "xyz": atoms[:, 2:5] + image @ h, "mol": atoms[:, 7].astype(np.int64)}
+            "xyz": atoms[:, 2:5] + image @ h, "mol": atoms[:, 7].astype(np.int64),
+            "types": atoms[:, 1].astype(np.int64), "diameter_um": atoms[:, 5]}
 
 
 def file_sha256(path: Path) -> str:

@@ -180,15 +180,21 @@ class ShearProtocol(TangentialPairs, TwoPlatelets):
         return [load_tag(float(x)) for x in self.loads_nN]
 
     # ---------------------------------------------------------------- deck
-    def write_deck(self, deck_dir) -> list[Path]:
-        """Standalone deck: one data file and deck per load, the tables, the loop deck."""
-        deck_dir = Path(deck_dir)
+    def scene(self):
+        """The pair scene every load starts from: both platelets turned so that the shear
+        runs along y at ``direction_deg`` to their lattices, cropped as run."""
         big = replace(self.big, rotation_deg=self.big.rotation_deg - self.direction_deg)
         small = replace(self.small, rotation_deg=self.small.rotation_deg - self.direction_deg)
         scene = face_face(big, small, self.start_separation_um)
         if self.crop:
             scene = scene.cropped(self.max_cutoff_um + self.skin_um + self.crop_margin_um,
                                   CLOSEST_SEPARATION_UM, shear_path_um=self.shear_travel_um)
+        return scene
+
+    def write_deck(self, deck_dir) -> list[Path]:
+        """Standalone deck: one data file and deck per load, the tables, the loop deck."""
+        deck_dir = Path(deck_dir)
+        scene = self.scene()
         scene.write(deck_dir / "data" / "shear.data", title="clayflow shear scene")
         timing = self.timing
         values = {
