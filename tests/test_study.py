@@ -77,3 +77,23 @@ def test_study_workers_end_with_a_killed_parent(tmp_path):
     else:
         os.kill(worker, signal.SIGKILL)
         raise AssertionError("the pool worker outlived its killed parent")
+
+
+def test_the_campaign_progress_line_counts_cases_and_estimates_the_rest():
+    import io
+
+    from clayflow.campaigns.progress import HEARTBEAT_S, CampaignProgress
+
+    out = io.StringIO()
+    progress = CampaignProgress("study", {"a": 4, "b": 4}, stream=out)
+    progress.report("a", "[1/4] rot_000.0: done (1.0 s)")
+    progress.report("a", "[2/4] rot_015.0: step 200/400  h = 0.01 um")  # not a case end
+    progress.report("b", "load_+000.000: already complete, kept")
+    assert "[a] [1/4] rot_000.0: done" in out.getvalue()  # not a terminal: lines go through
+    assert progress.line().startswith("[study] tasks 0/2, cases 2/8")
+    assert "ETA" in progress.line()
+    progress.last -= HEARTBEAT_S + 1  # quiet for longer than the heartbeat
+    progress.show()
+    assert out.getvalue().rstrip().splitlines()[-1].startswith("[study] tasks 0/2, cases 2/8")
+    progress.task_done("a")  # a finished task counts all its cases, estimated or not
+    assert progress.line().startswith("[study] tasks 1/2, cases 5/8")

@@ -35,7 +35,7 @@ import multiprocessing
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 from clayflow.analysis import ApproachAnalysis
@@ -51,6 +51,7 @@ from clayflow.present.report import (approach_report_lines, friction_study_text,
                                      write_report)
 from clayflow.store import write_json
 from clayflow.campaigns.folder import campaign_folder
+from clayflow.campaigns.progress import CampaignProgress, WorkerSay
 from clayflow.protocols.backend import plugin_unavailable
 from clayflow.protocols.runner import analyse, run as run_protocol, worker_process_init
 
@@ -60,6 +61,9 @@ TARGET_MU_P = 0.2
 SPRING_KT = 1.0  # nN/um: the unlimited spring of Fig. 6b (mu_p grows with k_t, see docs)
 COULOMB_KT = DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM  # "suitably high" for Fig. 8
 CALIBRATION_BRACKET = (0.1, 0.3)
+#: iterates a friction calibration usually takes from CALIBRATION_BRACKET (the two ends and
+#: the root: for the progress estimate only)
+CALIBRATION_ITERATES_EXPECTED = 3
 TANGENTIAL_BACKENDS = ("granular", "plugin")
 
 
@@ -108,23 +112,13 @@ def quick_protocols() -> tuple[ApproachProtocol, ShearProtocol]:
     return approach, shear
 
 
-@dataclass(frozen=True)
-class _Say:
-    """Progress printer that survives pickling into a worker process."""
-
-    prefix: str
-
-    def __call__(self, line: str) -> None:
-        print(f"{self.prefix} {line}", file=sys.stderr, flush=True)
-
-
 def _run_job(protocol, run_dir: Path, overwrite: bool, say):
     return run_protocol(protocol, run_dir, overwrite=overwrite, progress=say).analysis
 
 
 def _calibrate_job(protocol, run_dir: Path, overwrite: bool, say):
     return calibrate_friction(protocol, TARGET_MU_P, run_dir, bracket=CALIBRATION_BRACKET,
-                              progress=say, overwrite=overwrite)
+                              progress=say, overwrite=overwrite, case_progress=say)
 
 
 def _tradeoff_job(protocol, run_dir: Path, overwrite: bool, say):
@@ -143,8 +137,18 @@ def _stability_job(protocol, run_dir: Path, overwrite: bool, say):
                          progress=say, overwrite=overwrite)
 
 
-def _job(job, protocol, run_dir: Path, overwrite: bool, prefix: str):
-    return job(protocol, run_dir, overwrite, _Say(prefix))
+def _job(job, protocol, run_dir: Path, overwrite: bool, say):
+    return job(protocol, run_dir, overwrite, say)
+
+
+def _expected_cases(job, protocol) -> int:
+    """Cases a task is expected to run (its progress lines count them): a run's own, a
+    calibration's loads x CALIBRATION_ITERATES_EXPECTED; sweeps and maps run quietly (0)."""
+    if job is _run_job:
+        return len(protocol.case_tags())
+    if job is _calibrate_job:
+        return CALIBRATION_ITERATES_EXPECTED * len(protocol.case_tags())
+    return 0
 
 
 def reproduce(out_dir, approach: ApproachProtocol | None = None, shear: ShearProtocol | None = None,
@@ -192,13 +196,16 @@ def _reproduce(out_dir: Path, base, shear, arrangements, with_shear, with_approa
         if job is _run_job:
             protocol.check()  # everything validated before anything starts
     started = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=max(1, jobs), initializer=worker_process_init,
-                             mp_context=multiprocessing.get_context("spawn")) as pool:
+    context = multiprocessing.get_context("spawn")
+    progress = CampaignProgress("reproduce", {name: _expected_cases(*tasks[name]) for name in tasks})
+    with context.Manager() as manager, ProcessPoolExecutor(
+            max_workers=max(1, jobs), initializer=worker_process_init, mp_context=context) as pool:
+        lines = manager.Queue()
         # the calibration is a chain of runs: start it first so the other runs fill the pool
         order = sorted(tasks, key=lambda name: tasks[name][0] is not _calibrate_job)
-        futures = {name: pool.submit(_job, *tasks[name], out_dir / name, overwrite, f"[{name}]")
-                   for name in order}
-        results = {name: future.result() for name, future in futures.items()}
+        futures = {name: pool.submit(_job, *tasks[name], out_dir / name, overwrite,
+                                     WorkerSay(name, lines)) for name in order}
+        results = progress.follow(futures, lines)
     summary = {"wall_time_s": time.perf_counter() - started, "jobs": jobs,
                "settings": "paper-faithful dynamic" if paper else "recommended (each protocol's plan)"}
     if panels:

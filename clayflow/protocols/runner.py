@@ -36,6 +36,17 @@ from clayflow.store import RunFolder
 
 #: a progress line every this many chunks
 PROGRESS_EVERY_CHUNKS = 5
+#: how a case's end is said in the progress lines (run, or kept from an earlier run)
+CASE_DONE, CASE_KEPT = "done", "already complete, kept"
+
+
+def is_case_end(line: str) -> bool:
+    """Whether a progress line of :func:`run` says that a case ended (ran or was kept).
+
+    >>> is_case_end("[2/12] rot_015.0: done (0.6 s)"), is_case_end("rot_015.0: step 10/20")
+    (True, False)
+    """
+    return f": {CASE_DONE} (" in line or line.endswith(f": {CASE_KEPT}")
 
 
 @dataclass
@@ -104,7 +115,7 @@ def _run_cases(folder: RunFolder, protocol: Protocol, say, chunk_steps: int, npr
         for index, tag in enumerate(tags, start=1):
             label = f"[{index}/{len(tags)}] {tag}" if len(tags) > 1 else tag
             if tag in done or protocol.case_finished(protocol.case_output(folder.raw, tag)):
-                say(f"{label}: already complete, kept")
+                say(f"{label}: {CASE_KEPT}")
                 done += [] if tag in done else [tag]
                 continue
             message = _run_case(folder, protocol, tag, label, say, chunk_steps, nprocs, done)
@@ -183,7 +194,7 @@ def _execute(folder: RunFolder, protocol: Protocol, tag: str, label: str, deck: 
         engine.run_deck(deck, variables=variables, log_file=log, chunk_steps=chunk_steps,
                         watch=protocol.watch, on_chunk=on_chunk, run_dir=folder.path)
     wall = time.perf_counter() - started
-    say(f"{label}: done ({wall:.1f} s)")
+    say(f"{label}: {CASE_DONE} ({wall:.1f} s)")
     return wall
 
 

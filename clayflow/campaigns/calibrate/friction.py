@@ -81,7 +81,7 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
                        bracket=(0.05, 0.5), tolerance: float = 0.005, max_iterations: int = 8,
                        measure: str = "peak", progress=None, target_strength_nN: float | None = None,
                        strength_tolerance_nN: float | None = None,
-                       overwrite: bool = False) -> FrictionCalibration:
+                       overwrite: bool = False, case_progress=None) -> FrictionCalibration:
     """Find mu_s (and F_s0) such that the platelets' envelope has slope ``target_mu_p`` (and
     intercept ``target_strength_nN``, the strength at zero load, nN).
 
@@ -94,7 +94,8 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
     ``bracket``); then, for a strength, Broyden on (mu_s, F_s0) from there, which needs the
     clayflow/table plugin (``auto`` takes it for every iterate). Iterates run without
     figures; the best one is analysed with them at the end. A completed iterate with the same
-    inputs is reused unless ``overwrite``.
+    inputs is reused unless ``overwrite``. ``progress`` takes a line per iterate,
+    ``case_progress`` (default: nowhere) the lines of every iterate's runs.
     """
     if measure not in MEASURES:
         raise ParameterError("measure", measure, "'peak' or 'steady'")
@@ -122,11 +123,13 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
     with campaign_folder(out_dir, "calibrate-friction", inputs, overwrite=overwrite):
         return _calibrate(base, float(target_mu_p), Path(out_dir), lo, hi, tolerance,
                           max_iterations, measure, progress or (lambda text: None),
-                          target_strength_nN, strength_tolerance_nN, backend, overwrite)
+                          target_strength_nN, strength_tolerance_nN, backend, overwrite,
+                          case_progress)
 
 
 def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, measure, say,
-               target_strength_nN, strength_tolerance_nN, backend, overwrite) -> FrictionCalibration:
+               target_strength_nN, strength_tolerance_nN, backend, overwrite,
+               case_say) -> FrictionCalibration:
     k_t = base.tangential.stiffness_nN_per_um if base.tangential.active \
         else DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM
 
@@ -135,7 +138,7 @@ def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, me
                        tangential_backend=backend)
 
     trial(hi, 0.0 if target_strength_nN is None else 1e-3).check()  # before the first run
-    iterates = Iterates(out_dir, "calibration.csv", ITERATE_COLUMNS, overwrite)
+    iterates = Iterates(out_dir, "calibration.csv", ITERATE_COLUMNS, overwrite, say=case_say)
     result = FrictionCalibration(target_mu_p=float(target_mu_p), tolerance=tolerance,
                                  target_strength_nN=target_strength_nN,
                                  strength_tolerance_nN=strength_tolerance_nN)

@@ -24,11 +24,12 @@ class Iterates:
     csv_name: str  # the iterates' table, e.g. "iterations.csv"
     columns: list[str]
     overwrite: bool = False
+    say: object = None  # the trial runs' progress lines go here (default: nowhere)
 
     def run(self, protocol, name: str) -> RunResult:
-        """Run one trial protocol into ``out_dir/name`` (quietly, without figures)."""
+        """Run one trial protocol into ``out_dir/name`` (without figures)."""
         return run_protocol(protocol, Path(self.out_dir) / name, overwrite=self.overwrite,
-                            progress=lambda line: None, figures=False)
+                            progress=self.say or (lambda line: None), figures=False)
 
     def save(self, calibration, rows: list[dict]) -> None:
         """Write the calibration (``to_dict()``) and the iterates' rows."""
