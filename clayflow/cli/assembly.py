@@ -21,6 +21,7 @@ from clayflow.protocols.registry import group
 from clayflow.protocols.runner import CHUNK_STEPS, run as run_protocol, write_deck_only
 from clayflow.errors import ParameterError
 
+
 def add_commands(sub) -> None:
     """The ``assembly`` command and its subcommands ``build``, ``run <protocol>``."""
     p = sub.add_parser("assembly", help="many-platelet assemblies on fix rigid/small: build one, "
