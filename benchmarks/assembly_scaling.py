@@ -50,7 +50,7 @@ from clayflow.laws.scaled import ScaledLaw
 from clayflow.protocols.pair.approach import ApproachProtocol
 from clayflow.protocols.assembly.compress import IsotropicCompression
 from clayflow.protocols.assembly.compress import OedometricCompression
-                                SettleProtocol)
+from clayflow.protocols.assembly.settle import SettleProtocol
 from clayflow.protocols.runner import open_run_folder
 from clayflow.scenes.assembly import AssemblySpec, build_assembly
 from clayflow.campaigns.tradeoff.settings import apply_setting

@@ -151,7 +151,7 @@ def main() -> None:
                                 "attraction_mean": a["peak_attraction_nN"]["mean"],
                                 "attraction_spread": a["peak_attraction_nN"]["spread"],
                                 "zero_spread": a["zero_force_separation_um"]["spread"],
-                                "figure": str(result.analysis.figures[0]) if result.analysis.figures else ""})
+                                "figure": str(folder / "figures" / "approach.png")})
 
     for name, run_dir, interaction, pairs, description in (
             ("fig5b-face-face", shape["dir"], "face-face", ["face-face", "edge-face", "edge-edge"],

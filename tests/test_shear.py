@@ -1,7 +1,6 @@
 """The shear protocol, the envelope fit and the friction calibration."""
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np

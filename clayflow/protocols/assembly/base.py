@@ -25,7 +25,6 @@ Units: lengths um, time us, mass pg, stress kPa (= nN/um^2), acceleration um/us^
 from __future__ import annotations
 
 import functools
-import hashlib
 import json
 import math
 import shutil
