@@ -44,6 +44,7 @@ class CampaignProgress:
         self.terminal = bool(getattr(self.stream, "isatty", lambda: False)())
         self.started = time.perf_counter()
         self.last = self.started
+        self.shown = ""  # the progress line last written
 
     def line(self) -> str:
         """``[name] tasks a/b, cases c/d, 12 s, ETA 30 s``."""
@@ -69,18 +70,20 @@ class CampaignProgress:
 
     def show(self, force: bool = False) -> None:
         now = time.perf_counter()
+        line = self.line()
         if self.terminal:
-            print("\r" + self.line().ljust(78), end="", file=self.stream, flush=True)
+            print("\r" + line.ljust(78), end="", file=self.stream, flush=True)
         elif force or now - self.last >= HEARTBEAT_S:
-            print(self.line(), file=self.stream, flush=True)
+            print(line, file=self.stream, flush=True)
         else:
             return
-        self.last = now
+        self.last, self.shown = now, line
 
     def close(self) -> None:
+        """End the progress line (on a terminal) or write it once more if it changed."""
         if self.terminal:
             print(file=self.stream, flush=True)
-        else:
+        elif self.line() != self.shown:
             print(self.line(), file=self.stream, flush=True)
 
     def follow(self, futures: dict, lines) -> dict:
