@@ -119,18 +119,27 @@ def _stage_args(p, cls) -> None:
                    help="stress control: highest target, kPa")
     p.add_argument("--stage-steps", type=int, default=options.default(cls, "stage_steps"),
                    help="stress control: steps per stress stage")
+    _servo_args(p, cls, "stress control")
+
+
+def _servo_args(p, cls, when: str) -> None:
+    """The stress servo's gain and rate cap (compression stages, normal-stress shear)."""
     p.add_argument("--gain", type=float, default=options.default(cls, "gain_per_kPa_us"),
-                   help="servo gain, 1/(kPa us)")
+                   help=f"{when}: servo gain, 1/(kPa us)")
     p.add_argument("--max-rate", type=float, default=options.default(cls, "max_rate_per_us"),
-                   help="servo rate cap, 1/us")
+                   help=f"{when}: servo rate cap, 1/us")
+
+
+def _wall_args(p, cls) -> None:
+    p.add_argument("--wall-epsilon", type=float, default=options.default(cls, "wall_epsilon_fJ_per_um2"),
+                   help="epsilon of fix wall/harmonic, fJ/um^2 (E = eps (r - rc)^2: the wall's "
+                        "stiffness is 2 eps nN/um)")
 
 
 def _settle_args(p, cls) -> None:
     p.add_argument("--body-accel", type=float, default=options.default(cls, "body_accel_um_per_us2"),
                    help="accelerated gravity, um/us^2")
-    p.add_argument("--wall-epsilon", type=float, default=options.default(cls, "wall_epsilon_fJ_per_um2"),
-                   help="epsilon of fix wall/harmonic, fJ/um^2 (E = eps (r - rc)^2: the wall's "
-                        "stiffness is 2 eps nN/um)")
+    _wall_args(p, cls)
 
 
 def _oedo_args(p, cls) -> None:
@@ -139,9 +148,7 @@ def _oedo_args(p, cls) -> None:
                    help="strain control: stop at this lid stress, kPa")
     p.add_argument("--lid-gap", type=float, default=options.default(cls, "lid_gap_um"),
                    help="lid start above the top sphere surface, um")
-    p.add_argument("--wall-epsilon", type=float, default=options.default(cls, "wall_epsilon_fJ_per_um2"),
-                   help="epsilon of fix wall/harmonic, fJ/um^2 (E = eps (r - rc)^2: the wall's "
-                        "stiffness is 2 eps nN/um)")
+    _wall_args(p, cls)
 
 
 def _shear_args(p, cls) -> None:
@@ -152,10 +159,7 @@ def _shear_args(p, cls) -> None:
                    help="engineering shear rate, 1/us")
     p.add_argument("--normal-stress", type=float, default=options.default(cls, "normal_stress_kPa"),
                    help="normal-stress control: P_zz, kPa")
-    p.add_argument("--gain", type=float, default=options.default(cls, "gain_per_kPa_us"),
-                   help="normal-stress control: servo gain, 1/(kPa us)")
-    p.add_argument("--max-rate", type=float, default=options.default(cls, "max_rate_per_us"),
-                   help="normal-stress control: servo rate cap, 1/us")
+    _servo_args(p, cls, "normal-stress control")
 
 
 def _nve_args(p, cls) -> None:
