@@ -113,7 +113,7 @@ def open_deck(deck_file: Path, variables: dict):
         cmdargs += ["-var", name, str(value)]
     lmp = new_lammps(cmdargs)
     for line in logical_lines(deck_file):
-        if _RUN.match(line) or _RUN_UPTO.match(line) or line.strip().startswith("run "):
+        if line.split()[:1] == ["run"]:
             break
         send_command(lmp, line)
     return lmp

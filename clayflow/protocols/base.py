@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, fields, is_dataclass, replace
 from pathlib import Path
-from typing import ClassVar, Protocol as TypingProtocol, runtime_checkable
+from typing import ClassVar, Protocol as TypingProtocol
 
 from clayflow.laws import SphereLaw, pair_laws
 
@@ -34,7 +34,6 @@ class Reporter(TypingProtocol):
     def report(self, step: int, total_steps: int, watched: dict) -> None: ...
 
 
-@runtime_checkable
 class Protocol(TypingProtocol):
     """What the runner needs of a protocol (see the module docstring)."""
 

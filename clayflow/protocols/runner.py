@@ -116,7 +116,8 @@ def _run_cases(folder: RunFolder, protocol: Protocol, say, chunk_steps: int, npr
             label = f"[{index}/{len(tags)}] {tag}" if len(tags) > 1 else tag
             if tag in done or protocol.case_finished(protocol.case_output(folder.raw, tag)):
                 say(f"{label}: {CASE_KEPT}")
-                done += [] if tag in done else [tag]
+                if tag not in done:  # LAMMPS finished it; the status had not said so yet
+                    done.append(tag)
                 continue
             message = _run_case(folder, protocol, tag, label, say, chunk_steps, nprocs, done)
             done.append(tag)
