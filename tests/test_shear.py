@@ -77,10 +77,16 @@ def test_sheared_pair_balances_momentum_and_carries_the_load(tmp_path):
 
 @pytest.mark.lammps
 def test_calibration_of_friction_and_strength_converges_on_a_cheap_case(tmp_path):
-    """mu_s first (Illinois at F_s0 = 0), then (mu_s, F_s0) for a target strength (Broyden)."""
-    result = calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4),
+    """mu_s first (anchored secant at F_s0 = 0), then (mu_s, F_s0) for a target strength
+    (Broyden)."""
+    result = calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.0, 0.4),
                                 tolerance=0.005, target_strength_nN=2.0)
     assert result.converged and abs(result.mu_p - 0.2) <= 0.005
+    # the anchor: mu_s = 0 as a run with no tangential law at all (pair_style table)
+    anchor = result.iterates[0]
+    assert anchor["mu_s"] == 0.0 and anchor["offset_nN"] == 0.0
+    deck = (Path(anchor["run_dir"]) / "deck" / f"{load_tag(0.0)}.lmp").read_text()
+    assert "pair_style      table" in deck and "granular" not in deck and "clayflow/table" not in deck
     assert abs(result.strength_nN - 2.0) <= 0.04 and result.offset_nN > 0
     first = [it for it in result.iterates if it["offset_nN"] == 0.0]
     assert abs(first[-1]["mu_p"] - 0.2) <= 0.005 < 2.0 - first[-1]["intercept_nN"]  # 1-D done
@@ -91,17 +97,51 @@ def test_calibration_of_friction_and_strength_converges_on_a_cheap_case(tmp_path
     assert run["resolved"]["backend"]["backend"] == "plugin"
     # another target in the same folder is refused; with overwrite it reruns there
     with pytest.raises(RunFolderError, match="other inputs"):
-        calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4), tolerance=0.005,
+        calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.0, 0.4), tolerance=0.005,
                            target_strength_nN=0.5)
     # a strength below the one at F_s0 = 0: unreachable
     with pytest.raises(CalibrationError, match="below what F_s0 >= 0 can give"):
-        calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.1, 0.4), tolerance=0.005,
+        calibrate_friction(cheap(), 0.2, tmp_path / "cal", bracket=(0.0, 0.4), tolerance=0.005,
                            target_strength_nN=0.5, overwrite=True)
-    with pytest.raises(CalibrationError, match="not bracketed"):
+    with pytest.raises(CalibrationError, match="outside the bracket"):
         calibrate_friction(cheap(), 5.0, tmp_path / "cal2", bracket=(0.1, 0.2), max_iterations=1)
     with pytest.raises(ParameterError, match="tangential_backend"):
         calibrate_friction(cheap(tangential_backend="granular"), 0.2, tmp_path / "cal3",
                            target_strength_nN=2.0)
+
+
+def test_travel_is_planned_from_the_corrugation_and_kept_for_an_unlimited_spring():
+    default = ShearProtocol(tangential=TangentialLaw("coulomb", 20.0, 0.27))
+    spacing = default.big.spacing_um
+    assert default.travel_um == pytest.approx(2 * spacing)
+    assert default.travel_plan["slip_distance_um"] * 4 < default.travel_um
+    assert ShearProtocol().travel_um == pytest.approx(2 * spacing)  # no tangential law
+    assert ShearProtocol(tangential=TangentialLaw("spring", 1.0)).travel_um == 0.1
+    soft = ShearProtocol(tangential=TangentialLaw("coulomb", 2.0, 0.27))  # slow to mobilise
+    assert soft.travel_um == pytest.approx(4 * soft.travel_plan["slip_distance_um"])
+    assert soft.travel_um > 2 * spacing
+    given = ShearProtocol(shear_travel_um=0.075)
+    assert given.travel_um == 0.075 and given.travel_plan["reason"] == "given"
+    steps = default.timing["shear_steps"] * default.timing["timestep_us"]
+    assert steps * default.shear_velocity == pytest.approx(default.travel_um, rel=1e-9)
+
+
+def test_coulomb_springs_without_offset_reach_the_repulsive_core_only():
+    """Their limit mu_s max(F_N, 0) vanishes in the attractive well: on the plugin they count
+    to the end of the core (as on granular), with an offset or unlimited to the cutoff."""
+    law = ShearProtocol().law
+    core = TangentialLaw("coulomb", 20.0, 0.27)
+    plugin = ShearProtocol(tangential=core, tangential_backend="plugin").timing["timestep"]
+    granular = ShearProtocol(tangential=core, tangential_backend="granular").timing["timestep"]
+    assert plugin["tangential_reach_um"] == pytest.approx(law.contact_distance_um, abs=1e-4)
+    assert float(law.force(plugin["tangential_reach_um"])) <= 0 < float(
+        law.force(plugin["tangential_reach_um"] - 1e-4))
+    assert plugin["critical_timestep_us"] == pytest.approx(granular["critical_timestep_us"], rel=1e-3)
+    offset = TangentialLaw("coulomb", 20.0, 0.27, offset_nN=0.01)
+    for tangential in (offset, TangentialLaw("spring", 20.0)):
+        record = ShearProtocol(tangential=tangential, tangential_backend="plugin").timing["timestep"]
+        assert record["tangential_reach_um"] == law.cutoff_um
+        assert record["critical_timestep_us"] < 0.7 * plugin["critical_timestep_us"]
 
 
 @pytest.mark.parametrize("changes,name", [

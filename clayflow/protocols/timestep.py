@@ -8,8 +8,13 @@ per sphere the sphere's share m (pg); a single sphere pair (|dF/dr|) bounds it f
 few pairs are in range. A tangential spring k_t makes a second, tangential mode (sliding and
 twisting the platelet in its plane): k_t times the number of sheet spheres within the spring's
 reach, n pi (reach^2 - D^2) per sphere (at least one): the contact distance on the granular
-backend, the cutoff on the plugin. A flat interface does not couple the two, so the stiffest
-mode is the larger of them. Times in us.
+backend; on the plugin the cutoff, except for a Coulomb law without offset, whose springs can
+only hold mu_s F_N where F_N > 0: there the reach is the end of the law's repulsive core. A
+repulsive barrier further out holds springs limited to mu_s times the barrier's force (0.0012
+nN on the default law): they saturate and slide instead of storing energy, so they do not
+set the step (measured: mu_p and the strength at zero load agree to 1e-5 at 1.75 x the step
+that counts them, benchmarks/results/shear_travel.md). A flat interface does not couple the
+two modes, so the stiffest mode is the larger of them. Times in us.
 """
 
 from __future__ import annotations
@@ -88,10 +93,13 @@ def choose_timestep(mode: dict, sphere_mass_pg: float, given_us: float | None,
     return given_us, record
 
 
-def tangential_spring(laws: dict[str, SphereLaw], tangential: dict, backend: str) -> tuple[float, float]:
+def tangential_spring(laws: dict[str, SphereLaw], tangential: dict, backend: str,
+                      closest_distance_um: float) -> tuple[float, float]:
     """(k_t nN/um, reach um) of the stiffest tangential spring among the type pairs: the
     granular backend's springs act in contact only (up to the law's contact distance), the
-    plugin's on every pair within the cutoff; (0, 0) without a tangential law."""
+    plugin's on every pair within the cutoff, or within the repulsive core for a Coulomb law
+    without offset (module docstring; the core is searched outward from
+    ``closest_distance_um``); (0, 0) without a tangential law."""
     active = [p for p, t in tangential.items() if t.active]
     if not active:
         return 0.0, 0.0
@@ -99,5 +107,15 @@ def tangential_spring(laws: dict[str, SphereLaw], tangential: dict, backend: str
     if backend == "granular":
         reach = max(contact_spring(laws[p])[1] for p in active)
     else:
-        reach = max(laws[p].cutoff_um for p in active)
+        reach = max(_plugin_reach(laws[p], tangential[p], closest_distance_um) for p in active)
     return k_t, reach
+
+
+def _plugin_reach(law: SphereLaw, tangential, closest_distance_um: float) -> float:
+    """Where the plugin's spring for this pair can hold a force: the cutoff, or for a Coulomb
+    law without offset the first distance beyond ``closest_distance_um`` where F_N <= 0 (um)."""
+    if tangential.kind != "coulomb" or tangential.offset_nN > 0:
+        return law.cutoff_um
+    r = np.linspace(closest_distance_um, law.cutoff_um, 4001)
+    tensile = np.flatnonzero(np.asarray(law.force(r)) <= 0.0)
+    return float(r[tensile[0]]) if tensile.size else law.cutoff_um

@@ -206,7 +206,8 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         r_min = self.table_r_min
         mass_min, mass_mean = summary["sphere_mass_pg_min_mean"]
         n_face = lattice_face_density(summary["spacing_um"])
-        k_t, reach = tangential_spring(self.laws, self.tangential_laws, self.backend.backend)
+        k_t, reach = tangential_spring(self.laws, self.tangential_laws, self.backend.backend,
+                                       r_min)
         mode = stiffest_mode(self.laws, n_face, r_min, r_min, self.table_points, k_t, reach)
         mode = {**mode, "stiffness_nN_per_um": TWO_SIDED * mode["stiffness_nN_per_um"],
                 "set_by": f"{mode['set_by']}, a platelet squeezed between two (x{TWO_SIDED:g})"}

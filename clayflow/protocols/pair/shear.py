@@ -33,9 +33,17 @@ from clayflow.protocols.timestep import choose_timestep, stiffest_mode, tangenti
 DEFAULT_LOADS_NN = (-10.0, 0.0, 10.0, 20.0, 40.0)
 #: the shear velocity (um/us) of the paper study, quasi-static for the default scene
 #: (mu_p unchanged to 1e-3 at half of it: benchmarks/results/shear_directions.md)
-DEFAULT_SHEAR_VELOCITY_UM_PER_US = 0.05
-#: settling time under the load before shearing (us): 150 drag times at the default drag
-DEFAULT_SETTLE_TIME_US = 0.3
+DEFAULT_SHEAR_VELOCITY_UM_PER_US = 0.1
+#: settling time under the load before shearing (us): 50 drag times at the default drag (the
+#: default scene's separation is settled to 1e-7 um after 0.056 us at every load)
+DEFAULT_SETTLE_TIME_US = 0.1
+#: planned travel: this many corrugation periods (sphere spacings of the fixed platelet), or
+#: MOBILISATION_FACTOR x the slip distance of the stiffest-loaded Coulomb spring if longer
+PLANNED_PERIODS = 2
+MOBILISATION_FACTOR = 4.0
+#: travel of an unlimited spring, whose strength grows with the travel (so the travel is part
+#: of the result): the four spacings every earlier study used
+SPRING_TRAVEL_UM = 0.1
 #: the deepest the load may push the platelets (um); the fixed platelet is cropped for it
 CLOSEST_SEPARATION_UM = -0.01
 
@@ -65,7 +73,7 @@ class ShearProtocol(TangentialPairs, TwoPlatelets):
     loads_nN: tuple = DEFAULT_LOADS_NN
     direction_deg: float = 0.0  # the small platelet's own rotation_deg turns it against the large
     start_separation_um: float = 0.002
-    shear_travel_um: float = 0.1
+    shear_travel_um: float | None = None  # None: planned (travel_um)
     shear_velocity_um_per_us: float = DEFAULT_SHEAR_VELOCITY_UM_PER_US
     settle_time_us: float = DEFAULT_SETTLE_TIME_US
     settle_steps: int | None = None  # None: settle_time_us / timestep
@@ -92,21 +100,23 @@ class ShearProtocol(TangentialPairs, TwoPlatelets):
             value = getattr(self, name)
             if value is not None and not (isinstance(value, int) and value > 0):
                 raise ParameterError(name, value, "an integer > 0")
-        for name in ("damping_time_us", "skin_um", "shear_travel_um", "shear_velocity_um_per_us",
+        for name in ("damping_time_us", "skin_um", "shear_velocity_um_per_us",
                      "settle_time_us", "crop_margin_um"):
             require_positive(name, getattr(self, name))
-        if self.timestep_us is not None:
-            require_positive("timestep_us", self.timestep_us)
-        if self.shear_travel_um < self.big.spacing_um:
-            raise ParameterError("shear_travel_um", self.shear_travel_um,
+        for name in ("timestep_us", "shear_travel_um"):
+            if getattr(self, name) is not None:
+                require_positive(name, getattr(self, name))
+        if self.travel_um < self.big.spacing_um:
+            raise ParameterError("shear_travel_um", self.travel_um,
                                  f">= one sphere spacing ({self.big.spacing_um} um), or the shear "
                                  "samples a single lattice cell")
         room = (self.big.diameter_um * math.sqrt(3) / 4 - self.small.diameter_um / 2
                 - self.max_cutoff_um)
-        if self.shear_travel_um > room:
-            raise ParameterError("shear_travel_um", self.shear_travel_um,
+        if self.travel_um > room:
+            what = "" if self.shear_travel_um is not None else " (planned from the slip distance: give a travel or a stiffer k_t)"
+            raise ParameterError("shear_travel_um", self.travel_um,
                                  f"<= {room:.4g} um, so the small platelet stays inside the large "
-                                 "one's face (no rim effects)")
+                                 f"one's face (no rim effects){what}")
         if not (-0.5 * self.thickness_um < self.start_separation_um
                 < self.max_cutoff_um - self.thickness_um):
             raise ParameterError("start_separation_um", self.start_separation_um,
@@ -123,21 +133,53 @@ class ShearProtocol(TangentialPairs, TwoPlatelets):
 
     # ---------------------------------------------------------------- derived
 
+    @property
+    def travel_um(self) -> float:
+        """The shear travel (um): the given one, or planned (``travel_plan``)."""
+        return self.travel_plan["travel_um"]
+
+    @functools.cached_property
+    def travel_plan(self) -> dict:
+        """The shear travel (um) and why. Planned: the shortest that spans whole corrugation
+        periods (PLANNED_PERIODS sphere spacings of the fixed platelet) and mobilises the peak
+        (MOBILISATION_FACTOR x the slip distance (F_s0 + mu_s F_N) / k_t of a Coulomb spring at
+        the deepest separation the load may reach); an unlimited spring keeps SPRING_TRAVEL_UM,
+        since its strength grows with the travel."""
+        if self.shear_travel_um is not None:
+            return {"travel_um": float(self.shear_travel_um), "reason": "given"}
+        laws, tangential = self.laws, self.tangential_laws
+        if any(t.kind == "spring" for t in tangential.values()):
+            return {"travel_um": SPRING_TRAVEL_UM,
+                    "reason": "an unlimited spring: its strength grows with the travel, so the "
+                              f"study's {SPRING_TRAVEL_UM:g} um is kept"}
+        periods = PLANNED_PERIODS * self.big.spacing_um
+        closest = self.thickness_um + CLOSEST_SEPARATION_UM
+        slips = [(t.offset_nN + t.mu_s * max(float(laws[p].force(closest)), 0.0))
+                 / t.stiffness_nN_per_um for p, t in tangential.items() if t.kind == "coulomb"]
+        slip = max(slips, default=0.0)
+        travel = max(periods, MOBILISATION_FACTOR * slip)
+        return {"travel_um": travel, "periods_um": periods, "slip_distance_um": slip,
+                "reason": f"planned: max({PLANNED_PERIODS} sphere spacings = {periods:.4g} um, "
+                          f"{MOBILISATION_FACTOR:g} x the Coulomb slip distance {slip:.3g} um)"}
+
     @functools.cached_property
     def timing(self) -> dict:
         """Timestep, step counts and velocity (us, um/us), resolved, with the timestep record."""
         small = build_platelet(self.small)
         n_big = build_platelet(self.big).sphere_density_per_um2
-        k_t, reach = tangential_spring(self.laws, self.tangential_laws, self.backend.backend)
-        mode = stiffest_mode(self.laws, n_big, self.thickness_um + CLOSEST_SEPARATION_UM,
-                             self.table_r_min, self.table_points, k_t, reach)
+        closest = self.thickness_um + CLOSEST_SEPARATION_UM
+        k_t, reach = tangential_spring(self.laws, self.tangential_laws, self.backend.backend,
+                                       closest)
+        mode = stiffest_mode(self.laws, n_big, closest, self.table_r_min, self.table_points,
+                             k_t, reach)
         dt, record = choose_timestep(mode, small.sphere_mass_pg, self.timestep_us)
         shear_steps = self.shear_steps or max(int(math.ceil(
-            self.shear_travel_um / (self.shear_velocity_um_per_us * dt))), 10)
+            self.travel_um / (self.shear_velocity_um_per_us * dt))), 10)
         settle = self.settle_steps or max(int(math.ceil(self.settle_time_us / dt)), 10)
         return {"timestep_us": dt, "timestep": record, "shear_steps": shear_steps,
                 "settle_steps": settle,
-                "shear_velocity_um_per_us": self.shear_travel_um / (shear_steps * dt),
+                "shear_velocity_um_per_us": self.travel_um / (shear_steps * dt),
+                "travel": self.travel_plan,
                 "sample_every": self.sample_every or max((settle + shear_steps) // 400, 1)}
 
     @property
@@ -188,7 +230,7 @@ class ShearProtocol(TangentialPairs, TwoPlatelets):
         scene = face_face(big, small, self.start_separation_um)
         if self.crop:
             scene = scene.cropped(self.max_cutoff_um + self.skin_um + self.crop_margin_um,
-                                  CLOSEST_SEPARATION_UM, shear_path_um=self.shear_travel_um)
+                                  CLOSEST_SEPARATION_UM, shear_path_um=self.travel_um)
         return scene
 
     def write_deck(self, deck_dir) -> list[Path]:
