@@ -29,10 +29,16 @@ def test_reproduce_runs_approach_and_shear_in_worker_processes(small_protocol, t
     assert summary["shear"]["backends"] == ["granular", "plugin"]
     for calibration in summary["shear"]["calibration"].values():
         assert calibration["converged"] and abs(calibration["mu_p"] - 0.2) <= 0.005
-    # the same mu_s on both backends (the bracket ends): the plugin adds the barrier's friction
+    # the same first guess on both backends (the anchor at mu_s = 0 is shared): the plugin
+    # adds the barrier's friction
     rows = summary["shear"]["equal_mu_s"]
-    assert [row["mu_s"] for row in rows][:2] == [0.1, 0.3]
+    assert rows and all(row["mu_s"] > 0 for row in rows)
     assert all(row["plugin_intercept_nN"] > row["granular_intercept_nN"] for row in rows)
+    anchors = [c["iterates"][0] for c in summary["shear"]["calibration"].values()]
+    assert [a["mu_s"] for a in anchors] == [0.0, 0.0]
+    assert anchors[0]["mu_p"] == anchors[1]["mu_p"]  # the same deck, no tangential law
+    none = summary["shear"]["envelopes"]["no tangential law (jittered)"]
+    assert none["mu_p"] == anchors[0]["mu_p"]
     on_disk = json.loads((tmp_path / "study" / "summary.json").read_text())
     assert on_disk["approach"]["verdicts"]["jitter-0.8"]["reproduced"] == verdict["reproduced"]
     report = (tmp_path / "study" / "report.md").read_text()

@@ -14,10 +14,13 @@ spring (Fig. 6b); then the sphere mu_s that gives mu_p = 0.2 (Fig. 8b, 8c). The 
 tangential cases run on both backends side by side, the same scene and loads: the granular
 mapping (tangential forces only in contact) and the clayflow/table plugin (the paper's law
 over the whole range). With no tangential law both are ``pair_style table``: one run serves
-both. Both calibrations start from the same bracket, so their first two iterates compare the
-backends at equal mu_s: the difference is the friction of the law's repulsive barrier, which
-granular misses (docs/tangential.md). Without a C++ compiler the plugin column is left out,
-with the reason.
+both, and it is the calibrations' anchor (mu_s = 0): the envelope without a tangential law is
+the granular calibration's anchor iterate. Both calibrations then try the same first guess,
+so that iterate compares the backends at equal mu_s: the difference is the friction of the
+law's repulsive barrier, which granular misses (docs/tangential.md). Each shear case runs its
+planned travel (two sphere spacings for Coulomb and no tangential law; 0.1 um for the unlimited
+spring, whose strength grows with the travel). Without a C++ compiler the plugin column is
+left out, with the reason.
 
 Methods: a compact tradeoff chart (error against cost of the approach's method choices) and
 the stability map (:mod:`clayflow.campaigns.tradeoff`). The runs use the recommended settings (each
@@ -53,16 +56,16 @@ from clayflow.store import write_json
 from clayflow.campaigns.folder import campaign_folder
 from clayflow.campaigns.progress import CampaignProgress, WorkerSay
 from clayflow.protocols.backend import plugin_unavailable
-from clayflow.protocols.runner import analyse, run as run_protocol, worker_process_init
+from clayflow.protocols.runner import (analyse, read_results, run as run_protocol,
+                                       worker_process_init)
 
 PAPER_JITTER = 0.4
 STRONG_JITTER = 0.8
 TARGET_MU_P = 0.2
 SPRING_KT = 1.0  # nN/um: the unlimited spring of Fig. 6b (mu_p grows with k_t, see docs)
 COULOMB_KT = DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM  # "suitably high" for Fig. 8
-CALIBRATION_BRACKET = (0.1, 0.3)
-#: iterates a friction calibration usually takes from CALIBRATION_BRACKET (the two ends and
-#: the root: for the progress estimate only)
+#: iterates a friction calibration usually takes (the anchor at mu_s = 0, the first guess and
+#: one secant step: for the progress estimate only)
 CALIBRATION_ITERATES_EXPECTED = 3
 TANGENTIAL_BACKENDS = ("granular", "plugin")
 
@@ -117,8 +120,8 @@ def _run_job(protocol, run_dir: Path, overwrite: bool, say):
 
 
 def _calibrate_job(protocol, run_dir: Path, overwrite: bool, say):
-    return calibrate_friction(protocol, TARGET_MU_P, run_dir, bracket=CALIBRATION_BRACKET,
-                              progress=say, overwrite=overwrite, case_progress=say)
+    return calibrate_friction(protocol, TARGET_MU_P, run_dir, progress=say, overwrite=overwrite,
+                              case_progress=say)
 
 
 def _tradeoff_job(protocol, run_dir: Path, overwrite: bool, say):
@@ -186,7 +189,7 @@ def _reproduce(out_dir: Path, base, shear, arrangements, with_shear, with_approa
         shear = shear or ShearProtocol()
         shear = paper_settings(shear) if paper else shear
         lattice = replace(shear, big=replace(shear.big, jitter=0.0), small=replace(shear.small, jitter=0.0))
-        tasks.update({"shear/none": (_run_job, shear), "shear/none-lattice": (_run_job, lattice)})
+        tasks["shear/none-lattice"] = (_run_job, lattice)
         for b in backends:
             tasks[f"shear/spring-{b}"] = (_run_job, replace(
                 shear, tangential=TangentialLaw("spring", SPRING_KT), tangential_backend=b))
@@ -201,7 +204,7 @@ def _reproduce(out_dir: Path, base, shear, arrangements, with_shear, with_approa
     with context.Manager() as manager, ProcessPoolExecutor(
             max_workers=max(1, jobs), initializer=worker_process_init, mp_context=context) as pool:
         lines = manager.Queue()
-        # the calibration is a chain of runs: start it first so the other runs fill the pool
+        # the calibrations are chains of runs: start them first so the other runs fill the pool
         order = sorted(tasks, key=lambda name: tasks[name][0] is not _calibrate_job)
         futures = {name: pool.submit(_job, *tasks[name], out_dir / name, overwrite,
                                      WorkerSay(name, lines)) for name in order}
@@ -247,8 +250,9 @@ def study_backends() -> tuple[str, ...]:
 
 def _shear_part(out_dir: Path, results: dict, shear: ShearProtocol, backends) -> dict:
     calibrations = {b: results[f"shear/calibrate-mu-{b}"] for b in backends}
-    calibrated = {b: analyse(c.best["run_dir"]) for b, c in calibrations.items()}
-    cases = {"no tangential law (jittered)": results["shear/none"],
+    calibrated = {b: read_results(c.best["run_dir"]) for b, c in calibrations.items()}
+    anchor = calibrations[backends[0]].iterates[0]  # mu_s = 0: no tangential law
+    cases = {"no tangential law (jittered)": analyse(anchor["run_dir"]),
              "no tangential law (lattice)": results["shear/none-lattice"]}
     for b in backends:
         cases[f"spring k_t = {SPRING_KT:g} nN/um, no limit, {b}"] = results[f"shear/spring-{b}"]
@@ -284,12 +288,12 @@ def _methods_part(out_dir: Path, tradeoff: dict, stability: dict) -> dict:
 
 
 def equal_mu_s(calibrations: dict) -> list[dict]:
-    """The backends at the mu_s values both calibrations ran (the bracket ends): mu_p and the
-    strength at zero load per backend."""
+    """The backends at the mu_s > 0 values both calibrations ran (the first guess, which the
+    shared anchor makes the same): mu_p and the strength at zero load per backend."""
     if len(calibrations) < 2:
         return []
     runs = [{round(it["mu_s"], 6): it for it in c.iterates} for c in calibrations.values()]
-    common = sorted(set(runs[0]).intersection(*runs[1:]))
+    common = sorted(mu for mu in set(runs[0]).intersection(*runs[1:]) if mu > 0)
     return [{"mu_s": mu, **{f"{b}_{key}": run[mu][key] for b, run in zip(calibrations, runs)
                             for key in ("mu_p", "intercept_nN")}} for mu in common]
 

@@ -58,8 +58,9 @@ def add_commands(sub) -> None:
     options.add_shear_args(q)
     q.add_argument("--target-mu", type=float, required=True,
                    help="target platelet friction coefficient mu_p (required)")
-    q.add_argument("--bracket", type=options.floats, default=(0.05, 0.5), metavar="LOW,HIGH",
-                   help="mu_s bracket to search (default 0.05,0.5)")
+    q.add_argument("--bracket", type=options.floats, default=(0.0, 0.5), metavar="LOW,HIGH",
+                   help="the mu_s the search may try: it starts at 0 (no tangential law) and "
+                        "target - mu_p(0), then takes secant steps inside LOW..HIGH")
     q.add_argument("--tolerance", type=float, default=0.005,
                    help="accepted |mu_p - target| (default 0.005)")
     q.add_argument("--target-strength", type=float, default=None, metavar="NN",

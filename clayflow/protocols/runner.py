@@ -246,6 +246,13 @@ def worker_process_init() -> None:
     engine.die_with_parent()
 
 
+def read_results(run_dir):
+    """The results object of a run folder, recomputed from its raw outputs; writes nothing
+    (for a run already presented, e.g. a calibration's best iterate)."""
+    folder = RunFolder(run_dir)
+    return lookup(folder.statepoint["inputs"].get("protocol", "approach")).analysis(folder.path).run()
+
+
 def analyse(run_dir, figures: bool = True):
     """Recompute a run folder's results from its raw outputs and present them again (curves,
     summary, figures, report); returns the results object. Any kind: the statepoint says which."""

@@ -1,8 +1,12 @@
 """Sphere mu_s (and F_s0) for a target platelet mu_p (and strength): the shear protocol, inverted.
 
 ``calibrate_friction`` runs the shear protocol with the Coulomb tangential law at trial values
-of mu_s, fits each envelope for mu_p, and closes in on the target with the bracketing root find
-of :mod:`clayflow.campaigns.calibrate.solvers`. With a target strength at zero load it goes on to the
+of mu_s, fits each envelope for mu_p, and closes in on the target with the anchored secant of
+:mod:`clayflow.campaigns.calibrate.solvers`: the anchor is mu_s = 0 (the same scene with no
+tangential law, a cheap ``pair_style table`` run), the first guess mu_s = target - mu_p(0)
+(every contact sliding: mu_p - mu_p(0) = mu_s), then secant steps. mu_p is nearly linear in
+mu_s from 0 (the study's calibrations: within 0.001 of the line), so the second Coulomb run
+usually lands within tolerance. With a target strength at zero load it goes on to the
 offset F_s0 too (the paper: "the shear strength under zero normal load can also be calibrated
 by applying an offset"): a Broyden search on (mu_s, F_s0) from the 1-D result, because the
 envelope's intercept is nearly linear in F_s0 and its slope nearly linear in mu_s. Every
@@ -21,7 +25,7 @@ from clayflow.errors import CalibrationError, ParameterError
 from clayflow.geometry import build_platelet
 from clayflow.laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TangentialLaw
 from clayflow.protocols.pair.shear import ShearProtocol
-from clayflow.campaigns.calibrate.solvers import broyden, illinois
+from clayflow.campaigns.calibrate.solvers import anchored_secant, broyden
 from clayflow.campaigns.folder import campaign_folder
 from clayflow.campaigns.calibrate.iterates import Iterates
 from clayflow.protocols.runner import analyse
@@ -77,8 +81,12 @@ def interacting_pairs_estimate(protocol: ShearProtocol) -> float:
     return n_small * n_big * math.pi * max(protocol.law.cutoff_um ** 2 - d ** 2, 0.0)
 
 
+#: the anchor iterate's folder: mu_s = 0, run with no tangential law at all
+ANCHOR_NAME = "mu_s_0_no_tangential"
+
+
 def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
-                       bracket=(0.05, 0.5), tolerance: float = 0.005, max_iterations: int = 8,
+                       bracket=(0.0, 0.5), tolerance: float = 0.005, max_iterations: int = 8,
                        measure: str = "peak", progress=None, target_strength_nN: float | None = None,
                        strength_tolerance_nN: float | None = None,
                        overwrite: bool = False, case_progress=None) -> FrictionCalibration:
@@ -90,8 +98,8 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
     Coulomb, and edge pairs follow it unless ``base`` sets their own. Converged when
     |mu_p - target| <= tolerance (and |strength - target| <= strength_tolerance_nN, default
     2 % of the target). ``measure``: 'peak' (the paper's strength, max tangential force) or
-    'steady' (mean sliding force) envelope. First mu_s at F_s0 = 0 (Illinois, in
-    ``bracket``); then, for a strength, Broyden on (mu_s, F_s0) from there, which needs the
+    'steady' (mean sliding force) envelope. First mu_s at F_s0 = 0 (anchored secant from
+    mu_s = 0, every step inside ``bracket``; the anchor is iterate 0); then, for a strength, Broyden on (mu_s, F_s0) from there, which needs the
     clayflow/table plugin (``auto`` takes it for every iterate). Iterates run without
     figures; the best one is analysed with them at the end. A completed iterate with the same
     inputs is reused unless ``overwrite``. ``progress`` takes a line per iterate,
@@ -103,7 +111,8 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
         raise ParameterError("target_mu_p", target_mu_p, "a finite number > 0")
     lo, hi = (float(x) for x in bracket)
     if not 0 <= lo < hi:
-        raise ParameterError("bracket", bracket, "two values 0 <= low < high")
+        raise ParameterError("bracket", bracket, "two values 0 <= low < high (the mu_s the "
+                             "search may try)")
     backend = base.tangential_backend
     if target_strength_nN is not None:
         if not (isinstance(target_strength_nN, (int, float)) and math.isfinite(target_strength_nN)):
@@ -144,8 +153,11 @@ def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, me
                                  strength_tolerance_nN=strength_tolerance_nN)
 
     def envelope(mu_s: float, offset: float = 0.0) -> dict:
-        name = f"mu_s_{mu_s:.6f}_fs0_{offset:.6f}"
-        run = iterates.run(trial(mu_s, offset), name)
+        if mu_s == 0.0 and offset == 0.0:
+            name, protocol = ANCHOR_NAME, anchor_protocol(base)
+        else:
+            name, protocol = f"mu_s_{mu_s:.6f}_fs0_{offset:.6f}", trial(mu_s, offset)
+        run = iterates.run(protocol, name)
         env = run.analysis.envelope if measure == "peak" else run.analysis.envelope_steady
         result.iterates.append({"mu_s": mu_s, "offset_nN": offset, "mu_p": env["mu_p"],
                                 "mu_p_std_error": env["mu_p_std_error"],
@@ -156,8 +168,10 @@ def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, me
         return env
 
     try:
-        illinois(lambda mu_s: envelope(mu_s)["mu_p"] - target_mu_p, lo, hi, tolerance,
-                 max_iterations)
+        anchor = envelope(0.0)["mu_p"] - target_mu_p
+        guess = min(max(-anchor, lo, 1e-3), hi)
+        anchored_secant(lambda mu_s: envelope(mu_s)["mu_p"] - target_mu_p, 0.0, anchor, guess,
+                        tolerance, max_iterations, lo, hi)
     except CalibrationError as exc:
         raise CalibrationError(f"target mu_p = {target_mu_p}: {exc} (--bracket LOW,HIGH); "
                                f"iterates in {out_dir / 'calibration.json'}") from None
@@ -182,6 +196,13 @@ def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, me
                                f"{result.strength_nN:.4g} nN); see {out_dir / 'calibration.json'}")
     analyse(best["run_dir"])  # figures and report of the calibrated run
     return result
+
+
+def anchor_protocol(base: ShearProtocol) -> ShearProtocol:
+    """The calibration's anchor: the scene of ``base`` with no tangential law on any type pair
+    (mu_s = 0 exactly, on ``pair_style table``)."""
+    return replace(base, tangential=TangentialLaw(), edge_face_tangential=None,
+                   edge_edge_tangential=None, tangential_backend="auto")
 
 
 def _offset_search(result: FrictionCalibration, envelope, base: ShearProtocol,

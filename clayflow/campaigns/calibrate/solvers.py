@@ -9,23 +9,10 @@ import numpy as np
 from clayflow.errors import CalibrationError
 
 
-def illinois(residual: Callable[[float], float], low: float, high: float, tolerance: float,
-             max_iterations: int) -> float:
-    """x in [low, high] with |residual(x)| <= tolerance, by regula falsi (Illinois variant).
-
-    It keeps a bracket, so it cannot run away, and converges superlinearly when the residual is
-    nearly linear (as platelet friction is in the sphere friction). Returns the best x tried;
-    raises :class:`CalibrationError` if the ends do not bracket a root. The caller judges
-    convergence from the residuals it recorded.
-
-    >>> round(illinois(lambda x: x * x - 2.0, 0.0, 2.0, 1e-9, 50), 6)
-    1.414214
-    """
-    f_low, f_high = residual(low), residual(high)
-    if f_low * f_high > 0:
-        raise CalibrationError(f"the target is not bracketed: the residual is {f_low:.4g} at "
-                               f"{low:g} and {f_high:.4g} at {high:g} (same sign); widen the bracket")
-    a, fa, b, fb = low, f_low, high, f_high
+def _illinois(residual, a: float, fa: float, b: float, fb: float, tolerance: float,
+              max_iterations: int) -> float:
+    """Regula falsi (Illinois variant) on the bracket a, b (residuals fa, fb of opposite sign):
+    it cannot leave the bracket and converges superlinearly on a nearly linear residual."""
     for _ in range(max_iterations):
         if min(abs(fa), abs(fb)) <= tolerance:
             break
@@ -37,6 +24,40 @@ def illinois(residual: Callable[[float], float], low: float, high: float, tolera
             fa *= 0.5  # Illinois: the end that stays is weighted down
         b, fb = c, fc
     return a if abs(fa) < abs(fb) else b
+
+
+def anchored_secant(residual: Callable[[float], float], x0: float, f0: float, x1: float,
+                    tolerance: float, max_iterations: int, low: float, high: float) -> float:
+    """x with |residual(x)| <= tolerance, by secant steps from a point already measured
+    (``x0``, residual ``f0``) and a first guess ``x1``, then regula falsi (Illinois) once two
+    points bracket the root.
+
+    Where the residual is nearly linear (platelet friction against sphere friction, anchored at
+    mu_s = 0) the second step lands within tolerance, so a calibration costs the anchor and two
+    runs. Steps must stay in [low, high] and the residual must grow with x between the last
+    two points; otherwise :class:`CalibrationError`. Returns the best x tried.
+
+    >>> round(anchored_secant(lambda x: 0.9 * x - 0.25, 0.0, -0.25, 0.2, 1e-9, 5, 0.0, 1.0), 6)
+    0.277778
+    """
+    f1 = residual(x1)
+    tried = [(x0, f0), (x1, f1)]
+    for _ in range(max_iterations):
+        if min(abs(f0), abs(f1)) <= tolerance:
+            break
+        if f0 * f1 < 0:
+            return _illinois(residual, x0, f0, x1, f1, tolerance, max_iterations)
+        slope = (f1 - f0) / (x1 - x0)
+        if not slope > 0:
+            raise CalibrationError(f"the residual does not grow between {x0:.4g} ({f0:.4g}) and "
+                                   f"{x1:.4g} ({f1:.4g}): no secant step")
+        x2 = x1 - f1 / slope
+        if not low <= x2 <= high:
+            raise CalibrationError(f"the secant step leads to {x2:.4g}, outside the bracket "
+                                   f"[{low:g}, {high:g}]; widen the bracket")
+        x0, f0, x1, f1 = x1, f1, x2, residual(x2)
+        tried.append((x1, f1))
+    return min(tried, key=lambda point: abs(point[1]))[0]
 
 
 def broyden(residual: Callable[[np.ndarray], np.ndarray], x0, f0, jacobian, max_iterations: int,
