@@ -138,7 +138,8 @@ def plugin_mode(tangential: TangentialLaw) -> str:
         return "none"
     if tangential.kind == "spring":
         return f"spring {tangential.stiffness_nN_per_um:.12g}"
-    return (f"coulomb {tangential.stiffness_nN_per_um:.12g} {tangential.mu_s:.12g} "
+    mode = "coulomb" if tangential.tension == "offset" else "coulomb-lowers"
+    return (f"{mode} {tangential.stiffness_nN_per_um:.12g} {tangential.mu_s:.12g} "
             f"{tangential.offset_nN:.12g}")
 
 

@@ -60,6 +60,32 @@ def test_plugin_is_the_paper_law_in_every_region_with_and_without_offset(tmp_pat
 
 
 @pytest.mark.lammps
+def test_tension_that_lowers_the_limit_is_the_papers_formula_read_literally(tmp_path):
+    """tension 'lowers': |F_s| <= max(F_s0 + mu_s F_N, 0). In tension the limit falls below
+    F_s0 (and vanishes where mu_s |F_N| > F_s0); in compression both conventions agree."""
+    law = TangentialLaw("coulomb", K_T, MU_S, offset_nN=F_S0, tension="lowers")
+    check = TwoSphereCheck(tangential=law, tangential_backend="plugin",
+                           distances_um=CONTACT + TENSILE + BARRIER)
+    results = by_distance(check, tmp_path / "lowers")
+    lowered = 0
+    for r, res in results.items():
+        assert res["max_deviation_nN"] < 1e-7, (r, res["max_deviation_nN"])
+        f_n = res["paper_normal_force_nN"]
+        expected = max(F_S0 + MU_S * f_n, 0.0)
+        assert res["measured_final_tangential_nN"] == pytest.approx(expected, rel=1e-5, abs=1e-15)
+        if f_n < 0:
+            assert res["measured_final_tangential_nN"] < F_S0  # the 'offset' convention keeps F_s0
+            lowered += 1
+    assert lowered == len(TENSILE)
+    deck = next((tmp_path / "lowers" / "deck").glob("*.lmp")).read_text()
+    assert "coulomb-lowers" in deck
+    with pytest.raises(ParameterError, match="tension"):
+        TangentialLaw("spring", K_T, tension="lowers")
+    with pytest.raises(ParameterError, match="tension"):
+        TangentialLaw("coulomb", K_T, MU_S, tension="clamp")
+
+
+@pytest.mark.lammps
 def test_plugin_spring_acts_over_the_whole_range_and_none_gives_nothing(tmp_path):
     spring = by_distance(TwoSphereCheck(tangential=TangentialLaw("spring", K_T),
                                         tangential_backend="plugin",

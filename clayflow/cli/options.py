@@ -183,6 +183,7 @@ def approach(args):
 
 def add_tangential_args(p):
     from clayflow.laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TANGENTIAL_KINDS
+    from clayflow.laws.tangential import TENSION_CONVENTIONS
     from clayflow.protocols.backend import BACKENDS
 
     p.add_argument("--tangential", choices=TANGENTIAL_KINDS, default="none",
@@ -194,6 +195,10 @@ def add_tangential_args(p):
     p.add_argument("--fs0", type=float, default=0.0,
                    help="offset F_s0 of the Coulomb limit F_s0 + mu_s F_N, nN (coulomb; needs the "
                         "plugin backend)")
+    p.add_argument("--tension", choices=TENSION_CONVENTIONS, default="offset",
+                   help="Coulomb limit of a tensile contact with an offset: offset keeps "
+                        "F_s0 + mu_s max(F_N, 0); lowers takes max(F_s0 + mu_s F_N, 0), the "
+                        "paper's formula read literally (the same without --fs0)")
     p.add_argument("--tangential-backend", choices=BACKENDS, default="auto",
                    help="auto: the clayflow/table plugin wherever granular is not the paper's law "
                         "exactly (recorded with the reason); granular: table + pair granular; "
@@ -203,11 +208,11 @@ def add_tangential_args(p):
 def tangential(args):
     from clayflow.laws import TangentialLaw
 
-    if args.tangential == "none":
-        return TangentialLaw(offset_nN=args.fs0)  # an offset without coulomb is refused there
+    if args.tangential == "none":  # an offset or a tension convention is refused there
+        return TangentialLaw(offset_nN=args.fs0, tension=args.tension)
     coulomb = args.tangential == "coulomb"
     return TangentialLaw(args.tangential, args.kt, args.mu_s if coulomb else 0.0,
-                         offset_nN=args.fs0)
+                         offset_nN=args.fs0, tension=args.tension)
 
 
 def add_shear_args(p):

@@ -10,7 +10,9 @@
      accumulated while the pair interacts (r < cutoff), reset when it leaves,
      kept in the current tangent plane every step (projected, magnitude
      preserved) and limited (mode coulomb) to
-         |F_s| <= F_s0 + mu_s * max(F_N, 0),
+         |F_s| <= F_s0 + mu_s * max(F_N, 0)   (a tensile contact keeps F_s0),
+     or (mode coulomb-lowers, the paper's F_S,0 + mu F_N read literally)
+         |F_s| <= max(F_s0 + mu_s * F_N, 0)   (tension lowers the limit),
      the spring being rescaled on slip so that k_t |s| equals the limit.
      No damping. Relative tangential velocity at the pair midpoint;
      torques on both spheres from the tangential force at the midpoint.
@@ -20,6 +22,7 @@
      pair_coeff I J file KEYWORD cutoff none
      pair_coeff I J file KEYWORD cutoff spring  k_t
      pair_coeff I J file KEYWORD cutoff coulomb k_t mu_s [F_s0]
+     pair_coeff I J file KEYWORD cutoff coulomb-lowers k_t mu_s [F_s0]
 
    The tangential history lives in LAMMPS's own fix NEIGH_HISTORY (id
    NEIGH_HISTORY_CLAYFLOW), used the way pair granular uses it, so it survives
@@ -112,7 +115,7 @@ const char *const FIX_ID = "NEIGH_HISTORY_CLAYFLOW";
 const char *const DUMMY_ID = "NEIGH_HISTORY_CLAYFLOW_DUMMY";
 constexpr int NHISTORY = 3;
 
-enum Mode { NONE = 0, SPRING = 1, COULOMB = 2 };
+enum Mode { NONE = 0, SPRING = 1, COULOMB = 2, COULOMB_LOWERS = 3 };
 
 struct Table {
   std::string file, keyword;
@@ -280,9 +283,13 @@ void PairClayflowTable::compute(int eflag, int vflag)
       // normal force on i (along n = (x_i - x_j)/r, positive = repulsive)
       double fx = fn * nx, fy = fn * ny, fz = fn * nz;
 
-      // a Coulomb limit of zero (tensile F_N without offset): no tangential force, no spring
-      const double limit = (m == COULOMB) ? fs0[itype][jtype] + mu[itype][jtype] * std::max(fn, 0.0) : 0.0;
-      if (m == COULOMB && !(limit > 0.0)) {
+      // a Coulomb limit of zero (tensile F_N without offset, or one that tension cancels):
+      // no tangential force, no spring
+      const bool limited = (m == COULOMB || m == COULOMB_LOWERS);
+      const double limit = (m == COULOMB)
+          ? fs0[itype][jtype] + mu[itype][jtype] * std::max(fn, 0.0)
+          : (m == COULOMB_LOWERS) ? std::max(fs0[itype][jtype] + mu[itype][jtype] * fn, 0.0) : 0.0;
+      if (limited && !(limit > 0.0)) {
         touch[jj] = 0;
         double *h = &allhistory[NHISTORY * jj];
         h[0] = h[1] = h[2] = 0.0;
@@ -328,7 +335,7 @@ void PairClayflowTable::compute(int eflag, int vflag)
 
         const double k = kt[itype][jtype];
         double fs1 = -k * h[0], fs2 = -k * h[1], fs3 = -k * h[2];
-        if (m == COULOMB) {
+        if (limited) {
           const double fsq = fs1 * fs1 + fs2 * fs2 + fs3 * fs3;
           if (fsq > limit * limit) {
             const double scale = limit / std::sqrt(fsq);    // slip: k_t |s| = limit (limit > 0 here)
@@ -438,7 +445,7 @@ void PairClayflowTable::settings(int narg, char ** /*arg*/)
 void PairClayflowTable::coeff(int narg, char **arg)
 {
   const char *usage =
-      "pair_coeff I J file KEYWORD cutoff none | spring k_t | coulomb k_t mu_s [F_s0]";
+      "pair_coeff I J file KEYWORD cutoff none | spring k_t | coulomb[-lowers] k_t mu_s [F_s0]";
   if (narg < 6) error->all(FLERR, "Incorrect args for pair coefficients: {}", usage);
   if (!allocated) allocate();
   add_dummy_fix();
@@ -464,9 +471,9 @@ void PairClayflowTable::coeff(int narg, char **arg)
     if (narg != 7) error->all(FLERR, "Incorrect args for pair coefficients: {}", usage);
     m = SPRING;
     k = utils::numeric(FLERR, arg[6], false, lmp);
-  } else if (smode == "coulomb") {
+  } else if (smode == "coulomb" || smode == "coulomb-lowers") {
     if (narg != 8 && narg != 9) error->all(FLERR, "Incorrect args for pair coefficients: {}", usage);
-    m = COULOMB;
+    m = (smode == "coulomb") ? COULOMB : COULOMB_LOWERS;
     k = utils::numeric(FLERR, arg[6], false, lmp);
     mus = utils::numeric(FLERR, arg[7], false, lmp);
     if (narg == 9) f0 = utils::numeric(FLERR, arg[8], false, lmp);

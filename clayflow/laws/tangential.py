@@ -20,6 +20,10 @@ from clayflow.laws.normal import BarrierWellLaw, LinearSpringLaw, SphereLaw
 #: (mobilises the strength within one sphere spacing of travel, docs/shear.md)
 DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM = 20.0
 TANGENTIAL_KINDS = ("none", "spring", "coulomb")
+#: how a tensile contact limits a Coulomb law with an offset: ``offset`` (F_s0 + mu_s max(F_N,
+#: 0): it keeps F_s0, the default) or ``lowers`` (max(F_s0 + mu_s F_N, 0): the paper's
+#: F_S,0 + mu F_n read literally, tension lowers the limit). Without an offset they agree.
+TENSION_CONVENTIONS = ("offset", "lowers")
 #: the "unlimited" spring's Coulomb coefficient on granular: large, but not so large that
 #: granular stops re-projecting the spring into the contact plane (docs/lammps-notes.md)
 UNLIMITED_MU = 1.0e7
@@ -36,14 +40,16 @@ class TangentialLaw:
     s is the tangential displacement accumulated while the pair interacts (r < cutoff).
     kind ``none``: no tangential force; ``spring``: F_s = k_t * s, no limit; ``coulomb``:
     |F_s| = min(k_t * |s|, F_s0 + mu_s * max(F_N, 0)): zero limit for tensile F_N, or F_s0
-    alone with an offset (``offset_nN`` = F_s0 >= 0, coulomb only). Stiffness in nN/um,
-    forces in nN. Which backend runs it, and what granular misses: ``docs/tangential.md``.
+    alone with an offset (``offset_nN`` = F_s0 >= 0, coulomb only). ``tension``: with
+    ``lowers`` the limit is max(F_s0 + mu_s F_N, 0) instead, so tension lowers it (the paper's
+    formula read literally; TENSION_CONVENTIONS). Stiffness in nN/um, forces in nN. Which backend runs it, and what granular misses: ``docs/tangential.md``.
     """
 
     kind: str = "none"
     stiffness_nN_per_um: float = 0.0
     mu_s: float = 0.0
     offset_nN: float = 0.0
+    tension: str = "offset"
 
     def __post_init__(self):
         if self.kind not in TANGENTIAL_KINDS:
@@ -56,6 +62,11 @@ class TangentialLaw:
         if self.offset_nN != 0.0 and self.kind != "coulomb":
             raise ParameterError("offset_nN", self.offset_nN,
                                  "0 unless kind is coulomb (F_s0 is part of the Coulomb limit)")
+        if self.tension not in TENSION_CONVENTIONS:
+            raise ParameterError("tension", self.tension, " or ".join(TENSION_CONVENTIONS))
+        if self.tension != "offset" and self.kind != "coulomb":
+            raise ParameterError("tension", self.tension, "offset unless kind is coulomb (it "
+                                 "says how tension changes the Coulomb limit)")
 
     @property
     def active(self) -> bool:
@@ -68,16 +79,21 @@ class TangentialLaw:
 
     def paper_limit(self, normal_force_nN):
         """The paper's limit on |F_s| (nN) for a sphere normal force F_N (positive compressive):
-        F_s0 + mu_s max(F_N, 0) for coulomb, unlimited for spring, 0 for none.
+        F_s0 + mu_s max(F_N, 0) for coulomb (max(F_s0 + mu_s F_N, 0) with tension ``lowers``),
+        unlimited for spring, 0 for none.
 
         >>> float(TangentialLaw("coulomb", 20.0, 0.2, offset_nN=0.01).paper_limit(-0.5))
         0.01
+        >>> float(TangentialLaw("coulomb", 20.0, 0.2, 0.01, "lowers").paper_limit(-0.02))
+        0.006
         """
         f = np.asarray(normal_force_nN, float)
         if self.kind == "spring":
             return np.full_like(f, np.inf)
         if self.kind == "none":
             return np.zeros_like(f)
+        if self.tension == "lowers":
+            return np.clip(self.offset_nN + self.mu_s * f, 0.0, None)
         return self.offset_nN + self.mu_s * np.clip(f, 0.0, None)
 
     def to_dict(self) -> dict:

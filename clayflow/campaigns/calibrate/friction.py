@@ -142,8 +142,11 @@ def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, me
     k_t = base.tangential.stiffness_nN_per_um if base.tangential.active \
         else DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM
 
+    tension = base.tangential.tension  # "offset" unless the base is a Coulomb law that says
+
     def trial(mu_s: float, offset: float = 0.0) -> ShearProtocol:
-        return replace(base, tangential=TangentialLaw("coulomb", k_t, mu_s, offset_nN=offset),
+        return replace(base, tangential=TangentialLaw("coulomb", k_t, mu_s, offset_nN=offset,
+                                                      tension=tension),
                        tangential_backend=backend)
 
     trial(hi, 0.0 if target_strength_nN is None else 1e-3).check()  # before the first run
