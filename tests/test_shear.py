@@ -190,3 +190,30 @@ def test_without_figures_both_pair_protocols_write_the_same_outputs(small_protoc
         assert not list((folder / "figures").iterdir())
         assert "![" not in (folder / "report.md").read_text()
         assert json.loads((folder / "summary.json").read_text())["figures"] == []
+
+
+@pytest.mark.lammps
+def test_friction_over_realisations_reports_the_spread_and_judges_held_out_platelets(tmp_path):
+    from clayflow.campaigns.calibrate.realisations import SEED_STRIDE, calibrate_friction_realisations
+
+    result = calibrate_friction_realisations(cheap(), 0.2, tmp_path / "ens", realisations=2,
+                                             held_out=1, jobs=2, tolerance=0.01)
+    fitted, held = result.calibrated, result.held_out
+    assert [r["small_seed"] for r in fitted + held] == [2, 2 + SEED_STRIDE, 2 + 2 * SEED_STRIDE]
+    mu = [r["mu_s"] for r in fitted]
+    assert result.mu_s_mean == pytest.approx(np.mean(mu))
+    assert result.mu_s_std == pytest.approx(np.std(mu, ddof=1)) and result.mu_s_std > 0
+    assert all(abs(r["mu_p"] - 0.2) <= 0.01 for r in fitted)
+    # the held-out platelet ran the mean mu_s, and the tolerance was judged on it
+    assert held[0]["mu_s"] == pytest.approx(result.mu_s_mean)
+    assert result.passed == (abs(held[0]["mu_p"] - 0.2) <= 0.01)
+    assert result.held_out_error == pytest.approx(abs(held[0]["mu_p"] - 0.2))
+    rows = (tmp_path / "ens" / "realisations.csv").read_text().splitlines()
+    assert len(rows) == 4 and rows[0].startswith("role,index,big_seed")
+    # a tolerance no realisation reaches: everything written, then the cause
+    with pytest.raises(CalibrationError, match="realisations did not calibrate"):
+        calibrate_friction_realisations(cheap(), 0.2, tmp_path / "tight", realisations=2,
+                                        held_out=1, tolerance=1e-7, max_iterations=1)
+    assert (tmp_path / "tight" / "realisations.json").exists()
+    with pytest.raises(ParameterError, match="realisations"):
+        calibrate_friction_realisations(cheap(), 0.2, tmp_path / "one", realisations=1)

@@ -11,6 +11,8 @@ def cmd_calibrate(args):
 
     base = options.shear(args)
     out = options.run_dir(args)
+    if args.realisations > 1:
+        return _calibrate_realisations(args, base, out)
     result = calibrate_friction(base, args.target_mu, out, bracket=args.bracket,
                                 tolerance=args.tolerance, progress=print,
                                 target_strength_nN=args.target_strength,
@@ -22,6 +24,23 @@ def cmd_calibrate(args):
     print(f"mu_s = {result.mu_s:.4f}{offset} gives mu_p = {result.mu_p:.4f} +- "
           f"{result.mu_p_std_error:.4f} (target {args.target_mu}; ratio mu_p/mu_s = "
           f"{result.mu_p / result.mu_s:.3f}){strength}; iterates in {out / 'calibration.csv'}")
+
+
+def _calibrate_realisations(args, base, out):
+    from clayflow.campaigns.calibrate.realisations import calibrate_friction_realisations
+
+    result = calibrate_friction_realisations(
+        base, args.target_mu, out, realisations=args.realisations, held_out=args.held_out,
+        jobs=args.jobs, tolerance=args.tolerance, progress=print, overwrite=args.overwrite,
+        bracket=args.bracket, target_strength_nN=args.target_strength,
+        strength_tolerance_nN=args.strength_tolerance)
+    offset = (f", F_s0 = {result.offset_nN_mean:.4g} +- {result.offset_nN_std:.2g} nN"
+              if args.target_strength is not None else "")
+    held = ", ".join(f"{r['mu_p']:.4f}" for r in result.held_out) or "none run"
+    print(f"mu_s = {result.mu_s_mean:.4f} +- {result.mu_s_std:.4f}{offset} (standard deviation "
+          f"over {args.realisations} realisations; standard error {result.mu_s_std_error:.4f}); "
+          f"held-out mu_p: {held} (target {args.target_mu} +- {args.tolerance}); "
+          f"{out / 'realisations.csv'}")
 
 
 def cmd_calibrate_normal(args):
@@ -68,6 +87,14 @@ def add_commands(sub) -> None:
                         "(the envelope's intercept; needs the plugin backend)")
     q.add_argument("--strength-tolerance", type=float, default=None, metavar="NN",
                    help="accepted |strength - target|, nN (default 2 %% of the target)")
+    q.add_argument("--realisations", type=int, default=1, metavar="N",
+                   help="calibrate N platelet realisations (seeds + k x 1000) and report mu_s "
+                        "as mean +- spread; N > 1 also runs the mean on --held-out others")
+    q.add_argument("--held-out", type=int, default=2, metavar="M",
+                   help="realisations the mean mu_s is checked on, with --realisations > 1; "
+                        "the tolerance is judged there")
+    q.add_argument("--jobs", type=int, default=2,
+                   help="worker processes for --realisations > 1")
     options.add_run_folder_args(q, "calibrate-friction")
     q.set_defaults(func=cmd_calibrate)
 
