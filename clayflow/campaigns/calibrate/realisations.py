@@ -71,7 +71,8 @@ class FrictionRealisations:
 
 def _calibrate_one(protocol, target, out_dir, options, say) -> dict:
     try:
-        result = calibrate_friction(protocol, target, out_dir, progress=say, **options)
+        result = calibrate_friction(protocol, target, out_dir, progress=say, case_progress=say,
+                                    **options)
     except CalibrationError as exc:
         say(f"not calibrated: {exc}")
         return {"mu_s": math.nan, "offset_nN": math.nan, "mu_p": math.nan,
