@@ -49,3 +49,47 @@ def min_interplatelet_distance(xyz: np.ndarray, mol: np.ndarray, lengths, period
                 d2 = ((groups[a][:, None, :] - (groups[b] + s)[None, :, :]) ** 2).sum(axis=2)
                 best = min(best, float(d2.min()))
     return math.sqrt(best)
+
+
+def dump_frames(dump_file):
+    """Every frame of a clayflow gz snapshot file: (step, unwrapped positions in atom-id order
+    (um), molecule ids). Written here from the dump format (not MDAnalysis), so that the
+    rigidity tests read the raw numbers LAMMPS wrote, triclinic boxes included."""
+    import gzip
+
+    text = gzip.decompress(open(dump_file, "rb").read()).decode()
+    frames = []
+    for chunk in text.split("ITEM: TIMESTEP\n")[1:]:
+        lines = chunk.splitlines()
+        step, n = int(lines[0]), int(lines[2])
+        bounds = np.array([[float(v) for v in lines[4 + k].split()] for k in range(3)])
+        tilt = bounds[:, 2] if bounds.shape[1] == 3 else np.zeros(3)  # xy xz yz
+        # triclinic dumps give the bounding box: the box's own edges without the tilts
+        lo = bounds[:, 0] - np.array([min(0.0, tilt[0], tilt[1], tilt[0] + tilt[1]),
+                                      min(0.0, tilt[2]), 0.0])
+        hi = bounds[:, 1] - np.array([max(0.0, tilt[0], tilt[1], tilt[0] + tilt[1]),
+                                      max(0.0, tilt[2]), 0.0])
+        names = lines[7].split()[2:]
+        atoms = np.array([line.split() for line in lines[8:8 + n]], float)
+        col = {name: k for k, name in enumerate(names)}
+        atoms = atoms[np.argsort(atoms[:, col["id"]])]
+        length = hi - lo
+        h = np.array([[length[0], 0.0, 0.0], [tilt[0], length[1], 0.0],
+                      [tilt[1], tilt[2], length[2]]])
+        image = atoms[:, [col["ix"], col["iy"], col["iz"]]]
+        xyz = atoms[:, [col["x"], col["y"], col["z"]]] + image @ h
+        frames.append((step, xyz, atoms[:, col["mol"]].astype(np.int64)))
+    return frames
+
+
+def rigidity_error(reference_xyz, xyz, mol) -> float:
+    """Largest relative change of any distance between two spheres of one platelet, from
+    ``reference_xyz`` to ``xyz`` (both unwrapped, the same atom order)."""
+    worst = 0.0
+    for m in np.unique(mol):
+        a, b = reference_xyz[mol == m], xyz[mol == m]
+        i, j = np.triu_indices(len(a), k=1)
+        d0 = np.linalg.norm(a[i] - a[j], axis=1)
+        d1 = np.linalg.norm(b[i] - b[j], axis=1)
+        worst = max(worst, float(np.max(np.abs(d1 - d0) / d0)))
+    return worst

@@ -281,7 +281,8 @@ def test_a_killed_run_resumes_when_the_command_is_rerun(dense, tmp_path):
     text = inflater.decompress(data)
     assert inflater.eof and not inflater.unused_data
     steps = [int(chunk.split(b"\n", 1)[0]) for chunk in text.split(b"ITEM: TIMESTEP\n")[1:]]
-    assert steps == list(range(0, 4001, 1000))
+    # at the start, then on odd steps (the box changes on even ones); 4001 is the closing step
+    assert steps == [0, 1001, 2001, 3001, 4001]
 
 
 def test_a_snapshot_file_cut_by_a_kill_is_cut_back_to_whole_frames(dense, tmp_path):

@@ -95,7 +95,7 @@ def _add_run_args(p, cls) -> None:
                    help="drag time of fix viscous, us")
     p.add_argument("--checkpoint-every", type=int, default=None,
                    help="steps between checkpoints, even (default: 10 per run of 20000+ steps; 0 none)")
-    p.add_argument("--dump-every", type=int, default=None, help="steps between snapshots (0 none)")
+    p.add_argument("--dump-every", type=int, default=None, help="steps between snapshots, even (0 none)")
     p.add_argument("--record-every", type=int, default=None, help="steps between record rows")
     p.add_argument("--np", dest="nprocs", type=int, default=1,
                    help="MPI ranks: 1 runs in-process, N > 1 runs mpirun -np N lmp -in")

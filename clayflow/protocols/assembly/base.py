@@ -16,8 +16,9 @@ The plan (recorded in the statepoint with its reasons) resolves:
 - the ghost cutoff for rigid/small: largest body extent + longest pair cutoff + skin, rounded up
   to 0.01 um (the extent alone is what LAMMPS checks, and it proved unsafe on 2 ranks);
 - the drag: ``fix viscous`` with gamma = mean sphere mass / damping time;
-- record, dump, thermo and checkpoint intervals from the run length; checkpoints on odd steps
-  and the box changed on even steps only (``deform_every`` = 2), see docs/assembly.md.
+- record, dump, thermo and checkpoint intervals from the run length; snapshots (after the
+  first) and checkpoints on odd steps and the box changed on even steps only (``deform_every``
+  = 2), so that every platelet written is on its rigid body, see docs/assembly.md.
 
 Units: lengths um, time us, mass pg, stress kPa (= nN/um^2), acceleration um/us^2.
 """
@@ -112,7 +113,8 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
 
     ``source``: an AssemblySpec, or the path of a completed assembly run folder. ``None``
     means "choose for me" (the plan, see the module docstring). ``checkpoint_every`` 0: none;
-    None: 10 per run for runs of 20 000 steps or more. ``dump_every`` 0: no snapshots.
+    None: 10 per run for runs of 20 000 steps or more. ``dump_every`` 0: no snapshots; both
+    even (they go on odd steps: docs/assembly.md).
     """
 
     source: AssemblySpec | str = field(default_factory=AssemblySpec)
@@ -164,10 +166,11 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             value = getattr(self, name)
             if value is not None and not (isinstance(value, int) and value >= 0):
                 raise ParameterError(name, value, "an integer >= 0 (0: none)")
-        if self.checkpoint_every and self.checkpoint_every % 2:
-            raise ParameterError("checkpoint_every", self.checkpoint_every,
-                                 "an even number of steps (checkpoints go on odd steps, the box "
-                                 "changes on even ones)")
+        for name in ("dump_every", "checkpoint_every"):
+            if getattr(self, name) and getattr(self, name) % 2:
+                raise ParameterError(name, getattr(self, name),
+                                     "an even number of steps (snapshots and checkpoints go on "
+                                     "odd steps, the box changes on even ones)")
         for name in ("damping_time_us", "skin_um"):
             require_positive(name, getattr(self, name))
         if self.timestep_us is not None:
