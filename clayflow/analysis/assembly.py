@@ -162,7 +162,9 @@ def protocol_results(kind: str, curves: dict, inputs: dict, summary: dict) -> di
         return {"compression": compression_curve(curves, "pressure_kPa", inputs)}
     if kind == "assembly-compress-1d":
         lateral = 0.5 * (last["pxx_kPa"] + last["pyy_kPa"])
-        out = {"compression": compression_curve(curves, "lid_stress_kPa", inputs),
+        compression = {**compression_curve(curves, "lid_stress_kPa", inputs),
+                       "floor_stress_final_kPa": last["floor_stress_kPa"]}
+        out = {"compression": compression,
                "lateral_stress_ratio_virial": lateral / last["pzz_kPa"] if last["pzz_kPa"] else None,
                "lid_over_virial_pzz": last["lid_stress_kPa"] / last["pzz_kPa"] if last["pzz_kPa"] else None}
         if "x_wall_stress_kPa" in last and last["lid_stress_kPa"]:

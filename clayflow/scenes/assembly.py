@@ -228,6 +228,8 @@ class Assembly:
         return {"n_platelets": self.n_platelets, "n_spheres": self.n_atoms,
                 "boundary": self.spec.boundary, "periodic": list(self.spec.periodic),
                 "box_um": self.box_um.tolist(),
+                # the floor wall's plane (walled z), fixed in the lab frame by every protocol
+                "floor_z_um": 0.0,
                 "solids_fraction": self.solids_fraction, "solid_volume_um3": self.solid_volume_um3,
                 "thickness_um": self.thickness_um, "spacing_um": self.spec.platelet.spacing_um,
                 "diameter_um_min_mean_max": [float(self.platelet_diameters.min()),

@@ -312,7 +312,8 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             "walls": self.walls, "wall_cutoff_um": 0.5 * summary["thickness_um"],
             "drag": self.drag, "viscous_gamma": plan.viscous_gamma_pg_per_us,
             "damping_time_us": self.damping_time_us, "solid_volume_um3": summary["solid_volume_um3"],
-            "volume": "box", "sphere_radius_um": 0.5 * summary["thickness_um"],
+            "volume": "box" if self.walls == "none" else "bed", "floor_z_um": summary["floor_z_um"],
+            "sphere_radius_um": 0.5 * summary["thickness_um"],
             "thermo_every": plan.thermo_every, "record_every": plan.record_every,
             "dump_every": plan.dump_every, "checkpoint": "on" if plan.checkpoint_every else "off",
             "checkpoint_every": plan.checkpoint_every, "checkpoint_first": plan.checkpoint_first,
@@ -413,6 +414,8 @@ def _run_source(path: Path) -> StartState:
     summary = json.loads(summary_file.read_text())
     state = read_data_state(final)
     lo, hi = state["box_lo"], state["box_hi"]
+    # folders written before the floor was fixed in the lab frame had it at the box's zlo
+    summary.setdefault("floor_z_um", lo[2])
     top = float(state["xyz"][:, 2].max()) if not summary["periodic"][2] else hi[2]
     # rigid/small picks each body's owner afresh from the lab-frame positions: its extent
     # moves a little as platelets turn

@@ -13,10 +13,16 @@ checkpoints on odd steps hold every atom on its body.
   affinely with the box (rigid/small's body centres included).
 - **one-dimensional** (oedometric): a walled sample (``z-walls``: periodic in x, y, so zero
   lateral strain; ``walls``: side walls too, whose forces give the lateral stress directly).
-  The box's z faces are the platens: floor and lid walls follow zlo and zhi. The lid first comes
-  down to just above the sample (``lid_gap_um``), then the z edge shortens at the engineering
-  rate (``erate``), or is servoed to the target P_zz; ``remap none``: the platens push the
-  spheres. Strain control may stop at a lid stress (``stop_stress_kPa``, ``fix halt``).
+  The floor is a wall fixed in the lab frame (the build's floor plane); the lid is the box's
+  top face. fix deform changes an edge about the box centre, so the box reaches one
+  lid-to-floor height H below the floor: its edge is 2 H, and the lid moves at the box's
+  engineering rate of H while the floor stays (the drag, in the lab frame, is then in the
+  floor's frame too). The lid first comes down to just above the sample (``lid_gap_um``), then
+  the z edge shortens at the engineering rate (``erate``), or is servoed to the target P_zz of
+  the sample; ``remap none``: the lid pushes the spheres. The curve, ``stop_stress_kPa``
+  (``fix halt``) and the compression index use the lid stress (the applied vertical stress);
+  the floor stress is recorded beside it, and the two differ only by the bed's inertia and
+  drag (no body force here).
 
 Rates 1/us (negative compresses), stresses kPa, gain 1/(kPa us), lengths um.
 """
@@ -157,6 +163,11 @@ class OedometricCompression(AssemblyProtocol):
         """Where the lid starts: the top sphere surface of the start state + ``lid_gap_um``."""
         return self.start.top_z_um + 0.5 * self.start.summary["thickness_um"] + self.lid_gap_um
 
+    @property
+    def lid_height_um(self) -> float:
+        """The lid-to-floor height H at the start (um)."""
+        return self.lid_start_um - self.start.summary["floor_z_um"]
+
     def check_parameters(self) -> None:
         if self.control not in CONTROLS:
             raise ParameterError("control", self.control, "strain or stress")
@@ -179,6 +190,8 @@ class OedometricCompression(AssemblyProtocol):
     def deck_values(self) -> dict:
         return {"strain_rate_per_us": float(self.strain_rate_per_us), **_stage_values(self),
                 "wall_stiffness": self.wall_epsilon_fJ_per_um2, "lid_gap_um": self.lid_gap_um,
-                "floor_z_um": float(self.start.box_lo[2]), "lid_start_um": self.lid_start_um,
+                "lid_start_um": self.lid_start_um, "lid_height_um": self.lid_height_um,
+                "box_bottom_um": self.start.summary["floor_z_um"] - self.lid_height_um,
+                "box_gain": 2.0 * float(self.gain_per_kPa_us),
                 "halt": "stress" if self.control == "strain" and self.stop_stress_kPa else "none",
                 "halt_stress_kPa": float(self.stop_stress_kPa or 0.0)}

@@ -31,12 +31,17 @@ SAMPLE_RECORD = [
     ("ly_um", "$(ly:%.12g)"),
     ("lz_um", "$(lz:%.12g)"),
 ]
-#: floor and lid (walls at the box's z faces): force of the wall on the spheres, and stress
+#: floor (fixed in the lab frame) and lid (the box's top face): force of each wall on the
+#: spheres, stress, position, and the bed's total z momentum (pg um/us), which with the drag
+#: accounts for the difference between floor and lid forces
 WALL_RECORD = [
     ("floor_force_nN", "$(v_ffloor:%.10g)"),
     ("lid_force_nN", "$(v_flid:%.10g)"),
     ("floor_stress_kPa", "$(v_floorstress:%.10g)"),
     ("lid_stress_kPa", "$(v_lidstress:%.10g)"),
+    ("floor_z_um", "$(v_zfloor:%.12g)"),
+    ("lid_z_um", "$(v_zlid:%.12g)"),
+    ("bed_pz_pg_um_per_us", "$(vcm(all,z)*mass(all):%.10g)"),
 ]
 #: x and y walls of an oedometer cell (boundary ``walls``)
 LATERAL_WALL_RECORD = [
