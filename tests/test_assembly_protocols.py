@@ -382,3 +382,24 @@ def test_a_killed_mpirun_run_leaves_no_orphan_and_resumes(dense, tmp_path):
     assert sum(len(row) < width for row in rows) <= 1  # at most the one the kill cut
     np.testing.assert_array_equal(read_record(run / "raw" / "record.dat")["step"],
                                   np.arange(0, 6001, 20))
+
+
+def test_the_setup_row_is_flagged_and_left_out_of_stress_results(dense, tmp_path):
+    """The record row printed at a run's setup holds rigid/small's set-up estimate of the
+    virial (here pxz 0.46 kPa against 0.18 at the source's last step and 0.11 at step 20):
+    curves.csv keeps it with setup_row = 1, and stress results leave it out."""
+    import csv
+
+    from clayflow.analysis.assembly import compression_curve, protocol_results
+
+    result = run_protocol(SampleShear(source=str(dense), n_steps=200, record_every=20,
+                                      dump_every=0), tmp_path / "shear", **QUIET)
+    with open(tmp_path / "shear" / "curves.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [float(r["setup_row"]) for r in rows] == [1.0] + [0.0] * (len(rows) - 1)
+    assert float(rows[0]["step"]) == 0.0
+    curves = {k: v.copy() for k, v in result.analysis.curves.items()}
+    curves["shear_stress_kPa"][0] = curves["pressure_kPa"][0] = 1e6  # a setup row far off
+    shear = protocol_results("assembly-shear", curves, result.analysis.inputs, {})["shear"]
+    assert shear["peak_shear_stress_kPa"] < 1e3
+    assert compression_curve(curves, "pressure_kPa", {})["stress_max_kPa"] < 1e3

@@ -5,8 +5,9 @@ What LAMMPS wrote into ``raw/`` is the only input (with the statepoint and ``dec
 - ``record.dat`` -> ``curves.csv``: the sample record (solids fraction, void ratio, stresses,
   energies, box; walls, targets, shear: :mod:`clayflow.protocols.assembly.records`). A killed
   and resumed run left cut lines and steps written twice: cut lines are dropped and the last
-  row of each step wins. Step 0 carries rigid/small's setup estimate of the constraint virial,
-  so it is left out of stress results.
+  row of each step wins. A row printed at a run's setup (step 0, a resumed run's first step)
+  carries rigid/small's set-up estimate of the constraint virial: the record flags it
+  (``setup_row`` = 1, kept in curves.csv) and stress results leave it out.
 - ``dump.lammpstrj.gz`` -> ``fabric.csv``: per snapshot (MDAnalysis, the :class:`AssemblyFabric`
   AnalysisBase), contacts by class FF/EF/EE at the law's contact distance, coordination, free
   platelets, platelet pairs interacting within the cutoff, and the orientation tensor
@@ -124,10 +125,19 @@ def run_costs(raw: Path, n_platelets: int, n_spheres: int) -> dict:
 
 # ------------------------------------------------------------------ protocol results
 
+def measured(curves: dict) -> np.ndarray:
+    """Rows whose stresses are those of a step: not printed at a run's setup (``setup_row``,
+    rigid/small's set-up estimate of the virial). Records written before that column had
+    their one setup row at step 0."""
+    if "setup_row" in curves:
+        return curves["setup_row"] == 0
+    return curves["step"] > 0
+
+
 def compression_curve(curves: dict, stress_column: str, inputs: dict) -> dict:
     """Void ratio against stress: stage ends (stress control) or the curve with its
     compression index Cc = -de/dlog10(s) over the last factor 8 of stress (strain control)."""
-    keep = curves["step"] > 0
+    keep = measured(curves)
     s, e, step = curves[stress_column][keep], curves["void_ratio"][keep], curves["step"][keep]
     out = {"stress_column": stress_column, "stress_max_kPa": float(np.max(s)) if s.size else None,
            "void_ratio_final": float(e[-1]) if e.size else None}
@@ -179,7 +189,7 @@ def protocol_results(kind: str, curves: dict, inputs: dict, summary: dict) -> di
                            "bed_solids_fraction": last["solids_fraction"],
                            "bed_void_ratio": last["void_ratio"]}}
     if kind == "assembly-shear":
-        keep = curves["step"] > 0
+        keep = measured(curves)
         tau, gamma = curves["shear_stress_kPa"][keep], curves["shear_strain"][keep]
         peak = int(np.argmax(tau)) if tau.size else 0
         return {"shear": {"peak_shear_stress_kPa": float(tau[peak]) if tau.size else None,

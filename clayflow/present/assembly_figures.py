@@ -8,6 +8,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
 
+from clayflow.analysis.assembly import measured
 from clayflow.present.figures import save_figure
 from clayflow.units import axis_label
 
@@ -23,7 +24,7 @@ def assembly_figure(kind: str, curves: dict, frames: list[dict], path) -> Path:
     and the fabric (S_z, coordination) per snapshot."""
     fig = Figure(figsize=(10, 7.5))
     axes = fig.subplots(2, 2)
-    keep = curves["step"] > 0  # step 0: rigid/small's setup estimate of the virial
+    keep = measured(curves)  # not the setup rows: rigid/small's set-up estimate of the virial
     t = curves["time_us"][keep]
     ax = axes[0, 0]
     if kind in CURVE_STRESS:

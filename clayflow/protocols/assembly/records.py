@@ -1,7 +1,7 @@
 """The columns an assembly deck records (``raw/record.dat``), defined once for decks and analysis.
 
-Every assembly deck writes the sample columns; walls, stress targets, shear and the free
-dynamics add theirs. Names carry their unit; stresses are in kPa (= nN/um^2, the pressure unit
+Every assembly deck writes the sample columns (``setup_row`` flags the rows printed at a
+run's setup); walls, stress targets, shear and the free dynamics add theirs. Names carry their unit; stresses are in kPa (= nN/um^2, the pressure unit
 of ``units micro``) over the sample volume, compressive positive (LAMMPS's pressure tensor,
 ``pxx`` ... ``pyz``), from the virial with rigid bodies. The variables are defined in
 ``templates/assembly/blocks/measure.lmp`` and the wall and load blocks.
@@ -13,6 +13,10 @@ from __future__ import annotations
 SAMPLE_RECORD = [
     ("step", "$(step)"),
     ("time_us", "$(time:%.10g)"),
+    # 1 on a row printed at the setup of a run (step 0, or the step a resumed run starts
+    # from): its stresses hold rigid/small's set-up estimate of the constraint virial, not
+    # the virial of a step; analyses leave such rows out of stress results
+    ("setup_row", "$(elapsed==0)"),
     ("sample_volume_um3", "$(v_vsample:%.12g)"),
     ("solids_fraction", "$(v_phi:%.10g)"),
     ("void_ratio", "$(v_void:%.10g)"),
