@@ -44,8 +44,21 @@ def test_contact_distance_criterion_packs_closer():
 
 
 def test_solids_fraction_masses_counts_and_types():
+    from clayflow.geometry.volume import sphere_union_volume_um3
+
     a = build_assembly(small())
     assert math.isclose(a.solids_fraction, 0.04, rel_tol=1e-12)
+    # the solid volume is the union of each platelet's spheres (in place, rotated), the
+    # nominal hexagon x thickness beside it
+    union = [sphere_union_volume_um3(a.xyz[a.mol == m] @ np.linalg.svd(
+        a.xyz[a.mol == m] - a.xyz[a.mol == m].mean(axis=0))[2][:2].T, 0.04)
+        for m in range(1, a.n_platelets + 1)]
+    np.testing.assert_allclose(a.platelet_volumes, union, rtol=1e-4)  # the rule in another frame
+    summary = a.summary()
+    assert summary["solid_volume_um3"] == pytest.approx(sum(union), rel=1e-4)
+    assert summary["nominal_solid_volume_um3"] == pytest.approx(
+        (3 * math.sqrt(3) / 8 * a.platelet_diameters ** 2).sum() * 0.04, rel=1e-12)
+    assert 1.2 < summary["union_over_nominal_volume"] < 1.9  # D 0.2-0.3 um
     masses = np.bincount(a.mol, weights=a.density * math.pi * 0.04 ** 3 / 6)[1:]
     np.testing.assert_allclose(masses, a.platelet_masses, rtol=1e-12)
     np.testing.assert_allclose(a.platelet_masses, 2.6 * 0.04 * 3 * math.sqrt(3) / 8

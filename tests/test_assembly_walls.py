@@ -55,6 +55,14 @@ def test_the_floor_stays_and_floor_and_lid_stresses_differ_only_by_inertia_and_d
     assert difference * area == pytest.approx(walls, rel=1e-6)  # stresses = forces / area
     # the floor never pushes the bed up against the drag: the bed's momentum is downwards
     assert p.mean() < 0.0
+    # one sample volume in both stages (floor to the top sphere surface while the lid is above
+    # it) and one solid volume (the build's union of spheres): the void ratio carries over
+    settle = read_record(bed / "raw" / "record.dat")
+    assert rec["void_ratio"][0] == pytest.approx(settle["void_ratio"][-1], rel=1e-9)
+    start = json.loads((bed / "deck" / "assembly.json").read_text())
+    assert rec["sample_volume_um3"][0] * rec["solids_fraction"][0] == pytest.approx(
+        start["solid_volume_um3"], rel=1e-9)
+    assert start["solid_volume_um3"] > 1.9 * start["nominal_solid_volume_um3"]  # D = 0.15 um
     summary = result.analysis.summary()["compression"]
     assert summary["stress_column"] == "lid_stress_kPa"
     assert summary["floor_stress_final_kPa"] == pytest.approx(rec["floor_stress_kPa"][-1])

@@ -78,3 +78,35 @@ def test_rotation_by_60_degrees_maps_the_lattice_onto_itself():
 def test_bad_geometry_names_the_parameter(field, value):
     with pytest.raises(ParameterError, match=field):
         PlateletSpec(**{field: value})
+
+
+def test_the_union_volume_of_spheres_against_analytic_cases():
+    """One sphere, isolated spheres and two overlapping spheres (the lens formula), to the
+    stated error; whole platelets converge with the number of angles."""
+    from dataclasses import replace
+
+    from clayflow.geometry.volume import (UNION_VOLUME_RELATIVE_ERROR, nominal_volume_um3,
+                                          platelet_union_volume_um3, sphere_union_volume_um3)
+
+    d = 0.04
+    r = d / 2
+    one = 4.0 / 3.0 * math.pi * r ** 3
+    assert sphere_union_volume_um3(np.zeros((1, 2)), d) == pytest.approx(one, rel=1e-13)
+    apart = np.array([[0.0, 0.0], [0.05, 0.0], [0.0, 0.041], [0.1, 0.1]])  # none overlaps
+    assert sphere_union_volume_um3(apart, d) == pytest.approx(4 * one, rel=1e-13)
+    for s in np.linspace(d / 8, 0.999 * d, 40):
+        lens = math.pi * (4 * r + s) * (2 * r - s) ** 2 / 12
+        got = sphere_union_volume_um3(np.array([[0.0, 0.0], [s * 0.6, s * 0.8]]), d)
+        assert abs(got / (2 * one - lens) - 1) < UNION_VOLUME_RELATIVE_ERROR, s
+    # three spheres on a line, each overlapping the next only: 3 spheres - 2 lenses
+    s = 0.03
+    lens = math.pi * (4 * r + s) * (2 * r - s) ** 2 / 12
+    line = np.array([[0.0, 0.0], [s, 0.0], [2 * s, 0.0]])
+    assert sphere_union_volume_um3(line, d) == pytest.approx(3 * one - 2 * lens,
+                                                             rel=UNION_VOLUME_RELATIVE_ERROR)
+    spec = PlateletSpec(diameter_um=0.3, jitter=0.8, seed=3)
+    fine = sphere_union_volume_um3(build_platelet(spec).uv, d, 16384)
+    assert platelet_union_volume_um3(spec) == pytest.approx(fine, rel=1e-5)
+    # the rotation does not change it; a small platelet is mostly rim: far above its hexagon
+    assert platelet_union_volume_um3(replace(spec, rotation_deg=17.0)) == platelet_union_volume_um3(spec)
+    assert 1.3 < platelet_union_volume_um3(spec) / nominal_volume_um3(spec) < 1.5

@@ -135,7 +135,8 @@ def assembly_report_lines(analysis, inputs: dict, figures=()) -> list[str]:
              f"{s['n_platelets']} platelets, {s['n_spheres']} spheres ({s['boundary']} box); "
              f"{inputs['n_steps']} steps of {inputs['plan']['timestep_us']:.4g} us.", "",
              "| end state | value |", "|---|---|",
-             f"| solids fraction | {last['solids_fraction']:.4f} |",
+             f"| solids fraction | {last['solids_fraction']:.4f} (solid volume {s['solid_volume_um3']:.4g} "
+             f"um^3: {_solid_volume_words(s)}) |",
              f"| void ratio | {last['void_ratio']:.4f} |",
              f"| mean virial stress (kPa) | {last['pressure_kPa']:.4g} |",
              f"| P_xx, P_yy, P_zz (kPa) | {last['pxx_kPa']:.4g}, {last['pyy_kPa']:.4g}, "
@@ -162,6 +163,14 @@ def assembly_report_lines(analysis, inputs: dict, figures=()) -> list[str]:
     lines += ["", "Plan (statepoint.json):", ""]
     lines += [f"- {key}: {why}" for key, why in inputs["plan"]["reasons"].items()]
     return lines + [""] + figure_links(analysis.run_dir, figures)
+
+
+def _solid_volume_words(start: dict) -> str:
+    """What the solid volume is, with the nominal one beside it (older run folders: nominal)."""
+    if "nominal_solid_volume_um3" not in start:
+        return "hexagon area x thickness"
+    return (f"the union of each platelet's spheres, {start['union_over_nominal_volume']:.3f} x the "
+            f"nominal hexagon area x thickness, {start['nominal_solid_volume_um3']:.4g} um^3")
 
 
 @functools.singledispatch

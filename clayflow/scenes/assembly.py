@@ -10,8 +10,11 @@ An assembly is built in three seeded steps (the same spec always gives the same 
    Fisher distribution about +z of concentration ``kappa``: 0 is random, large is a bedded
    fabric), each turned by a uniform random angle about its normal.
 3. **Placement** by random sequential addition (RSA), largest platelet first, in a box whose
-   volume gives the requested *initial* solids fraction (solid volume of a platelet = hexagon
-   area x thickness), or in a box of given edge lengths. A trial position is rejected when any
+   volume gives the requested *initial* solids fraction, or in a box of given edge lengths. The
+   solid volume of a platelet is the union of its spheres
+   (:func:`clayflow.geometry.volume.platelet_union_volume_um3`), the one solid volume of every
+   solids fraction and void ratio of every protocol; the nominal hexagon area x thickness
+   (what the mass uses) is reported beside it (``nominal_solid_volume_um3``). A trial position is rejected when any
    sphere of it lies closer than ``min_centre_distance_um`` to a sphere of an earlier platelet
    (every periodic image is checked; bounding spheres only prune candidates) or, along a walled
    axis, closer than ``wall_clearance_um`` to a wall.
@@ -40,6 +43,7 @@ import numpy as np
 
 from clayflow.errors import ParameterError, require_positive
 from clayflow.geometry import EDGE_TYPE, FACE_TYPE, PlateletSpec, build_platelet
+from clayflow.geometry.volume import nominal_volume_um3, platelet_union_volume_um3
 from clayflow.laws import BarrierWellLaw
 from clayflow.scenes.datafile import sphere_volume_um3, write_box_atoms
 
@@ -186,7 +190,8 @@ class Assembly:
     centres: np.ndarray = field(repr=False)
     normals: np.ndarray = field(repr=False)
     platelet_diameters: np.ndarray = field(repr=False)
-    platelet_volumes: np.ndarray = field(repr=False)
+    platelet_volumes: np.ndarray = field(repr=False)  # union of its spheres, um^3
+    platelet_nominal_volumes: np.ndarray = field(repr=False)  # hexagon area x thickness, um^3
     platelet_masses: np.ndarray = field(repr=False)
     n_spheres_per_platelet: np.ndarray = field(repr=False)
     attempts: int = 0
@@ -205,6 +210,7 @@ class Assembly:
 
     @property
     def solid_volume_um3(self) -> float:
+        """The solid volume (um^3): the union of each platelet's spheres, summed."""
         return float(self.platelet_volumes.sum())
 
     @property
@@ -231,6 +237,10 @@ class Assembly:
                 # the floor wall's plane (walled z), fixed in the lab frame by every protocol
                 "floor_z_um": 0.0,
                 "solids_fraction": self.solids_fraction, "solid_volume_um3": self.solid_volume_um3,
+                "solid_volume": "the union of each platelet's spheres",
+                "nominal_solid_volume_um3": float(self.platelet_nominal_volumes.sum()),
+                "union_over_nominal_volume": self.solid_volume_um3
+                                             / float(self.platelet_nominal_volumes.sum()),
                 "thickness_um": self.thickness_um, "spacing_um": self.spec.platelet.spacing_um,
                 "diameter_um_min_mean_max": [float(self.platelet_diameters.min()),
                                              float(self.platelet_diameters.mean()),
@@ -316,7 +326,7 @@ def build_assembly(spec: AssemblySpec) -> Assembly:
     platelets = [build_platelet(replace(spec.platelet, diameter_um=float(d),
                                         seed=int(spec.seed * 100003 + k), rotation_deg=0.0))
                  for k, d in enumerate(diameters)]
-    volumes = np.array([p.spec.area_um2 * p.spec.thickness_um for p in platelets])
+    volumes = np.array([platelet_union_volume_um3(p.spec) for p in platelets])
     lengths = box_lengths(spec, float(volumes.sum()))
     if spec.box_um is not None and not volumes.sum() / np.prod(lengths) < 0.5:
         raise ParameterError("box_um", spec.box_um, "a box at least twice the solid volume "
@@ -372,7 +382,9 @@ def build_assembly(spec: AssemblySpec) -> Assembly:
     return Assembly(spec=spec, box_um=lengths, xyz=np.vstack(placed), types=types, mol=mol,
                     density=np.repeat(masses / counts / sphere_volume, counts), centres=centres,
                     normals=np.array(normals), platelet_diameters=diameters,
-                    platelet_volumes=volumes, platelet_masses=masses,
+                    platelet_volumes=volumes,
+                    platelet_nominal_volumes=np.array([nominal_volume_um3(p.spec) for p in platelets]),
+                    platelet_masses=masses,
                     n_spheres_per_platelet=counts, attempts=attempts)
 
 
