@@ -66,3 +66,17 @@ def test_the_floor_stays_and_floor_and_lid_stresses_differ_only_by_inertia_and_d
     summary = result.analysis.summary()["compression"]
     assert summary["stress_column"] == "lid_stress_kPa"
     assert summary["floor_stress_final_kPa"] == pytest.approx(rec["floor_stress_kPa"][-1])
+
+
+def test_two_ranks_split_a_settled_bed_across_gravity(bed, tmp_path):
+    """settle --np 2: the processor grid never cuts along z (LAMMPS chose 1 x 1 x 2 for this
+    1:1:2 box, and the settled bed sat on the lower rank); the atoms per rank are reported."""
+    result = run_protocol(SettleProtocol(source=str(bed), n_steps=400, dump_every=0),
+                          tmp_path / "settle-np2", nprocs=2, **QUIET)
+    log = (tmp_path / "settle-np2" / "raw" / "log.lammps").read_text()
+    assert "2 by 1 by 1 MPI processor grid" in log or "1 by 2 by 1 MPI processor grid" in log
+    counts = result.analysis.costs["atoms_per_rank"]
+    assert counts["max"] + counts["min"] == 732  # two ranks, every sphere
+    assert counts["max"] <= 2 * counts["min"]
+    report = (tmp_path / "settle-np2" / "report.md").read_text()
+    assert f"most {counts['max']}, fewest {counts['min']}" in report

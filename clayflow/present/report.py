@@ -160,6 +160,10 @@ def assembly_report_lines(analysis, inputs: dict, figures=()) -> list[str]:
             b = c["breakdown"]["ms_per_step_avg"]
             lines.append("Breakdown (ms per step, average rank): "
                          + ", ".join(f"{k} {v:.3g}" for k, v in b.items()) + ".")
+        if "atoms_per_rank" in c:
+            n = c["atoms_per_rank"]
+            lines.append(f"Spheres per rank at the end: most {n['max']}, fewest {n['min']} "
+                         f"(mean {n['ave']:.6g}).")
     lines += ["", "Plan (statepoint.json):", ""]
     lines += [f"- {key}: {why}" for key, why in inputs["plan"]["reasons"].items()]
     return lines + [""] + figure_links(analysis.run_dir, figures)

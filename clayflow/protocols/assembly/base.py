@@ -51,6 +51,15 @@ from clayflow.protocols.timestep import (TIMESTEP_REFUSED_ABOVE, choose_timestep
 
 #: LAMMPS boundary of each assembly boundary kind
 LAMMPS_BOUNDARY = {"periodic": "p p p", "z-walls": "p p f", "walls": "f f f"}
+#: the processor grid of each boundary kind, and why: a walled box has its bed on the floor
+#: (settled, or compressed onto it), so a grid that cut along z would give it to the lowest
+#: ranks (LAMMPS's own choice for a 1:1:2 box on 2 ranks is 1 x 1 x 2)
+_WALLED_GRID = {"processor_grid": "* * 1",
+                "processor_reason": "the box is split across gravity only (x and y), never "
+                                    "along z, where the bed lies on the floor"}
+PROCESSOR_GRIDS = {"periodic": {"processor_grid": "* * *",
+                                "processor_reason": "LAMMPS's grid (a periodic sample fills its box)"},
+                   "z-walls": _WALLED_GRID, "walls": _WALLED_GRID}
 #: the box changes every this many steps, so that checkpoints (odd steps) never fall on a
 #: step where fix deform remapped the atoms off their bodies
 DEFORM_EVERY = 2
@@ -306,6 +315,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                           plugin_file=plugin_file(self.backend, deck_dir)),
             **record_values(self.record()),
             "kind": self.kind, "title": self.title, "boundary": LAMMPS_BOUNDARY[self.boundary],
+            **PROCESSOR_GRIDS[self.boundary],
             "prepare": self.prepare, "skin_um": self.skin_um,
             "body_extent_um": round(plan.body_extent_um, 6), "pair_cutoff_um": plan.pair_cutoff_um,
             "ghost_cutoff_um": plan.ghost_cutoff_um, "body_force": self.body_force,
