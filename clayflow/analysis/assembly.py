@@ -5,8 +5,9 @@ What LAMMPS wrote into ``raw/`` is the only input (with the statepoint and ``dec
 - ``record.dat`` -> ``curves.csv``: the sample record (solids fraction, void ratio, stresses,
   energies, box; walls, targets, shear: :mod:`clayflow.protocols.assembly.records`). A killed
   and resumed run left cut lines and steps written twice: cut lines are dropped and the last
-  row of each step wins. Step 0 carries rigid/small's setup estimate of the constraint virial,
-  so it is left out of stress results.
+  row of each step wins. A row printed at a run's setup (step 0, a resumed run's first step)
+  carries rigid/small's set-up estimate of the constraint virial: the record flags it
+  (``setup_row`` = 1, kept in curves.csv) and stress results leave it out.
 - ``dump.lammpstrj.gz`` -> ``fabric.csv``: per snapshot (MDAnalysis, the :class:`AssemblyFabric`
   AnalysisBase), contacts by class FF/EF/EE at the law's contact distance, coordination, free
   platelets, platelet pairs interacting within the cutoff, and the orientation tensor
@@ -98,7 +99,8 @@ def data_fabric(data_file: Path, periodic, contact_um: float, cutoff_um: float) 
 def run_costs(raw: Path, n_platelets: int, n_spheres: int) -> dict:
     """Costs of the main run(s) in ``raw/log*.lammps`` (the finishing ``run 1`` and ``run 0``
     evaluations left out): wall per step, per platelet-step and per sphere-step, and the timing
-    breakdown per step (average and slowest rank) of the last run that printed one."""
+    breakdown per step (average and slowest rank) of the last run that printed one, with the
+    atoms per rank at its end (``atoms_per_rank``: max, min, ave; the load balance)."""
     runs = [r for log in sorted(Path(raw).glob("log*.lammps")) for r in read_runs(log)
             if r["steps"] > 1]
     if not runs:
@@ -119,15 +121,28 @@ def run_costs(raw: Path, n_platelets: int, n_spheres: int) -> dict:
             "ms_per_step_max": {k: (v["max"] * per if v["max"] is not None else None)
                                 for k, v in last["sections"].items()},
             "per_rank": last["per_rank"]}
+        local = last["per_rank"].get("Nlocal")
+        if local:  # LAMMPS prints the spread of atoms over ranks at the end of the run
+            out["atoms_per_rank"] = {"max": int(local["max"]), "min": int(local["min"]),
+                                     "ave": local["ave"]}
     return out
 
 
 # ------------------------------------------------------------------ protocol results
 
+def measured(curves: dict) -> np.ndarray:
+    """Rows whose stresses are those of a step: not printed at a run's setup (``setup_row``,
+    rigid/small's set-up estimate of the virial). Records written before that column had
+    their one setup row at step 0."""
+    if "setup_row" in curves:
+        return curves["setup_row"] == 0
+    return curves["step"] > 0
+
+
 def compression_curve(curves: dict, stress_column: str, inputs: dict) -> dict:
     """Void ratio against stress: stage ends (stress control) or the curve with its
     compression index Cc = -de/dlog10(s) over the last factor 8 of stress (strain control)."""
-    keep = curves["step"] > 0
+    keep = measured(curves)
     s, e, step = curves[stress_column][keep], curves["void_ratio"][keep], curves["step"][keep]
     out = {"stress_column": stress_column, "stress_max_kPa": float(np.max(s)) if s.size else None,
            "void_ratio_final": float(e[-1]) if e.size else None}
@@ -162,7 +177,9 @@ def protocol_results(kind: str, curves: dict, inputs: dict, summary: dict) -> di
         return {"compression": compression_curve(curves, "pressure_kPa", inputs)}
     if kind == "assembly-compress-1d":
         lateral = 0.5 * (last["pxx_kPa"] + last["pyy_kPa"])
-        out = {"compression": compression_curve(curves, "lid_stress_kPa", inputs),
+        compression = {**compression_curve(curves, "lid_stress_kPa", inputs),
+                       "floor_stress_final_kPa": last["floor_stress_kPa"]}
+        out = {"compression": compression,
                "lateral_stress_ratio_virial": lateral / last["pzz_kPa"] if last["pzz_kPa"] else None,
                "lid_over_virial_pzz": last["lid_stress_kPa"] / last["pzz_kPa"] if last["pzz_kPa"] else None}
         if "x_wall_stress_kPa" in last and last["lid_stress_kPa"]:
@@ -177,7 +194,7 @@ def protocol_results(kind: str, curves: dict, inputs: dict, summary: dict) -> di
                            "bed_solids_fraction": last["solids_fraction"],
                            "bed_void_ratio": last["void_ratio"]}}
     if kind == "assembly-shear":
-        keep = curves["step"] > 0
+        keep = measured(curves)
         tau, gamma = curves["shear_stress_kPa"][keep], curves["shear_strain"][keep]
         peak = int(np.argmax(tau)) if tau.size else 0
         return {"shear": {"peak_shear_stress_kPa": float(tau[peak]) if tau.size else None,

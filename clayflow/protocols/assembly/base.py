@@ -16,8 +16,9 @@ The plan (recorded in the statepoint with its reasons) resolves:
 - the ghost cutoff for rigid/small: largest body extent + longest pair cutoff + skin, rounded up
   to 0.01 um (the extent alone is what LAMMPS checks, and it proved unsafe on 2 ranks);
 - the drag: ``fix viscous`` with gamma = mean sphere mass / damping time;
-- record, dump, thermo and checkpoint intervals from the run length; checkpoints on odd steps
-  and the box changed on even steps only (``deform_every`` = 2), see docs/assembly.md.
+- record, dump, thermo and checkpoint intervals from the run length; snapshots (after the
+  first) and checkpoints on odd steps and the box changed on even steps only (``deform_every``
+  = 2), so that every platelet written is on its rigid body, see docs/assembly.md.
 
 Units: lengths um, time us, mass pg, stress kPa (= nN/um^2), acceleration um/us^2.
 """
@@ -50,6 +51,15 @@ from clayflow.protocols.timestep import (TIMESTEP_REFUSED_ABOVE, choose_timestep
 
 #: LAMMPS boundary of each assembly boundary kind
 LAMMPS_BOUNDARY = {"periodic": "p p p", "z-walls": "p p f", "walls": "f f f"}
+#: the processor grid of each boundary kind, and why: a walled box has its bed on the floor
+#: (settled, or compressed onto it), so a grid that cut along z would give it to the lowest
+#: ranks (LAMMPS's own choice for a 1:1:2 box on 2 ranks is 1 x 1 x 2)
+_WALLED_GRID = {"processor_grid": "* * 1",
+                "processor_reason": "the box is split across gravity only (x and y), never "
+                                    "along z, where the bed lies on the floor"}
+PROCESSOR_GRIDS = {"periodic": {"processor_grid": "* * *",
+                                "processor_reason": "LAMMPS's grid (a periodic sample fills its box)"},
+                   "z-walls": _WALLED_GRID, "walls": _WALLED_GRID}
 #: the box changes every this many steps, so that checkpoints (odd steps) never fall on a
 #: step where fix deform remapped the atoms off their bodies
 DEFORM_EVERY = 2
@@ -112,7 +122,8 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
 
     ``source``: an AssemblySpec, or the path of a completed assembly run folder. ``None``
     means "choose for me" (the plan, see the module docstring). ``checkpoint_every`` 0: none;
-    None: 10 per run for runs of 20 000 steps or more. ``dump_every`` 0: no snapshots.
+    None: 10 per run for runs of 20 000 steps or more. ``dump_every`` 0: no snapshots; both
+    even (they go on odd steps: docs/assembly.md).
     """
 
     source: AssemblySpec | str = field(default_factory=AssemblySpec)
@@ -164,10 +175,11 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             value = getattr(self, name)
             if value is not None and not (isinstance(value, int) and value >= 0):
                 raise ParameterError(name, value, "an integer >= 0 (0: none)")
-        if self.checkpoint_every and self.checkpoint_every % 2:
-            raise ParameterError("checkpoint_every", self.checkpoint_every,
-                                 "an even number of steps (checkpoints go on odd steps, the box "
-                                 "changes on even ones)")
+        for name in ("dump_every", "checkpoint_every"):
+            if getattr(self, name) and getattr(self, name) % 2:
+                raise ParameterError(name, getattr(self, name),
+                                     "an even number of steps (snapshots and checkpoints go on "
+                                     "odd steps, the box changes on even ones)")
         for name in ("damping_time_us", "skin_um"):
             require_positive(name, getattr(self, name))
         if self.timestep_us is not None:
@@ -303,13 +315,15 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                           plugin_file=plugin_file(self.backend, deck_dir)),
             **record_values(self.record()),
             "kind": self.kind, "title": self.title, "boundary": LAMMPS_BOUNDARY[self.boundary],
+            **PROCESSOR_GRIDS[self.boundary],
             "prepare": self.prepare, "skin_um": self.skin_um,
             "body_extent_um": round(plan.body_extent_um, 6), "pair_cutoff_um": plan.pair_cutoff_um,
             "ghost_cutoff_um": plan.ghost_cutoff_um, "body_force": self.body_force,
             "walls": self.walls, "wall_cutoff_um": 0.5 * summary["thickness_um"],
             "drag": self.drag, "viscous_gamma": plan.viscous_gamma_pg_per_us,
             "damping_time_us": self.damping_time_us, "solid_volume_um3": summary["solid_volume_um3"],
-            "volume": "box", "sphere_radius_um": 0.5 * summary["thickness_um"],
+            "volume": "box" if self.walls == "none" else "bed", "floor_z_um": summary["floor_z_um"],
+            "sphere_radius_um": 0.5 * summary["thickness_um"],
             "thermo_every": plan.thermo_every, "record_every": plan.record_every,
             "dump_every": plan.dump_every, "checkpoint": "on" if plan.checkpoint_every else "off",
             "checkpoint_every": plan.checkpoint_every, "checkpoint_first": plan.checkpoint_first,
@@ -410,6 +424,8 @@ def _run_source(path: Path) -> StartState:
     summary = json.loads(summary_file.read_text())
     state = read_data_state(final)
     lo, hi = state["box_lo"], state["box_hi"]
+    # folders written before the floor was fixed in the lab frame had it at the box's zlo
+    summary.setdefault("floor_z_um", lo[2])
     top = float(state["xyz"][:, 2].max()) if not summary["periodic"][2] else hi[2]
     # rigid/small picks each body's owner afresh from the lab-frame positions: its extent
     # moves a little as platelets turn
