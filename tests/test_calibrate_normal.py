@@ -107,8 +107,9 @@ def test_an_unreachable_target_stops_with_its_cause(small_protocol, tmp_path):
     # a target sharper than any sphere law can carry
     sharp = shape_target(attraction_nN=3.0, attraction_um=0.0025, barrier_nN=1.0,
                          barrier_um=0.0035, range_um=0.004, contact_stiffness_nN_per_um=3000.0)
-    with pytest.raises(CalibrationError, match="too sharp"):
+    with pytest.raises(CalibrationError, match="faster than a sphere law") as caught:
         calibrate_normal(base, sharp, tmp_path / "sharp")
+    assert "n_points" not in str(caught.value)  # no option sets it
 
 
 @pytest.mark.lammps
@@ -190,9 +191,55 @@ def test_continuum_groups_of_edge_scenes_count_every_interacting_row(small_proto
         rim = [g for g in groups if abs(g.height_um) < half_row]
         assert rim and all(g.count > 0 for g in groups)
         assert {g.pair for g in rim} == ({"edge-face"} if interaction == "edge-face" else {"edge-edge"})
-    # edge-face: every driven sphere within reach of the face (heights binned by 2 nm) is in
-    # exactly one group
+    # edge-face: every driven sphere within reach of the face (heights binned by 2 nm; rim
+    # spheres at their row's height) is in exactly one group
     small = build_platelet(protocol.small)
-    binned = np.round((small.uv[:, 1] - small.site_uv[:, 1].min()) / 2e-3) * 2e-3
+    v = np.where(small.is_edge, small.site_uv[:, 1], small.uv[:, 1])
+    binned = np.round((v - small.site_uv[:, 1].min()) / 2e-3) * 2e-3
     groups = continuum_groups(small_protocol(interaction="edge-face", rotations=(0.0,)))
     assert sum(g.count for g in groups) == (binned < protocol.max_cutoff_um).sum()
+
+
+def _ef_first_guess(protocol, target):
+    from dataclasses import replace
+
+    from clayflow.campaigns.calibrate import normal
+
+    t = protocol.thickness_um
+    groups = [replace(g, pair="calibrated") if g.pair == "edge-face" else g
+              for g in continuum_groups(protocol)]
+    grid = np.linspace(0.5 * t, t + target.range_um, normal.LAW_POINTS)
+    known = {"face-face": protocol.law}
+    return normal._first_guess(target, groups, known, grid, t, protocol.table_points)
+
+
+@pytest.mark.parametrize("jitter", [0.4, 0.8])
+def test_the_edge_face_first_guess_of_a_jittered_rim_tabulates(small_protocol, jitter):
+    """Jittered rim spheres sit off their row; the inverse takes the rim as its row (the
+    shifted rows' inverse amplified a 2 nm oscillation into a law no table carries)."""
+    from clayflow.laws.targets import dlvo_target
+
+    protocol = small_protocol(interaction="edge-face", rotations=(0.0,), jitter=jitter)
+    groups = continuum_groups(protocol)
+    rim = [g for g in groups if g.pair == "edge-face" and g.height_um < 0.01]
+    assert [g.height_um for g in rim] == [0.0]  # one row, although its spheres are jittered
+    target = dlvo_target("edge-face", 0.5 * protocol.small.diameter_um * protocol.thickness_um)
+    smoothed, force, smoothing_um = _ef_first_guess(protocol, target)
+    assert np.isfinite(force).all() and np.abs(force).max() > 0
+    assert 0 < smoothing_um < 1e-4  # a few law cells: the DLVO kink at its contact
+
+
+@pytest.mark.lammps
+def test_a_jittered_edge_face_calibration_runs_and_names_the_rough_rim(small_protocol, tmp_path):
+    from clayflow.laws.targets import dlvo_target
+
+    base = small_protocol(interaction="edge-face", rotations=(0.0, 45.0), jitter=0.4,
+                          big=PlateletSpec(0.4, seed=11, jitter=0.4))
+    target = dlvo_target("edge-face", 0.5 * base.small.diameter_um * base.thickness_um)
+    with pytest.raises(CalibrationError) as caught:
+        calibrate_normal(base, target, tmp_path / "ef", max_iterations=1)
+    text = str(caught.value)
+    assert "n_points" not in text and "first guess" not in text
+    assert "poisson-disk" in text and "off their row" in text
+    saved = (tmp_path / "ef" / "iterations.csv").read_text().splitlines()
+    assert len(saved) == 3  # the first guess ran, and one refinement

@@ -47,8 +47,10 @@ LAW_POINTS = 1601
 SCAN_POINTS = 120
 #: stop when an iterate is not at least this much better than the best one so far
 IMPROVEMENT = 0.9
-#: the target is smoothed over this many law-grid cells (a kink would make the law jump)
-TARGET_SMOOTHING_CELLS = 0.5
+#: the target is smoothed over the first of these numbers of law-grid cells whose continuum
+#: first guess tabulates (a kink in F(h), e.g. DLVO's at its hydration contact, makes the law
+#: jump; the default DLVO edge-face target needs 2 cells)
+TARGET_SMOOTHING_CELLS = (0.5, 1.0, 2.0, 4.0)
 #: the error leaves this fraction of the scanned range above the target's zero-force separation
 #: out: the curve is near vertical there (the zero-force separation is measured on its own)
 ZERO_BAND = 0.02
@@ -72,6 +74,8 @@ class NormalCalibration:
     law_csv: str = ""
     converged: bool = False
     message: str = ""
+    target_smoothing_um: float = 0.0  # the target as calibrated: smoothed over this (um)
+    target_smoothing_change: float = 0.0  # max |smoothed - given| / max |given| outside contact
 
     @property
     def best(self) -> dict:
@@ -80,7 +84,9 @@ class NormalCalibration:
     def to_dict(self) -> dict:
         return {"interaction": self.interaction, "pairs": self.pairs, "target": self.target,
                 "iterations": self.iterations, "law_csv": self.law_csv,
-                "converged": self.converged, "message": self.message}
+                "converged": self.converged, "message": self.message,
+                "target_smoothing_um": self.target_smoothing_um,
+                "target_smoothing_change": self.target_smoothing_change}
 
 
 def calibrated_pairs(base) -> list[str]:
@@ -102,7 +108,12 @@ def continuum_groups(base) -> list[Group]:
         return [Group(small.n_spheres - n_edge, 0.0, "face-face", "sheet", n_big),
                 Group(n_edge, 0.0, "edge-face", "sheet", n_big)]
     if base.interaction == "edge-face":
-        heights = small.uv[:, 1] - small.site_uv[:, 1].min()  # the spheres, jitter included
+        # the rim as its row: rim spheres at their lattice sites' height (as for edge-edge). With
+        # jitter they lie up to j l / 2 off the row, and the inverse of rows shifted by a few nm
+        # is a recurrence that amplifies a 2 nm oscillation into the law (jitter 0.4: its table
+        # interpolation error 5 % of max |F|); the refinement measures the real rim instead
+        v = np.where(small.is_edge, small.site_uv[:, 1], small.uv[:, 1])
+        heights = v - small.site_uv[:, 1].min()
         return [Group(float(count), z, pair_of[edge], "sheet", n_big)
                 for (z, edge), count in _rows(heights, small.is_edge, base.max_cutoff_um).items()]
     turned_big = build_platelet(replace(base.big, rotation_deg=FLAT_EDGE_TURN_DEG))
@@ -171,15 +182,24 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
     iterates = Iterates(out_dir, "iterations.csv", ITERATE_COLUMNS, overwrite)
     thickness = base.thickness_um
     given = target
-    target = target.smoothed(TARGET_SMOOTHING_CELLS * (target.range_um + 0.5 * thickness) / LAW_POINTS)
     pairs = calibrated_pairs(base)
     groups = [replace(g, pair="calibrated") if g.pair in pairs else g for g in continuum_groups(base)]
     known = {p: law for p, law in base.laws.items() if p not in pairs}
     rc = thickness + target.range_um
     grid = np.linspace(0.5 * thickness, rc, LAW_POINTS)
     h_grid = grid[:-1] - thickness  # the platelet curve at the grid points (laws.inverse)
-    first = invert(groups, "calibrated", target.force(h_grid), h_grid, thickness, grid, known)
     result = NormalCalibration(base.interaction, pairs, given.to_dict())
+    try:
+        target, first, result.target_smoothing_um = _first_guess(given, groups, known, grid,
+                                                                 thickness, base.table_points)
+    except CalibrationError as exc:
+        result.message = str(exc)
+        iterates.save(result, result.iterations)
+        raise
+    result.target_smoothing_change = _relative_change(target, given)
+    if result.target_smoothing_um > 1.01 * TARGET_SMOOTHING_CELLS[0] * (grid[1] - grid[0]):
+        say(f"target smoothed over {result.target_smoothing_um:.2g} um so that the first guess "
+            f"tabulates (it moves by {result.target_smoothing_change:.2g} of max |F| outside contact)")
     scan = _scan_separations(target, base.end_separation_um)
     force, step, previous = first, 1.0, math.inf
     given.write_csv(out_dir / "target.csv")
@@ -195,11 +215,9 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
             run = iterates.run(protocol, f"iterations/iter_{k:02d}")
         except LawError as exc:
             if not result.iterations:
-                result.message = f"the continuum first guess cannot be tabulated ({exc})"
+                result.message = f"the first run refused its law: {exc}"
                 iterates.save(result, result.iterations)
-                raise CalibrationError(f"the continuum first guess for this target cannot be "
-                                       f"tabulated ({exc}): the target has features too sharp "
-                                       "for a sphere law; smooth it") from None
+                raise CalibrationError(result.message) from None
             result.message = (f"the corrected law of iteration {k} cannot be tabulated ({exc}): "
                               "the target needs sharper features than a sphere law can carry")
             break
@@ -237,18 +255,74 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
     iterates.save(result, result.iterations)
     if not result.converged:
         limit = ("what a sphere law can resolve" if "tabulated" in result.message
+                 else "the jittered rim" if _rough_rim(base)
                  else "the spread across rotations and offsets" if best["spread"] > 0.5 * best["error_max"]
                  else "the continuum inverse")
         result.message = (f"{result.message or 'iterations used up'}: best error {best['error_max']:.3g} "
                           f"(iteration {best['iteration']}) > {tolerance:g}, limited by {limit} "
                           f"(spread {best['spread']:.3g})")
-        if limit.startswith(("the spread", "what")):
+        if limit.startswith(("the spread", "what", "the jittered")):
             result.message += ("; the target is out of reach with this sphere density and "
-                               "arrangement: use a finer spacing or an arrangement without "
-                               "lattice order (jitter 0.8, poisson-disk)")
+                               f"arrangement: {_remedy(base)}")
         iterates.save(result, result.iterations)
         raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
     return result
+
+
+def _rough_rim(base) -> bool:
+    """An edge interaction whose rims are jittered across their row (not Poisson disks)."""
+    return (base.interaction != "face-face" and base.small.arrangement == "jitter"
+            and base.small.jitter > 0)
+
+
+def _remedy(base) -> str:
+    """What to change when the spread across cases limits a calibration of ``base``."""
+    small = base.small
+    if base.interaction == "face-face":
+        return ("use a finer spacing or an arrangement without lattice order (poisson-disk, "
+                "jitter 0.8)")
+    if _rough_rim(base):
+        return (f"use --arrangement poisson-disk (straight rims): jitter {small.jitter:g} moves "
+                f"rim spheres up to {0.5 * small.jitter * small.spacing_um:.2g} um off their row, "
+                "so the few that stick out touch first, differently in every case")
+    return "use a finer spacing (more rim spheres) or more cases (rotations, offsets)"
+
+
+def _first_guess(given: PlateletTarget, groups, known, grid, thickness_um: float,
+                 table_points: int):
+    """(smoothed target, first-guess cell forces nN, smoothing um): the continuum inverse of the target
+    smoothed over the fewest law cells (:data:`TARGET_SMOOTHING_CELLS`) whose law passes the
+    table check; :class:`CalibrationError` with where the law turns too sharply if none does."""
+    from clayflow.laws.tables import check_table
+
+    h_grid = grid[:-1] - thickness_um
+    cell_um = float(grid[1] - grid[0])
+    for cells in TARGET_SMOOTHING_CELLS:
+        target = given.smoothed(cells * cell_um)
+        force = invert(groups, "calibrated", target.force(h_grid), h_grid, thickness_um, grid, known)
+        law = tabulated(grid, force, source="first guess")
+        try:
+            check_table(law, tabulate(law, grid[0], table_points))
+            return target, force, cells * cell_um
+        except LawError as exc:
+            failure = exc
+    kink = int(np.argmax(np.abs(np.diff(force, 2)))) + 1
+    r_kink = float(0.5 * (grid[kink] + grid[kink + 1]))
+    raise CalibrationError(
+        f"the continuum first guess cannot be tabulated even with the target smoothed over "
+        f"{cells * cell_um:.2g} um ({str(failure).split(';')[0]}): its sphere law turns sharpest at r = "
+        f"{r_kink:.5f} um (h = r - thickness = {r_kink - thickness_um:.5f} um for two spheres "
+        f"facing each other); the target changes there faster than a sphere law on "
+        f"{LAW_POINTS} points from {grid[0]:g} to {grid[-1]:.4g} um carries: widen that feature")
+
+
+def _relative_change(target: PlateletTarget, given: PlateletTarget) -> float:
+    """max |target - given| / max |given| outside the given target's contact branch."""
+    h = np.linspace(given.h_um[0], given.range_um, 4000)
+    zero = given.zero_force_um()
+    beyond = h >= (zero + ZERO_BAND * float(np.ptp(h)) if math.isfinite(zero) else h[0])
+    wanted = given.force(h)[beyond]
+    return float(np.abs(target.force(h)[beyond] - wanted).max() / max(np.abs(wanted).max(), 1e-300))
 
 
 def _corrected(force, step, groups, residual, h_grid, thickness, grid, table_points):
