@@ -1,5 +1,7 @@
 """Normal-law calibration: targets, continuum inverses, refinement, type pairs, edge scenes."""
 
+import csv
+import json
 import math
 
 import numpy as np
@@ -73,24 +75,68 @@ def test_targets_vanish_at_their_range_and_dlvo_follows_its_formulas():
         PlateletTarget("face-face", (0.0, 0.01, 0.02, 0.03), (1.0, -1.0, 0.5, 0.2))
 
 
-@pytest.mark.lammps
-def test_refinement_reduces_the_error_of_the_continuum_guess(small_protocol, tmp_path):
-    base = small_protocol(jitter=0.8, rotations=(0.0, 40.0), big=PlateletSpec(0.6, seed=11))
+def _scaled_shape(base):
     area = base.small.area_um2 / PlateletSpec(1.0).area_um2
-    target = shape_target(attraction_nN=34 * area, barrier_nN=15.5 * area,
-                          contact_stiffness_nN_per_um=30000 * area)
-    result = calibrate_normal(base, target, tmp_path / "cal", tolerance=0.01, max_iterations=4)
-    first, best = result.iterations[0], result.best
-    assert result.converged and best["error_max"] <= 0.01
-    assert best["error_max"] < 0.5 * first["error_max"]
+    return shape_target(attraction_nN=34 * area, barrier_nN=15.5 * area,
+                        contact_stiffness_nN_per_um=30000 * area)
+
+
+@pytest.mark.lammps
+def test_refinement_fits_but_the_held_out_error_decides(small_protocol, tmp_path):
+    # two rotations of small jittered platelets: the refinement fits their mean to 1 %, the
+    # rotations between them are further off, and the tolerance is judged on those
+    base = small_protocol(jitter=0.8, rotations=(0.0, 40.0), big=PlateletSpec(0.6, seed=11))
+    target = _scaled_shape(base)
+    with pytest.raises(CalibrationError, match="held-out error .* above the tolerance 0.01"):
+        calibrate_normal(base, target, tmp_path / "cal", tolerance=0.01, max_iterations=4)
+    saved = json.loads((tmp_path / "cal" / "calibration.json").read_text())
+    first = saved["iterations"][0]
+    best = min(saved["iterations"], key=lambda it: it["error_max"])
+    held = saved["held_out"]
+    assert best["error_max"] <= 0.01 and best["error_max"] < 0.5 * first["error_max"]
     assert best["zero_force_um"] == pytest.approx(best["target_zero_force_um"], abs=5e-5)
+    assert held["rotations_deg"] == [20.0, 60.0] and held["n_cases"] == 2
+    assert held["iteration"] == best["iteration"] and held["error_max"] > 2 * best["error_max"]
+    assert not saved["converged"] and "held-out" in saved["message"]
+    rows = list(csv.DictReader((tmp_path / "cal" / "iterations.csv").open()))
+    assert [r["cases"] for r in rows] == ["fitted"] * len(saved["iterations"]) + ["held-out"]
+    assert float(rows[-1]["error_max"]) == pytest.approx(held["error_max"], rel=1e-8)
     law_csv = tmp_path / "cal" / "law.csv"
     assert law_csv.read_text().startswith("r_um,force_nN") and (tmp_path / "cal" / "law.table").is_file()
     # the same calibration again resumes: every iterate is kept, none rerun (each was rerun)
-    stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "cal").glob("iterations/*/raw/*/forces.dat")}
-    again = calibrate_normal(base, target, tmp_path / "cal", tolerance=0.01, max_iterations=4)
-    assert again.best["error_max"] == best["error_max"] and stamps
+    stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "cal").glob("**/raw/*/forces.dat")}
+    with pytest.raises(CalibrationError, match="held-out"):
+        calibrate_normal(base, target, tmp_path / "cal", tolerance=0.01, max_iterations=4)
+    assert len(stamps) == 2 * len(saved["iterations"]) + 2
     assert all(p.stat().st_mtime_ns == t for p, t in stamps.items())
+
+
+@pytest.mark.lammps
+def test_a_held_out_error_within_the_tolerance_calibrates(small_protocol, tmp_path):
+    base = small_protocol(rotations=(0.0, 20.0, 40.0), big=PlateletSpec(0.6, seed=11, arrangement="poisson-disk"),
+                          small=PlateletSpec(0.3, seed=12, arrangement="poisson-disk"))
+    result = calibrate_normal(base, _scaled_shape(base), tmp_path / "ok", tolerance=0.08)
+    held, best = result.held_out, result.best
+    assert result.converged and held["error_max"] <= 0.08
+    assert held["rotations_deg"] == [10.0, 30.0, 50.0] and held["n_cases"] == 3
+    # measured on other cases, not a copy: same target, other curves
+    assert held["error_max"] != best["error_max"] and held["run_dir"].endswith("held-out")
+    assert 0.2 < held["error_max"] / best["error_max"] < 5
+
+
+def test_held_out_cases_lie_between_the_fitted_ones():
+    from clayflow.campaigns.calibrate.normal import held_out_cases
+    from clayflow.protocols.pair.approach import PAPER_ROTATIONS_DEG, ApproachProtocol
+
+    rotations, offsets = held_out_cases(ApproachProtocol())
+    assert rotations == tuple(7.5 + 15 * k for k in range(12)) and offsets == (0.0,)
+    assert not set(rotations) & set(PAPER_ROTATIONS_DEG)
+    ee = ApproachProtocol(interaction="edge-edge", rotations_deg=(0.0,),
+                          offsets_um=(0.0, 0.004, 0.008, 0.012))
+    assert held_out_cases(ee) == ((0.0,), (0.002, 0.006, 0.01, 0.014))  # still coplanar
+    ef = ApproachProtocol(interaction="edge-face", rotations_deg=(0.0, 30.0, 60.0, 90.0),
+                          offsets_um=(0.0, 0.006, 0.012))
+    assert held_out_cases(ef) == ((15.0, 45.0, 75.0, 105.0), (0.003, 0.009, 0.015))
 
 
 @pytest.mark.lammps
@@ -242,4 +288,5 @@ def test_a_jittered_edge_face_calibration_runs_and_names_the_rough_rim(small_pro
     assert "n_points" not in text and "first guess" not in text
     assert "poisson-disk" in text and "off their row" in text
     saved = (tmp_path / "ef" / "iterations.csv").read_text().splitlines()
-    assert len(saved) == 3  # the first guess ran, and one refinement
+    assert len(saved) == 4  # the first guess ran, one refinement, the held-out cases
+    assert "held out" in text  # beside the fitted error

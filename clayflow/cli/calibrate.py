@@ -52,9 +52,11 @@ def cmd_calibrate_normal(args):
     result = calibrate_normal(base, target, out, tolerance=args.tolerance,
                               max_iterations=args.max_iterations, progress=print,
                               overwrite=args.overwrite)
-    best = result.best
-    print(f"{result.message}: error {best['error_max']:.3g} of max |F| (first guess "
-          f"{result.iterations[0]['error_max']:.3g}), spread across cases {best['spread']:.3g}")
+    best, held = result.best, result.held_out
+    print(f"{result.message}: error {held['error_max']:.3g} of max |F| on {held['n_cases']} "
+          f"held-out cases, {best['error_max']:.3g} on the {best['n_cases']} fitted ones (first "
+          f"guess {result.iterations[0]['error_max']:.3g}), spread across fitted cases "
+          f"{best['spread']:.3g}")
     print(f"sphere law ({', '.join(result.pairs)}): {result.law_csv}  (use --law {result.law_csv}"
           + "; a tangential law on it needs the plugin backend)")
 
@@ -109,7 +111,8 @@ def add_commands(sub) -> None:
                    help="target parameter, e.g. attraction_nN=30 (shape) or debye_length_um=0.005, "
                         "hamaker_J=2e-20, potential_mV=-40 (dlvo)")
     q.add_argument("--tolerance", type=float, default=0.005,
-                   help="accepted max |mean - target| / max |target| outside contact "
+                   help="accepted max |mean - target| / max |target| outside contact, judged "
+                        "on held-out cases (rotations and offsets between the fitted ones) "
                         "(default 0.005)")
     q.add_argument("--max-iterations", type=int, default=6,
                    help="refinements after the continuum first guess (default 6)")

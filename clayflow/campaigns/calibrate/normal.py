@@ -26,6 +26,7 @@ tangential law it needs the exact-law pair style (the plugin backend), not the g
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -57,8 +58,13 @@ ZERO_BAND = 0.02
 #: penalties tried, in order, on a refinement's correction until the law tabulates
 CORRECTION_SMOOTHING = (1e-6, 1e-4, 1e-3, 1e-2)
 
-#: the columns of iterations.csv
-ITERATE_COLUMNS = ["iteration", "error_max", "error_rms", "spread", "zero_force_um",
+#: held-out cases of a single fitted rotation: this much beyond it (deg; half the paper's step)
+HELD_OUT_ROTATION_STEP_DEG = 7.5
+
+#: the columns of iterations.csv: one row per iterate (its law on the fitted cases), then one
+#: row for the best law on the held-out cases
+ITERATE_COLUMNS = ["iteration", "cases", "n_cases", "wall_s", "error_max", "error_rms", "spread",
+                   "zero_force_um",
                    "target_zero_force_um", "attraction_nN", "target_attraction_nN",
                    "barrier_nN", "target_barrier_nN"]
 
@@ -76,6 +82,7 @@ class NormalCalibration:
     message: str = ""
     target_smoothing_um: float = 0.0  # the target as calibrated: smoothed over this (um)
     target_smoothing_change: float = 0.0  # max |smoothed - given| / max |given| outside contact
+    held_out: dict | None = None  # the best law on cases it was not fitted to (_measure's keys)
 
     @property
     def best(self) -> dict:
@@ -86,7 +93,12 @@ class NormalCalibration:
                 "iterations": self.iterations, "law_csv": self.law_csv,
                 "converged": self.converged, "message": self.message,
                 "target_smoothing_um": self.target_smoothing_um,
-                "target_smoothing_change": self.target_smoothing_change}
+                "target_smoothing_change": self.target_smoothing_change,
+                "held_out": self.held_out}
+
+    def rows(self) -> list[dict]:
+        """The rows of iterations.csv: every iterate, then the held-out row."""
+        return self.iterations + ([self.held_out] if self.held_out else [])
 
 
 def calibrated_pairs(base) -> list[str]:
@@ -194,7 +206,7 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
                                                                  thickness, base.table_points)
     except CalibrationError as exc:
         result.message = str(exc)
-        iterates.save(result, result.iterations)
+        iterates.save(result, result.rows())
         raise
     result.target_smoothing_change = _relative_change(target, given)
     if result.target_smoothing_um > 1.01 * TARGET_SMOOTHING_CELLS[0] * (grid[1] - grid[0]):
@@ -203,26 +215,25 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
     scan = _scan_separations(target, base.end_separation_um)
     force, step, previous = first, 1.0, math.inf
     given.write_csv(out_dir / "target.csv")
+    fitted_cases = len(base.case_tags())
+    laws_tried = {}
     for k in range(max_iterations + 1):
         law = tabulated(grid, force, source=f"calibrated to {target.source} (iteration {k})")
-        laws = {p: law for p in pairs}
-        protocol = replace(base, method="static", separations_um=tuple(scan), crop=True,
-                           law=laws.get("face-face", base.law),
-                           edge_face_law=laws.get("edge-face", base.edge_face_law),
-                           edge_edge_law=laws.get("edge-edge", base.edge_edge_law),
-                           start_separation_um=None)
+        laws_tried[k] = law
+        started = time.perf_counter()
         try:
-            run = iterates.run(protocol, f"iterations/iter_{k:02d}")
+            run = iterates.run(_trial(base, pairs, law, scan), f"iterations/iter_{k:02d}")
         except LawError as exc:
             if not result.iterations:
                 result.message = f"the first run refused its law: {exc}"
-                iterates.save(result, result.iterations)
+                iterates.save(result, result.rows())
                 raise CalibrationError(result.message) from None
             result.message = (f"the corrected law of iteration {k} cannot be tabulated ({exc}): "
                               "the target needs sharper features than a sphere law can carry")
             break
         h, mean, spread = _mean_curve(run.analysis.curves)
         record = _measure(k, h, mean, spread, target, run.folder.path)
+        record.update(cases="fitted", n_cases=fitted_cases, wall_s=time.perf_counter() - started)
         law_csv = out_dir / "iterations" / f"iter_{k:02d}" / "law.csv"
         _write_law_csv(law, law_csv)
         record["law_csv"] = str(law_csv)
@@ -231,7 +242,7 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
             f"of max |F|; zero force {record['zero_force_um']:.5f} um (target "
             f"{record['target_zero_force_um']:.5f}); attraction {record['attraction_nN']:.4g} nN "
             f"(target {record['target_attraction_nN']:.4g}); spread {record['spread']:.3g}")
-        iterates.save(result, result.iterations)
+        iterates.save(result, result.rows())
         if record["error_max"] <= tolerance:
             result.converged, result.message = True, f"within {tolerance:g} after {k} refinements"
             break
@@ -248,11 +259,29 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
         residual = _smooth_residual(h, target.force(h) - mean, h_grid, target.zero_force_um())
         force = _corrected(force, step, groups, residual, h_grid, thickness, grid, base.table_points)
     best = result.best
+    held = _held_out(base, pairs, laws_tried[best["iteration"]], scan, target, iterates,
+                     best["iteration"])
+    result.held_out = held
+    say(f"held out ({held['n_cases']} cases: rotations {_listed(held['rotations_deg'])} deg, "
+        f"offsets {_listed(held['offsets_um'])} um): error max {held['error_max']:.3g} rms "
+        f"{held['error_rms']:.3g} of max |F|, against {best['error_max']:.3g} rms "
+        f"{best['error_rms']:.3g} on the {best['n_cases']} fitted cases (iteration "
+        f"{best['iteration']}); spread {held['spread']:.3g}; {held['wall_s']:.1f} s")
     result.law_csv = str(out_dir / "law.csv")
     write_text(result.law_csv, Path(best["law_csv"]).read_text())
     write_table(tabulate(_read_law(result.law_csv), 0.5 * thickness, base.table_points), out_dir / "law.table",
                 header=f"calibrated sphere law ({', '.join(pairs)}) for {target.source}")
-    iterates.save(result, result.iterations)
+    iterates.save(result, result.rows())
+    if result.converged and held["error_max"] > tolerance:
+        result.converged = False
+        result.message = (
+            f"the held-out error {held['error_max']:.3g} of max |F| is above the tolerance "
+            f"{tolerance:g} (fitted {best['error_max']:.3g} on {best['n_cases']} cases, held out "
+            f"on {held['n_cases']} between them): the fitted cases do not stand for the cases "
+            f"between them (spread across held-out cases {held['spread']:.3g}); fit more cases "
+            f"(--rotations, --offsets) or make the cases repeat: {_remedy(base)}")
+        iterates.save(result, result.rows())
+        raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
     if not result.converged:
         limit = ("what a sphere law can resolve" if "tabulated" in result.message
                  else "the jittered rim" if _rough_rim(base)
@@ -260,13 +289,73 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
                  else "the continuum inverse")
         result.message = (f"{result.message or 'iterations used up'}: best error {best['error_max']:.3g} "
                           f"(iteration {best['iteration']}) > {tolerance:g}, limited by {limit} "
-                          f"(spread {best['spread']:.3g})")
+                          f"(spread {best['spread']:.3g}; held out {held['error_max']:.3g})")
         if limit.startswith(("the spread", "what", "the jittered")):
             result.message += ("; the target is out of reach with this sphere density and "
                                f"arrangement: {_remedy(base)}")
-        iterates.save(result, result.iterations)
+        iterates.save(result, result.rows())
         raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
     return result
+
+
+def held_out_cases(base) -> tuple[tuple, tuple]:
+    """(rotations deg, offsets um) of the held-out cases: between the fitted ones.
+
+    Rotations: the midpoints of consecutive fitted rotations and half a gap beyond the last
+    (a single rotation: :data:`HELD_OUT_ROTATION_STEP_DEG` beyond it; edge-edge keeps a single
+    cross angle, which sets the scene). Offsets of edge interactions the same way (a single
+    offset: half a lattice spacing beyond it); face-face keeps its offsets. As many cases as
+    fitted where both lists have more than one value.
+
+    >>> from clayflow.protocols.pair.approach import ApproachProtocol
+    >>> held_out_cases(ApproachProtocol(interaction="edge-face", rotations_deg=(0.0, 30.0, 60.0),
+    ...                                 offsets_um=(0.0,)))
+    ((15.0, 45.0, 75.0), (0.0125,))
+    """
+    single_rotation = None if base.interaction == "edge-edge" else HELD_OUT_ROTATION_STEP_DEG
+    rotations = _between(base.rotations_deg, single_rotation)
+    offsets = (tuple(base.offsets_um) if base.interaction == "face-face"
+               else _between(base.offsets_um, 0.5 * base.small.spacing_um))
+    return rotations, offsets
+
+
+def _between(values, single_step) -> tuple:
+    """Midpoints of the sorted values and half the last gap beyond the last; one value:
+    ``single_step`` beyond it (itself if None)."""
+    v = sorted(set(float(x) for x in values))
+    if len(v) == 1:
+        return (v[0] + (single_step or 0.0),)
+    return tuple(round(0.5 * (a + b), 12) for a, b in zip(v, v[1:])) + (
+        round(v[-1] + 0.5 * (v[-1] - v[-2]), 12),)
+
+
+def _listed(values) -> str:
+    return ",".join(f"{x:g}" for x in values)
+
+
+def _trial(base, pairs, law, scan, **cases):
+    """The static scan of ``base``'s cases (or ``cases``) with ``law`` on the calibrated pairs."""
+    laws = {p: law for p in pairs}
+    return replace(base, method="static", separations_um=tuple(scan), crop=True,
+                   law=laws.get("face-face", base.law),
+                   edge_face_law=laws.get("edge-face", base.edge_face_law),
+                   edge_edge_law=laws.get("edge-edge", base.edge_edge_law),
+                   start_separation_um=None, **cases)
+
+
+def _held_out(base, pairs, law, scan, target, iterates, iteration: int) -> dict:
+    """The law of ``iteration`` on the held-out cases (:func:`held_out_cases`), one static-scan
+    run."""
+    rotations, offsets = held_out_cases(base)
+    protocol = _trial(base, pairs, law, scan, rotations_deg=rotations, offsets_um=offsets)
+    started = time.perf_counter()
+    run = iterates.run(protocol, "held-out")
+    h, mean, spread = _mean_curve(run.analysis.curves)
+    record = _measure(iteration, h, mean, spread, target, run.folder.path)
+    record.update(cases="held-out", n_cases=len(protocol.case_tags()),
+                  wall_s=time.perf_counter() - started, rotations_deg=list(rotations),
+                  offsets_um=list(offsets))
+    return record
 
 
 def _rough_rim(base) -> bool:
