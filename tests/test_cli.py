@@ -162,3 +162,16 @@ def test_every_calibration_and_campaign_command_takes_overwrite():
                  ["tradeoff"], ["stability"], ["reproduce"], ["approach"], ["shear"],
                  ["tangential-check"], ["deck", "shear"]):
         assert parser.parse_args(argv + ["--overwrite"]).overwrite is True, argv
+
+
+def test_a_normal_calibration_defaults_to_poisson_disks_and_the_approach_to_jitter():
+    from clayflow.cli import options
+    from clayflow.cli.main import build_parser
+
+    parser = build_parser()
+    calibration = options.approach(parser.parse_args(["calibrate", "normal"]))
+    approach = options.approach(parser.parse_args(["approach"]))
+    assert calibration.big.arrangement == calibration.small.arrangement == "poisson-disk"
+    assert approach.small.arrangement == "jitter" and approach.small.jitter == 0.4
+    jittered = options.approach(parser.parse_args(["calibrate", "normal", "--arrangement", "jitter"]))
+    assert jittered.small.arrangement == "jitter"

@@ -5,6 +5,11 @@ from __future__ import annotations
 
 from clayflow.cli import options
 
+#: the default arrangement of ``calibrate normal`` (the approach's is jitter 0.4, the paper's):
+#: Poisson disks repeat (Fig. 5b face-face on the default scene: held-out error 0.47 % against
+#: 30 % with jitter 0.4) and keep rims straight (jitter moves rim spheres off their row)
+NORMAL_CALIBRATION_ARRANGEMENT = "poisson-disk"
+
 
 def cmd_calibrate(args):
     from clayflow.campaigns.calibrate import calibrate_friction
@@ -103,6 +108,9 @@ def add_commands(sub) -> None:
     q = cal_sub.add_parser("normal", help="find the sphere law giving a target platelet law "
                                           "(face-face, edge-face or edge-edge)")
     options.add_approach_args(q)
+    # the repeatable arrangement: every accuracy claim and library law was made with it; the
+    # approach keeps jitter 0.4, the paper's (docs/calibration.md)
+    q.set_defaults(arrangement=NORMAL_CALIBRATION_ARRANGEMENT)
     q.add_argument("--target", default="shape",
                    help="shape (the Fig. 5b family), dlvo, or a CSV file of h_um and force_nN "
                         "(or pressure_nN_per_um2)")
