@@ -237,11 +237,13 @@ def test_continuum_groups_of_edge_scenes_count_every_interacting_row(small_proto
         rim = [g for g in groups if abs(g.height_um) < half_row]
         assert rim and all(g.count > 0 for g in groups)
         assert {g.pair for g in rim} == ({"edge-face"} if interaction == "edge-face" else {"edge-edge"})
-    # edge-face: every driven sphere within reach of the face (heights binned by 2 nm; rim
-    # spheres at their row's height) is in exactly one group
+    # edge-face: every driven sphere within reach of the face (heights binned by 2 nm; the
+    # facing rim at its row's height) is in exactly one group
     small = build_platelet(protocol.small)
-    v = np.where(small.is_edge, small.site_uv[:, 1], small.uv[:, 1])
-    binned = np.round((v - small.site_uv[:, 1].min()) / 2e-3) * 2e-3
+    rim_v = small.site_uv[:, 1].min()
+    facing = small.is_edge & (small.site_uv[:, 1] < rim_v + 1e-12)
+    v = np.where(facing, small.site_uv[:, 1], small.uv[:, 1])
+    binned = np.round((v - rim_v) / 2e-3) * 2e-3
     groups = continuum_groups(small_protocol(interaction="edge-face", rotations=(0.0,)))
     assert sum(g.count for g in groups) == (binned < protocol.max_cutoff_um).sum()
 

@@ -120,12 +120,14 @@ def continuum_groups(base) -> list[Group]:
         return [Group(small.n_spheres - n_edge, 0.0, "face-face", "sheet", n_big),
                 Group(n_edge, 0.0, "edge-face", "sheet", n_big)]
     if base.interaction == "edge-face":
-        # the rim as its row: rim spheres at their lattice sites' height (as for edge-edge). With
-        # jitter they lie up to j l / 2 off the row, and the inverse of rows shifted by a few nm
-        # is a recurrence that amplifies a 2 nm oscillation into the law (jitter 0.4: its table
-        # interpolation error 5 % of max |F|); the refinement measures the real rim instead
-        v = np.where(small.is_edge, small.site_uv[:, 1], small.uv[:, 1])
-        heights = v - small.site_uv[:, 1].min()
+        # the facing rim as its row: its spheres at their lattice sites' height (as for
+        # edge-edge), every other sphere where it is. With jitter they lie up to j l / 2 off
+        # the row, and the inverse of rows a few nm apart is a recurrence that amplifies a 2 nm
+        # oscillation into the law (jitter 0.4: table interpolation error 5 % of max |F|); the
+        # refinement measures the real rim instead. Poisson-disk rims are straight already.
+        rim_v = small.site_uv[:, 1].min()
+        facing = small.is_edge & (small.site_uv[:, 1] < rim_v + 1e-9 * base.small.spacing_um)
+        heights = np.where(facing, small.site_uv[:, 1], small.uv[:, 1]) - rim_v
         return [Group(float(count), z, pair_of[edge], "sheet", n_big)
                 for (z, edge), count in _rows(heights, small.is_edge, base.max_cutoff_um).items()]
     turned_big = build_platelet(replace(base.big, rotation_deg=FLAT_EDGE_TURN_DEG))
