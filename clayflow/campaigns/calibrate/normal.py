@@ -387,7 +387,7 @@ def _first_guess(given: PlateletTarget, groups, known, grid, thickness_um: float
     from clayflow.laws.tables import check_table
 
     h_grid = grid[:-1] - thickness_um
-    cell_um = float(grid[1] - grid[0])
+    cell_um = float(grid[-1] - grid[0]) / LAW_POINTS  # about one cell (as every target has been)
     for cells in TARGET_SMOOTHING_CELLS:
         target = given.smoothed(cells * cell_um)
         force = invert(groups, "calibrated", target.force(h_grid), h_grid, thickness_um, grid, known)
