@@ -237,42 +237,44 @@ def test_continuum_groups_of_edge_scenes_count_every_interacting_row(small_proto
         rim = [g for g in groups if abs(g.height_um) < half_row]
         assert rim and all(g.count > 0 for g in groups)
         assert {g.pair for g in rim} == ({"edge-face"} if interaction == "edge-face" else {"edge-edge"})
-    # edge-face: every driven sphere within reach of the face (heights binned by 2 nm; the
-    # facing rim at its row's height) is in exactly one group
+    # edge-face: every driven sphere within reach of the face (heights binned by 2 nm) is in
+    # exactly one group
     small = build_platelet(protocol.small)
-    rim_v = small.site_uv[:, 1].min()
-    facing = small.is_edge & (small.site_uv[:, 1] < rim_v + 1e-12)
-    v = np.where(facing, small.site_uv[:, 1], small.uv[:, 1])
-    binned = np.round((v - rim_v) / 2e-3) * 2e-3
+    binned = np.round((small.uv[:, 1] - small.site_uv[:, 1].min()) / 2e-3) * 2e-3
     groups = continuum_groups(small_protocol(interaction="edge-face", rotations=(0.0,)))
     assert sum(g.count for g in groups) == (binned < protocol.max_cutoff_um).sum()
 
 
-def _ef_first_guess(protocol, target):
+def _ef_first_guess(protocol, target, rim_as_row):
     from dataclasses import replace
 
     from clayflow.campaigns.calibrate import normal
 
     t = protocol.thickness_um
     groups = [replace(g, pair="calibrated") if g.pair == "edge-face" else g
-              for g in continuum_groups(protocol)]
+              for g in continuum_groups(protocol, rim_as_row)]
     grid = np.linspace(0.5 * t, t + target.range_um, normal.LAW_POINTS)
     known = {"face-face": protocol.law}
     return normal._first_guess(target, groups, known, grid, t, protocol.table_points)
 
 
-@pytest.mark.parametrize("jitter", [0.4, 0.8])
-def test_the_edge_face_first_guess_of_a_jittered_rim_tabulates(small_protocol, jitter):
-    """Jittered rim spheres sit off their row; the inverse takes the rim as its row (the
-    shifted rows' inverse amplified a 2 nm oscillation into a law no table carries)."""
+def test_a_jittered_rim_is_inverted_as_its_row(small_protocol):
+    """Jittered rim spheres sit off their row: the inverse of their heights amplifies a 2 nm
+    oscillation into a law no table carries; taken as its row, the rim inverts."""
     from clayflow.laws.targets import dlvo_target
 
-    protocol = small_protocol(interaction="edge-face", rotations=(0.0,), jitter=jitter)
-    groups = continuum_groups(protocol)
-    rim = [g for g in groups if g.pair == "edge-face" and g.height_um < 0.01]
-    assert [g.height_um for g in rim] == [0.0]  # one row, although its spheres are jittered
+    protocol = small_protocol(interaction="edge-face", rotations=(0.0,), jitter=0.4)
     target = dlvo_target("edge-face", 0.5 * protocol.small.diameter_um * protocol.thickness_um)
-    smoothed, force, smoothing_um = _ef_first_guess(protocol, target)
+    spread = {g.height_um for g in continuum_groups(protocol) if g.pair == "edge-face"
+              and abs(g.height_um) < 0.006}
+    assert len(spread) >= 3  # the facing rim's spheres at several heights
+    with pytest.raises(CalibrationError, match="cannot be tabulated") as caught:
+        _ef_first_guess(protocol, target, rim_as_row=False)
+    assert "n_points" not in str(caught.value)
+    rows = [g for g in continuum_groups(protocol, rim_as_row=True)
+            if g.pair == "edge-face" and g.height_um < 0.01]
+    assert [g.height_um for g in rows] == [0.0]  # one row
+    smoothed, force, smoothing_um = _ef_first_guess(protocol, target, rim_as_row=True)
     assert np.isfinite(force).all() and np.abs(force).max() > 0
     assert 0 < smoothing_um < 1e-4  # a few law cells: the DLVO kink at its contact
 

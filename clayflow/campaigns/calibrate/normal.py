@@ -5,7 +5,10 @@ and arrangement, reproduce a target platelet law F(h) (:mod:`clayflow.laws.targe
 
 1. first guess: the continuum inverse of :mod:`clayflow.laws.inverse` for the scene's geometry
    (every sphere of the driven platelet against a sheet for face-face and edge-face, rows
-   against rows for edge-edge), the other type pairs' laws taken as known;
+   against rows for edge-edge), the other type pairs' laws taken as known; an edge-face rim
+   whose spheres' heights cannot be inverted into a law a table carries (jitter spreads them
+   across the approach direction) is taken as its row; the target is smoothed over the fewest
+   law cells that let the first guess tabulate;
 2. refinement, in the spirit of iterative Boltzmann inversion: run static approach scans at
    every rotation and offset with the current law, average them, and add the continuum
    inverse of the residual (target - measured mean) to the law. The same linear model that
@@ -83,6 +86,7 @@ class NormalCalibration:
     target_smoothing_um: float = 0.0  # the target as calibrated: smoothed over this (um)
     target_smoothing_change: float = 0.0  # max |smoothed - given| / max |given| outside contact
     held_out: dict | None = None  # the best law on cases it was not fitted to (_measure's keys)
+    rim_as_row: bool = False  # edge-face: the inverse took the facing rim as its row
 
     @property
     def best(self) -> dict:
@@ -94,7 +98,7 @@ class NormalCalibration:
                 "converged": self.converged, "message": self.message,
                 "target_smoothing_um": self.target_smoothing_um,
                 "target_smoothing_change": self.target_smoothing_change,
-                "held_out": self.held_out}
+                "held_out": self.held_out, "rim_as_row": self.rim_as_row}
 
     def rows(self) -> list[dict]:
         """The rows of iterations.csv: every iterate, then the held-out row."""
@@ -110,8 +114,11 @@ def calibrated_pairs(base) -> list[str]:
     return [base.interaction]
 
 
-def continuum_groups(base) -> list[Group]:
-    """The driven platelet's spheres as groups against the fixed layer (see laws.inverse)."""
+def continuum_groups(base, rim_as_row: bool = False) -> list[Group]:
+    """The driven platelet's spheres as groups against the fixed layer (see laws.inverse).
+
+    ``rim_as_row`` (edge-face): the facing rim's spheres at their lattice sites' height, not
+    where they are (what a jittered rim needs, see :func:`calibrate_normal`)."""
     small = build_platelet(base.small)
     n_big = base.big.face_density_per_um2
     pair_of = {True: "edge-face", False: "face-face"}  # a driven sphere against face spheres
@@ -120,14 +127,10 @@ def continuum_groups(base) -> list[Group]:
         return [Group(small.n_spheres - n_edge, 0.0, "face-face", "sheet", n_big),
                 Group(n_edge, 0.0, "edge-face", "sheet", n_big)]
     if base.interaction == "edge-face":
-        # the facing rim as its row: its spheres at their lattice sites' height (as for
-        # edge-edge), every other sphere where it is. With jitter they lie up to j l / 2 off
-        # the row, and the inverse of rows a few nm apart is a recurrence that amplifies a 2 nm
-        # oscillation into the law (jitter 0.4: table interpolation error 5 % of max |F|); the
-        # refinement measures the real rim instead. Poisson-disk rims are straight already.
         rim_v = small.site_uv[:, 1].min()
         facing = small.is_edge & (small.site_uv[:, 1] < rim_v + 1e-9 * base.small.spacing_um)
-        heights = np.where(facing, small.site_uv[:, 1], small.uv[:, 1]) - rim_v
+        v = np.where(facing & rim_as_row, small.site_uv[:, 1], small.uv[:, 1])
+        heights = v - rim_v
         return [Group(float(count), z, pair_of[edge], "sheet", n_big)
                 for (z, edge), count in _rows(heights, small.is_edge, base.max_cutoff_um).items()]
     turned_big = build_platelet(replace(base.big, rotation_deg=FLAT_EDGE_TURN_DEG))
@@ -197,19 +200,32 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
     thickness = base.thickness_um
     given = target
     pairs = calibrated_pairs(base)
-    groups = [replace(g, pair="calibrated") if g.pair in pairs else g for g in continuum_groups(base)]
     known = {p: law for p, law in base.laws.items() if p not in pairs}
     rc = thickness + target.range_um
     grid = np.linspace(0.5 * thickness, rc, LAW_POINTS)
     h_grid = grid[:-1] - thickness  # the platelet curve at the grid points (laws.inverse)
     result = NormalCalibration(base.interaction, pairs, given.to_dict())
-    try:
-        target, first, result.target_smoothing_um = _first_guess(given, groups, known, grid,
-                                                                 thickness, base.table_points)
-    except CalibrationError as exc:
-        result.message = str(exc)
+    # the spheres where they are; for edge-face, if that cannot be tabulated, the facing rim as
+    # its row. A jittered rim lies up to j l / 2 off its row, and the inverse of rows a few nm
+    # apart is a recurrence that amplifies a 2 nm oscillation into the law (jitter 0.4: table
+    # interpolation error 5 % of max |F|); the refinement measures the real rim instead
+    for rim_as_row in (False, True) if base.interaction == "edge-face" else (False,):
+        groups = [replace(g, pair="calibrated") if g.pair in pairs else g
+                  for g in continuum_groups(base, rim_as_row)]
+        try:
+            target, first, result.target_smoothing_um = _first_guess(
+                given, groups, known, grid, thickness, base.table_points)
+            break
+        except CalibrationError as exc:
+            failure = exc
+    else:
+        result.message = str(failure)
         iterates.save(result, result.rows())
-        raise
+        raise failure
+    result.rim_as_row = rim_as_row
+    if rim_as_row:
+        say("the first guess takes the facing rim as its row (its spheres where they are "
+            "cannot be inverted into a law a table carries)")
     result.target_smoothing_change = _relative_change(target, given)
     if result.target_smoothing_um > 1.01 * TARGET_SMOOTHING_CELLS[0] * (grid[1] - grid[0]):
         say(f"target smoothed over {result.target_smoothing_um:.2g} um so that the first guess "
