@@ -63,29 +63,36 @@ def run(name: str, base, target, out: Path, rows: list, tolerance=0.005) -> dict
         message, converged = result.message, True
         iterations = result.iterations
     except CalibrationError as exc:
-        saved = json.loads((out / name / "calibration.json").read_text())
-        message, converged, iterations = str(exc), False, saved["iterations"]
+        message, converged = str(exc), False
+    saved = json.loads((out / name / "calibration.json").read_text())
+    iterations, held_out = saved["iterations"], saved["held_out"]
     wall = time.perf_counter() - started
     best = min(iterations, key=lambda it: it["error_max"])
     rows.append({"name": name, "wall_s": wall, "iterations": iterations, "message": message,
-                 "converged": converged, "best": best, "cases": len(base.case_tags())})
-    return {"dir": out / name, "best": best}
+                 "converged": converged, "best": best, "held_out": held_out,
+                 "cases": len(base.case_tags())})
+    return {"dir": out / name, "best": best, "held_out": held_out}
 
 
 def publish(name: str, run_dir: Path, entry: dict) -> None:
     """Copy a calibrated law, its target, statepoint and mean curve into potentials/."""
-    best = min(json.loads((run_dir / "calibration.json").read_text())["iterations"],
-               key=lambda it: it["error_max"])
+    saved = json.loads((run_dir / "calibration.json").read_text())
+    best = min(saved["iterations"], key=lambda it: it["error_max"])
+    held = saved["held_out"]
     shutil.copy(run_dir / "law.csv", POTENTIALS / f"{name}.csv")
     shutil.copy(run_dir / "target.csv", POTENTIALS / f"{name}.target.csv")
     shutil.copy(run_dir / "calibration.json", POTENTIALS / f"{name}.calibration.json")
     curves = Path(best["run_dir"]) / "curves.csv"
     shutil.copy(curves, POTENTIALS / f"{name}.curves.csv")
     entry["description"] += (f"; best mean curve within {best['error_max']:.2g} of max |target| "
-                             f"(tolerance 0.005), spread across cases {best['spread']:.2g}")
+                             f"on its {best['n_cases']} fitted cases, {held['error_max']:.2g} on "
+                             f"{held['n_cases']} held-out cases (tolerance 0.005), spread across "
+                             f"cases {best['spread']:.2g}")
     entry.update(file=f"{name}.csv", target=f"{name}.target.csv",
                  calibration=f"{name}.calibration.json", curves=f"{name}.curves.csv",
-                 error_max=best["error_max"], spread=best["spread"])
+                 error_max=best["error_max"], fitted_cases=best["n_cases"],
+                 held_out_error_max=held["error_max"], held_out_cases=held["n_cases"],
+                 spread=best["spread"])
 
 
 def main() -> None:
@@ -131,7 +138,7 @@ def main() -> None:
     if not args.quick:
         for spacing in (0.02, 0.0333):
             base = scene(spacing=spacing, rotations_deg=rotations)
-            res = run_protocol(f"fig5b-face-face-l{spacing:g}", base, shape_target(), out, rows)
+            res = run(f"fig5b-face-face-l{spacing:g}", base, shape_target(), out, rows)
             spacing_rows.append((spacing, base, res))
 
     # edge spreads: regular lattice vs Poisson disks, with the calibrated laws
@@ -188,15 +195,25 @@ def write_results(rows, spacing_rows, spread_rows, wall, args) -> None:
              "Error = max |mean over cases - target| / max |target| outside the target's contact "
              "branch; spread = max over h of (max - min over cases) on the same scale. Iteration 0 "
              "is the continuum first guess; each refinement is one static approach scan of every "
-             "case.", ""]
+             "case. Held out: the best law on as many cases between the fitted ones (rotations, "
+             "and offsets for edges), one more static-scan run; the tolerance is judged there.", "",
+             "| calibration | fitted cases | fitted error | held-out cases | held-out error | "
+             "held-out run (s) | total (s) |", "|---|---|---|---|---|---|---|"]
+    for row in rows:
+        best, held = row["best"], row["held_out"]
+        lines.append(f"| {row['name']} | {best['n_cases']} | {best['error_max']:.4f} | "
+                     f"{held['n_cases']} | {held['error_max']:.4f} | {held['wall_s']:.1f} | "
+                     f"{row['wall_s']:.0f} |")
+    lines.append("")
     for row in rows:
         lines += [f"## {row['name']} ({row['cases']} cases, {len(row['iterations'])} approach runs, "
                   f"{row['wall_s']:.0f} s)", "", f"{row['message']}", "",
-                  "| iteration | error max | error rms | spread | zero force (um) | target | "
+                  "| iteration | cases | error max | error rms | spread | zero force (um) | target | "
                   "attraction (nN) | target | barrier (nN) | target |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
-        for it in row["iterations"]:
-            lines.append(f"| {it['iteration']} | {it['error_max']:.4f} | {it['error_rms']:.4f} | "
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for it in row["iterations"] + [row["held_out"]]:
+            lines.append(f"| {it['iteration']} | {it['cases']} ({it['n_cases']}) | "
+                         f"{it['error_max']:.4f} | {it['error_rms']:.4f} | "
                          f"{it['spread']:.4f} | {_f(it['zero_force_um'], 5)} | "
                          f"{_f(it['target_zero_force_um'], 5)} | {_f(it['attraction_nN'], 4)} | "
                          f"{_f(it['target_attraction_nN'], 4)} | {_f(it['barrier_nN'], 4)} | "

@@ -392,7 +392,7 @@ def _remedy(base) -> str:
         return (f"use --arrangement poisson-disk (straight rims): jitter {small.jitter:g} moves "
                 f"rim spheres up to {0.5 * small.jitter * small.spacing_um:.2g} um off their row, "
                 "so the few that stick out touch first, differently in every case")
-    return "use a finer spacing (more rim spheres) or more cases (rotations, offsets)"
+    return "use a finer spacing (more rim spheres)"
 
 
 def _first_guess(given: PlateletTarget, groups, known, grid, thickness_um: float,
