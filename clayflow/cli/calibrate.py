@@ -5,6 +5,11 @@ from __future__ import annotations
 
 from clayflow.cli import options
 
+#: the default arrangement of ``calibrate normal`` (the approach's is jitter 0.4, the paper's):
+#: Poisson disks repeat (Fig. 5b face-face on the default scene: held-out error 0.47 % against
+#: 30 % with jitter 0.4) and keep rims straight (jitter moves rim spheres off their row)
+NORMAL_CALIBRATION_ARRANGEMENT = "poisson-disk"
+
 
 def cmd_calibrate(args):
     from clayflow.campaigns.calibrate import calibrate_friction
@@ -52,9 +57,11 @@ def cmd_calibrate_normal(args):
     result = calibrate_normal(base, target, out, tolerance=args.tolerance,
                               max_iterations=args.max_iterations, progress=print,
                               overwrite=args.overwrite)
-    best = result.best
-    print(f"{result.message}: error {best['error_max']:.3g} of max |F| (first guess "
-          f"{result.iterations[0]['error_max']:.3g}), spread across cases {best['spread']:.3g}")
+    best, held = result.best, result.held_out
+    print(f"{result.message}: error {held['error_max']:.3g} of max |F| on {held['n_cases']} "
+          f"held-out cases, {best['error_max']:.3g} on the {best['n_cases']} fitted ones (first "
+          f"guess {result.iterations[0]['error_max']:.3g}), spread across fitted cases "
+          f"{best['spread']:.3g}")
     print(f"sphere law ({', '.join(result.pairs)}): {result.law_csv}  (use --law {result.law_csv}"
           + "; a tangential law on it needs the plugin backend)")
 
@@ -101,6 +108,9 @@ def add_commands(sub) -> None:
     q = cal_sub.add_parser("normal", help="find the sphere law giving a target platelet law "
                                           "(face-face, edge-face or edge-edge)")
     options.add_approach_args(q)
+    # the repeatable arrangement: every accuracy claim and library law was made with it; the
+    # approach keeps jitter 0.4, the paper's (docs/calibration.md)
+    q.set_defaults(arrangement=NORMAL_CALIBRATION_ARRANGEMENT)
     q.add_argument("--target", default="shape",
                    help="shape (the Fig. 5b family), dlvo, or a CSV file of h_um and force_nN "
                         "(or pressure_nN_per_um2)")
@@ -109,7 +119,8 @@ def add_commands(sub) -> None:
                    help="target parameter, e.g. attraction_nN=30 (shape) or debye_length_um=0.005, "
                         "hamaker_J=2e-20, potential_mV=-40 (dlvo)")
     q.add_argument("--tolerance", type=float, default=0.005,
-                   help="accepted max |mean - target| / max |target| outside contact "
+                   help="accepted max |mean - target| / max |target| outside contact, judged "
+                        "on held-out cases (rotations and offsets between the fitted ones) "
                         "(default 0.005)")
     q.add_argument("--max-iterations", type=int, default=6,
                    help="refinements after the continuum first guess (default 6)")

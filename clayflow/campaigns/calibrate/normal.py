@@ -5,7 +5,10 @@ and arrangement, reproduce a target platelet law F(h) (:mod:`clayflow.laws.targe
 
 1. first guess: the continuum inverse of :mod:`clayflow.laws.inverse` for the scene's geometry
    (every sphere of the driven platelet against a sheet for face-face and edge-face, rows
-   against rows for edge-edge), the other type pairs' laws taken as known;
+   against rows for edge-edge), the other type pairs' laws taken as known; an edge-face rim
+   whose spheres' heights cannot be inverted into a law a table carries (jitter spreads them
+   across the approach direction) is taken as its row; the target is smoothed over the fewest
+   law cells that let the first guess tabulate;
 2. refinement, in the spirit of iterative Boltzmann inversion: run static approach scans at
    every rotation and offset with the current law, average them, and add the continuum
    inverse of the residual (target - measured mean) to the law. The same linear model that
@@ -26,6 +29,7 @@ tangential law it needs the exact-law pair style (the plugin backend), not the g
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -47,16 +51,23 @@ LAW_POINTS = 1601
 SCAN_POINTS = 120
 #: stop when an iterate is not at least this much better than the best one so far
 IMPROVEMENT = 0.9
-#: the target is smoothed over this many law-grid cells (a kink would make the law jump)
-TARGET_SMOOTHING_CELLS = 0.5
+#: the target is smoothed over the first of these numbers of law-grid cells whose continuum
+#: first guess tabulates (a kink in F(h), e.g. DLVO's at its hydration contact, makes the law
+#: jump; the default DLVO edge-face target needs 2 cells)
+TARGET_SMOOTHING_CELLS = (0.5, 1.0, 2.0, 4.0)
 #: the error leaves this fraction of the scanned range above the target's zero-force separation
 #: out: the curve is near vertical there (the zero-force separation is measured on its own)
 ZERO_BAND = 0.02
 #: penalties tried, in order, on a refinement's correction until the law tabulates
 CORRECTION_SMOOTHING = (1e-6, 1e-4, 1e-3, 1e-2)
 
-#: the columns of iterations.csv
-ITERATE_COLUMNS = ["iteration", "error_max", "error_rms", "spread", "zero_force_um",
+#: held-out cases of a single fitted rotation: this much beyond it (deg; half the paper's step)
+HELD_OUT_ROTATION_STEP_DEG = 7.5
+
+#: the columns of iterations.csv: one row per iterate (its law on the fitted cases), then one
+#: row for the best law on the held-out cases
+ITERATE_COLUMNS = ["iteration", "cases", "n_cases", "wall_s", "error_max", "error_rms", "spread",
+                   "zero_force_um",
                    "target_zero_force_um", "attraction_nN", "target_attraction_nN",
                    "barrier_nN", "target_barrier_nN"]
 
@@ -72,6 +83,10 @@ class NormalCalibration:
     law_csv: str = ""
     converged: bool = False
     message: str = ""
+    target_smoothing_um: float = 0.0  # the target as calibrated: smoothed over this (um)
+    target_smoothing_change: float = 0.0  # max |smoothed - given| / max |given| outside contact
+    held_out: dict | None = None  # the best law on cases it was not fitted to (_measure's keys)
+    rim_as_row: bool = False  # edge-face: the inverse took the facing rim as its row
 
     @property
     def best(self) -> dict:
@@ -80,7 +95,14 @@ class NormalCalibration:
     def to_dict(self) -> dict:
         return {"interaction": self.interaction, "pairs": self.pairs, "target": self.target,
                 "iterations": self.iterations, "law_csv": self.law_csv,
-                "converged": self.converged, "message": self.message}
+                "converged": self.converged, "message": self.message,
+                "target_smoothing_um": self.target_smoothing_um,
+                "target_smoothing_change": self.target_smoothing_change,
+                "held_out": self.held_out, "rim_as_row": self.rim_as_row}
+
+    def rows(self) -> list[dict]:
+        """The rows of iterations.csv: every iterate, then the held-out row."""
+        return self.iterations + ([self.held_out] if self.held_out else [])
 
 
 def calibrated_pairs(base) -> list[str]:
@@ -92,8 +114,11 @@ def calibrated_pairs(base) -> list[str]:
     return [base.interaction]
 
 
-def continuum_groups(base) -> list[Group]:
-    """The driven platelet's spheres as groups against the fixed layer (see laws.inverse)."""
+def continuum_groups(base, rim_as_row: bool = False) -> list[Group]:
+    """The driven platelet's spheres as groups against the fixed layer (see laws.inverse).
+
+    ``rim_as_row`` (edge-face): the facing rim's spheres at their lattice sites' height, not
+    where they are (what a jittered rim needs, see :func:`calibrate_normal`)."""
     small = build_platelet(base.small)
     n_big = base.big.face_density_per_um2
     pair_of = {True: "edge-face", False: "face-face"}  # a driven sphere against face spheres
@@ -102,7 +127,10 @@ def continuum_groups(base) -> list[Group]:
         return [Group(small.n_spheres - n_edge, 0.0, "face-face", "sheet", n_big),
                 Group(n_edge, 0.0, "edge-face", "sheet", n_big)]
     if base.interaction == "edge-face":
-        heights = small.uv[:, 1] - small.site_uv[:, 1].min()  # the spheres, jitter included
+        rim_v = small.site_uv[:, 1].min()
+        facing = small.is_edge & (small.site_uv[:, 1] < rim_v + 1e-9 * base.small.spacing_um)
+        v = np.where(facing & rim_as_row, small.site_uv[:, 1], small.uv[:, 1])
+        heights = v - rim_v
         return [Group(float(count), z, pair_of[edge], "sheet", n_big)
                 for (z, edge), count in _rows(heights, small.is_edge, base.max_cutoff_um).items()]
     turned_big = build_platelet(replace(base.big, rotation_deg=FLAT_EDGE_TURN_DEG))
@@ -171,40 +199,59 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
     iterates = Iterates(out_dir, "iterations.csv", ITERATE_COLUMNS, overwrite)
     thickness = base.thickness_um
     given = target
-    target = target.smoothed(TARGET_SMOOTHING_CELLS * (target.range_um + 0.5 * thickness) / LAW_POINTS)
     pairs = calibrated_pairs(base)
-    groups = [replace(g, pair="calibrated") if g.pair in pairs else g for g in continuum_groups(base)]
     known = {p: law for p, law in base.laws.items() if p not in pairs}
     rc = thickness + target.range_um
     grid = np.linspace(0.5 * thickness, rc, LAW_POINTS)
     h_grid = grid[:-1] - thickness  # the platelet curve at the grid points (laws.inverse)
-    first = invert(groups, "calibrated", target.force(h_grid), h_grid, thickness, grid, known)
     result = NormalCalibration(base.interaction, pairs, given.to_dict())
+    # the spheres where they are; for edge-face, if that cannot be tabulated, the facing rim as
+    # its row. A jittered rim lies up to j l / 2 off its row, and the inverse of rows a few nm
+    # apart is a recurrence that amplifies a 2 nm oscillation into the law (jitter 0.4: table
+    # interpolation error 5 % of max |F|); the refinement measures the real rim instead
+    for rim_as_row in (False, True) if base.interaction == "edge-face" else (False,):
+        groups = [replace(g, pair="calibrated") if g.pair in pairs else g
+                  for g in continuum_groups(base, rim_as_row)]
+        try:
+            target, first, result.target_smoothing_um = _first_guess(
+                given, groups, known, grid, thickness, base.table_points)
+            break
+        except CalibrationError as exc:
+            failure = exc
+    else:
+        result.message = str(failure)
+        iterates.save(result, result.rows())
+        raise failure
+    result.rim_as_row = rim_as_row
+    if rim_as_row:
+        say("the first guess takes the facing rim as its row (its spheres where they are "
+            "cannot be inverted into a law a table carries)")
+    result.target_smoothing_change = _relative_change(target, given)
+    if result.target_smoothing_um > 1.01 * TARGET_SMOOTHING_CELLS[0] * (grid[1] - grid[0]):
+        say(f"target smoothed over {result.target_smoothing_um:.2g} um so that the first guess "
+            f"tabulates (it moves by {result.target_smoothing_change:.2g} of max |F| outside contact)")
     scan = _scan_separations(target, base.end_separation_um)
     force, step, previous = first, 1.0, math.inf
     given.write_csv(out_dir / "target.csv")
+    fitted_cases = len(base.case_tags())
+    laws_tried = {}
     for k in range(max_iterations + 1):
         law = tabulated(grid, force, source=f"calibrated to {target.source} (iteration {k})")
-        laws = {p: law for p in pairs}
-        protocol = replace(base, method="static", separations_um=tuple(scan), crop=True,
-                           law=laws.get("face-face", base.law),
-                           edge_face_law=laws.get("edge-face", base.edge_face_law),
-                           edge_edge_law=laws.get("edge-edge", base.edge_edge_law),
-                           start_separation_um=None)
+        laws_tried[k] = law
+        started = time.perf_counter()
         try:
-            run = iterates.run(protocol, f"iterations/iter_{k:02d}")
+            run = iterates.run(_trial(base, pairs, law, scan), f"iterations/iter_{k:02d}")
         except LawError as exc:
             if not result.iterations:
-                result.message = f"the continuum first guess cannot be tabulated ({exc})"
-                iterates.save(result, result.iterations)
-                raise CalibrationError(f"the continuum first guess for this target cannot be "
-                                       f"tabulated ({exc}): the target has features too sharp "
-                                       "for a sphere law; smooth it") from None
+                result.message = f"the first run refused its law: {exc}"
+                iterates.save(result, result.rows())
+                raise CalibrationError(result.message) from None
             result.message = (f"the corrected law of iteration {k} cannot be tabulated ({exc}): "
                               "the target needs sharper features than a sphere law can carry")
             break
         h, mean, spread = _mean_curve(run.analysis.curves)
         record = _measure(k, h, mean, spread, target, run.folder.path)
+        record.update(cases="fitted", n_cases=fitted_cases, wall_s=time.perf_counter() - started)
         law_csv = out_dir / "iterations" / f"iter_{k:02d}" / "law.csv"
         _write_law_csv(law, law_csv)
         record["law_csv"] = str(law_csv)
@@ -213,7 +260,7 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
             f"of max |F|; zero force {record['zero_force_um']:.5f} um (target "
             f"{record['target_zero_force_um']:.5f}); attraction {record['attraction_nN']:.4g} nN "
             f"(target {record['target_attraction_nN']:.4g}); spread {record['spread']:.3g}")
-        iterates.save(result, result.iterations)
+        iterates.save(result, result.rows())
         if record["error_max"] <= tolerance:
             result.converged, result.message = True, f"within {tolerance:g} after {k} refinements"
             break
@@ -230,25 +277,159 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
         residual = _smooth_residual(h, target.force(h) - mean, h_grid, target.zero_force_um())
         force = _corrected(force, step, groups, residual, h_grid, thickness, grid, base.table_points)
     best = result.best
+    held = _held_out(base, pairs, laws_tried[best["iteration"]], scan, target, iterates,
+                     best["iteration"])
+    result.held_out = held
+    say(f"held out ({held['n_cases']} cases: rotations {_listed(held['rotations_deg'])} deg, "
+        f"offsets {_listed(held['offsets_um'])} um): error max {held['error_max']:.3g} rms "
+        f"{held['error_rms']:.3g} of max |F|, against {best['error_max']:.3g} rms "
+        f"{best['error_rms']:.3g} on the {best['n_cases']} fitted cases (iteration "
+        f"{best['iteration']}); spread {held['spread']:.3g}; {held['wall_s']:.1f} s")
     result.law_csv = str(out_dir / "law.csv")
     write_text(result.law_csv, Path(best["law_csv"]).read_text())
     write_table(tabulate(_read_law(result.law_csv), 0.5 * thickness, base.table_points), out_dir / "law.table",
                 header=f"calibrated sphere law ({', '.join(pairs)}) for {target.source}")
-    iterates.save(result, result.iterations)
+    iterates.save(result, result.rows())
+    if result.converged and held["error_max"] > tolerance:
+        result.converged = False
+        result.message = (
+            f"the held-out error {held['error_max']:.3g} of max |F| is above the tolerance "
+            f"{tolerance:g} (fitted {best['error_max']:.3g} on {best['n_cases']} cases, held out "
+            f"on {held['n_cases']} between them): the fitted cases do not stand for the cases "
+            f"between them (spread across held-out cases {held['spread']:.3g}); fit more cases "
+            f"(--rotations, --offsets) or make the cases repeat: {_remedy(base)}")
+        iterates.save(result, result.rows())
+        raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
     if not result.converged:
         limit = ("what a sphere law can resolve" if "tabulated" in result.message
+                 else "the jittered rim" if _rough_rim(base)
                  else "the spread across rotations and offsets" if best["spread"] > 0.5 * best["error_max"]
                  else "the continuum inverse")
         result.message = (f"{result.message or 'iterations used up'}: best error {best['error_max']:.3g} "
                           f"(iteration {best['iteration']}) > {tolerance:g}, limited by {limit} "
-                          f"(spread {best['spread']:.3g})")
-        if limit.startswith(("the spread", "what")):
+                          f"(spread {best['spread']:.3g}; held out {held['error_max']:.3g})")
+        if limit.startswith(("the spread", "what", "the jittered")):
             result.message += ("; the target is out of reach with this sphere density and "
-                               "arrangement: use a finer spacing or an arrangement without "
-                               "lattice order (jitter 0.8, poisson-disk)")
-        iterates.save(result, result.iterations)
+                               f"arrangement: {_remedy(base)}")
+        iterates.save(result, result.rows())
         raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
     return result
+
+
+def held_out_cases(base) -> tuple[tuple, tuple]:
+    """(rotations deg, offsets um) of the held-out cases: between the fitted ones.
+
+    Rotations: the midpoints of consecutive fitted rotations and half a gap beyond the last
+    (a single rotation: :data:`HELD_OUT_ROTATION_STEP_DEG` beyond it; edge-edge keeps a single
+    cross angle, which sets the scene). Offsets of edge interactions the same way (a single
+    offset: half a lattice spacing beyond it); face-face keeps its offsets. As many cases as
+    fitted where both lists have more than one value.
+
+    >>> from clayflow.protocols.pair.approach import ApproachProtocol
+    >>> held_out_cases(ApproachProtocol(interaction="edge-face", rotations_deg=(0.0, 30.0, 60.0),
+    ...                                 offsets_um=(0.0,)))
+    ((15.0, 45.0, 75.0), (0.0125,))
+    """
+    single_rotation = None if base.interaction == "edge-edge" else HELD_OUT_ROTATION_STEP_DEG
+    rotations = _between(base.rotations_deg, single_rotation)
+    offsets = (tuple(base.offsets_um) if base.interaction == "face-face"
+               else _between(base.offsets_um, 0.5 * base.small.spacing_um))
+    return rotations, offsets
+
+
+def _between(values, single_step) -> tuple:
+    """Midpoints of the sorted values and half the last gap beyond the last; one value:
+    ``single_step`` beyond it (itself if None)."""
+    v = sorted(set(float(x) for x in values))
+    if len(v) == 1:
+        return (v[0] + (single_step or 0.0),)
+    return tuple(round(0.5 * (a + b), 12) for a, b in zip(v, v[1:])) + (
+        round(v[-1] + 0.5 * (v[-1] - v[-2]), 12),)
+
+
+def _listed(values) -> str:
+    return ",".join(f"{x:g}" for x in values)
+
+
+def _trial(base, pairs, law, scan, **cases):
+    """The static scan of ``base``'s cases (or ``cases``) with ``law`` on the calibrated pairs."""
+    laws = {p: law for p in pairs}
+    return replace(base, method="static", separations_um=tuple(scan), crop=True,
+                   law=laws.get("face-face", base.law),
+                   edge_face_law=laws.get("edge-face", base.edge_face_law),
+                   edge_edge_law=laws.get("edge-edge", base.edge_edge_law),
+                   start_separation_um=None, **cases)
+
+
+def _held_out(base, pairs, law, scan, target, iterates, iteration: int) -> dict:
+    """The law of ``iteration`` on the held-out cases (:func:`held_out_cases`), one static-scan
+    run."""
+    rotations, offsets = held_out_cases(base)
+    protocol = _trial(base, pairs, law, scan, rotations_deg=rotations, offsets_um=offsets)
+    started = time.perf_counter()
+    run = iterates.run(protocol, "held-out")
+    h, mean, spread = _mean_curve(run.analysis.curves)
+    record = _measure(iteration, h, mean, spread, target, run.folder.path)
+    record.update(cases="held-out", n_cases=len(protocol.case_tags()),
+                  wall_s=time.perf_counter() - started, rotations_deg=list(rotations),
+                  offsets_um=list(offsets))
+    return record
+
+
+def _rough_rim(base) -> bool:
+    """An edge interaction whose rims are jittered across their row (not Poisson disks)."""
+    return (base.interaction != "face-face" and base.small.arrangement == "jitter"
+            and base.small.jitter > 0)
+
+
+def _remedy(base) -> str:
+    """What to change when the spread across cases limits a calibration of ``base``."""
+    small = base.small
+    if base.interaction == "face-face":
+        return ("use a finer spacing or an arrangement without lattice order (poisson-disk, "
+                "jitter 0.8)")
+    if _rough_rim(base):
+        return (f"use --arrangement poisson-disk (straight rims): jitter {small.jitter:g} moves "
+                f"rim spheres up to {0.5 * small.jitter * small.spacing_um:.2g} um off their row, "
+                "so the few that stick out touch first, differently in every case")
+    return "use a finer spacing (more rim spheres)"
+
+
+def _first_guess(given: PlateletTarget, groups, known, grid, thickness_um: float,
+                 table_points: int):
+    """(smoothed target, first-guess cell forces nN, smoothing um): the continuum inverse of the target
+    smoothed over the fewest law cells (:data:`TARGET_SMOOTHING_CELLS`) whose law passes the
+    table check; :class:`CalibrationError` with where the law turns too sharply if none does."""
+    from clayflow.laws.tables import check_table
+
+    h_grid = grid[:-1] - thickness_um
+    cell_um = float(grid[-1] - grid[0]) / LAW_POINTS  # about one cell (as every target has been)
+    for cells in TARGET_SMOOTHING_CELLS:
+        target = given.smoothed(cells * cell_um)
+        force = invert(groups, "calibrated", target.force(h_grid), h_grid, thickness_um, grid, known)
+        law = tabulated(grid, force, source="first guess")
+        try:
+            check_table(law, tabulate(law, grid[0], table_points))
+            return target, force, cells * cell_um
+        except LawError as exc:
+            failure = exc
+    kink = int(np.argmax(np.abs(np.diff(force, 2)))) + 1
+    r_kink = float(0.5 * (grid[kink] + grid[kink + 1]))
+    raise CalibrationError(
+        f"the continuum first guess cannot be tabulated even with the target smoothed over "
+        f"{cells * cell_um:.2g} um ({str(failure).split(';')[0]}): its sphere law turns sharpest at r = "
+        f"{r_kink:.5f} um (h = r - thickness = {r_kink - thickness_um:.5f} um for two spheres "
+        f"facing each other); the target changes there faster than a sphere law on "
+        f"{LAW_POINTS} points from {grid[0]:g} to {grid[-1]:.4g} um carries: widen that feature")
+
+
+def _relative_change(target: PlateletTarget, given: PlateletTarget) -> float:
+    """max |target - given| / max |given| outside the given target's contact branch."""
+    h = np.linspace(given.h_um[0], given.range_um, 4000)
+    zero = given.zero_force_um()
+    beyond = h >= (zero + ZERO_BAND * float(np.ptp(h)) if math.isfinite(zero) else h[0])
+    wanted = given.force(h)[beyond]
+    return float(np.abs(target.force(h)[beyond] - wanted).max() / max(np.abs(wanted).max(), 1e-300))
 
 
 def _corrected(force, step, groups, residual, h_grid, thickness, grid, table_points):
