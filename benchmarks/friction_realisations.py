@@ -5,13 +5,16 @@
    platelet normal curve, another sphere law), the Coulomb law k_t = 20 nN/um on the plugin:
    mean +- standard deviation, and the mean run on 2 held-out realisations.
 2. The map: mu_p / mu_s at mu_s = 0.27 over sphere laws (default, fig5b-face-face,
-   dlvo-face-face), k_t (5, 20, 80 nN/um) and arrangement (jitter 0.4, Poisson disks), with
+   dlvo-face-face, which holds almost no tension: its loads are the non-negative ones), k_t
+   (5, 20, 80 nN/um) and arrangement (jitter 0.4, Poisson disks), with
    the paper's 0.20 / 0.18 = 1.11 beside it, as a table and a figure.
 3. The tension convention with an offset (mu_s = 0.27, F_s0 = 4e-4 nN, the order of the
    strength calibration's): ``offset`` (F_s0 + mu_s max(F_N, 0)) against ``lowers``
    (max(F_s0 + mu_s F_N, 0)), default law.
 
     python benchmarks/friction_realisations.py --out /tmp/friction-realisations
+
+Finished runs in ``--out`` with the same inputs are kept (rerun after a change: another --out).
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ from clayflow.errors import CalibrationError
 from clayflow.laws import BarrierWellLaw, TangentialLaw
 from clayflow.laws.library import resolve_law
 from clayflow.laws.tangential import PAPER_MU_S
-from clayflow.protocols.pair.shear import ShearProtocol
+from clayflow.protocols.pair.shear import DEFAULT_LOADS_NN, ShearProtocol
 from clayflow.protocols.runner import run as run_protocol
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -49,9 +52,12 @@ TENSION_OFFSET_NN = 4e-4
 
 def scene(law, k_t: float, mu_s: float, arrangement=("jitter", 0.4), offset_nN: float = 0.0,
           tension: str = "offset") -> ShearProtocol:
+    compressive = tuple(x for x in DEFAULT_LOADS_NN if x >= 0)
     base = ShearProtocol(law=law, tangential=TangentialLaw("coulomb", k_t, mu_s, offset_nN,
                                                            tension),
-                         tangential_backend="plugin")
+                         tangential_backend="plugin", loads_nN=compressive)
+    if base.attraction_estimate_nN() > -min(DEFAULT_LOADS_NN) / 0.9:  # else DLVO: no tension
+        base = replace(base, loads_nN=DEFAULT_LOADS_NN)
     kind, jitter = arrangement
     return replace(base, big=replace(base.big, arrangement=kind, jitter=jitter),
                    small=replace(base.small, arrangement=kind, jitter=jitter))
@@ -66,8 +72,7 @@ def realisation_lines(out: Path) -> list[str]:
         try:
             r = calibrate_friction_realisations(scene(LAWS[name](), 20.0, PAPER_MU_S), TARGET_MU_P,
                                                 out / "realisations" / name.split()[0],
-                                                realisations=5, held_out=2, jobs=2,
-                                                overwrite=True)
+                                                realisations=5, held_out=2, jobs=2)
         except CalibrationError as exc:
             lines.append(f"| {name} | {exc} | | | | |")
             continue
@@ -87,7 +92,7 @@ def map_rows(out: Path) -> list[dict]:
             for k_t in MAP_KT:
                 protocol = scene(make(), k_t, MAP_MU_S, arrangement)
                 folder = out / "map" / f"{law_name.split()[0]}-{arrangement[0]}-kt{k_t:g}"
-                a = run_protocol(protocol, folder, overwrite=True, progress=lambda line: None,
+                a = run_protocol(protocol, folder, progress=lambda line: None,
                                  figures=False).analysis
                 e = a.envelope
                 rows.append({"law": law_name, "arrangement": arrangement_name, "k_t": k_t,
@@ -105,8 +110,8 @@ def tension_lines(out: Path) -> list[str]:
     for tension, limit in limits.items():
         protocol = scene(BarrierWellLaw(), 20.0, MAP_MU_S, offset_nN=TENSION_OFFSET_NN,
                          tension=tension)
-        e = run_protocol(protocol, out / "tension" / tension, overwrite=True,
-                         progress=lambda line: None, figures=False).analysis.envelope
+        e = run_protocol(protocol, out / "tension" / tension, progress=lambda line: None,
+                         figures=False).analysis.envelope
         lines.append(f"| {tension} | {limit} | {e['mu_p']:.4f} | {e['mu_p_std_error']:.4f} | "
                      f"{e['intercept_nN']:.4g} |")
         print(lines[-1], flush=True)
