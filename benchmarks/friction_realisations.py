@@ -132,9 +132,11 @@ def map_figure(rows: list[dict], path: Path) -> None:
     ax.axhline(TARGET_MU_P / PAPER_MU_S, color="k", lw=0.8, ls=":")
     ax.text(MAP_KT[0], TARGET_MU_P / PAPER_MU_S * 1.01, "paper: 0.20 / 0.18", fontsize=8)
     ax.set_xscale("log")
+    ax.set_xticks(MAP_KT, [f"{k:g}" for k in MAP_KT])
+    ax.minorticks_off()
     ax.set_xlabel("sphere tangential stiffness k_t (nN/um)")
     ax.set_ylabel(f"mu_p / mu_s at mu_s = {MAP_MU_S:g}")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center right")
     fig.tight_layout()
     fig.savefig(path, dpi=150)
 
