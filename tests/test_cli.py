@@ -94,6 +94,10 @@ def test_deck_then_analyze_without_running_in_process(tmp_path):
       "--tangential-backend", "granular"], "tangential_backend"),
     (["shear", "--tangential", "spring", "--fs0", "0.01"], "offset_nN"),
     (["shear", "--tangential", "coulomb", "--fs0", "-0.01"], "offset_nN"),
+    (["shear", "--tangential", "spring", "--tension", "lowers"], "tension"),
+    (["calibrate", "friction", "--target-mu", "0.2", "--realisations", "0"], "realisations"),
+    (["calibrate", "friction", "--target-mu", "0.2", "--realisations", "3", "--held-out", "-1"],
+     "held_out"),
 ])
 def test_bad_shear_input_is_exit_2_before_lammps(tmp_path, args, names):
     result = run_cli(*args, "--runs-dir", str(tmp_path / "runs"))

@@ -16,7 +16,7 @@ def cmd_calibrate(args):
 
     base = options.shear(args)
     out = options.run_dir(args)
-    if args.realisations > 1:
+    if args.realisations != 1:  # 0 or less is refused there
         return _calibrate_realisations(args, base, out)
     result = calibrate_friction(base, args.target_mu, out, bracket=args.bracket,
                                 tolerance=args.tolerance, progress=print,
