@@ -49,8 +49,10 @@ FABRIC_COLUMNS = ["step", "time_us", "contacts_FF", "contacts_EF", "contacts_EE"
 def read_record(path) -> dict[str, np.ndarray]:
     """``record.dat`` as columns (named by its title line), robust to a kill and a resume:
     rows of the wrong width or with non-numbers are dropped, and the last row of each step
-    wins (rows sorted by step)."""
-    names, rows = None, {}
+    wins (rows sorted by step), except that a row printed at a run's setup never replaces a
+    measured row of the same step (a stage of the oedometer starts a run at the step where
+    the one before ended)."""
+    names, rows, setup = None, {}, None
     try:
         lines = Path(path).read_text().splitlines()
     except OSError as exc:
@@ -58,6 +60,7 @@ def read_record(path) -> dict[str, np.ndarray]:
     for line in lines:
         if line.startswith("# step"):
             names = line[1:].split()
+            setup = names.index("setup_row") if "setup_row" in names else None
             continue
         if not line.strip() or line.startswith("#") or names is None:
             continue
@@ -66,7 +69,9 @@ def read_record(path) -> dict[str, np.ndarray]:
         except ValueError:
             continue
         if len(values) == len(names):
-            rows[values[0]] = values
+            held = rows.get(values[0])
+            if not (setup is not None and held is not None and values[setup] and not held[setup]):
+                rows[values[0]] = values
     if names is None or not rows:
         raise AnalysisError(f"{path} holds no record rows (the run stopped before its first)")
     table = np.array([rows[k] for k in sorted(rows)])

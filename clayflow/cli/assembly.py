@@ -151,6 +151,29 @@ def _oedo_args(p, cls) -> None:
     _wall_args(p, cls)
 
 
+def _oedometer_args(p, cls) -> None:
+    p.add_argument("--stresses", type=options.floats,
+                   default=options.default(cls, "stresses_kPa"), metavar="S1,S2,...",
+                   help="lid stress of each stage, kPa (loading, unloading, reloading, any order)")
+    p.add_argument("--stage-max-steps", type=int, default=options.default(cls, "stage_max_steps"),
+                   help="most steps of a stage (then it is flagged: not in equilibrium)")
+    p.add_argument("--check-every", type=int, default=options.default(cls, "check_every"),
+                   help="steps between equilibrium checks, even")
+    p.add_argument("--checks", type=int, default=options.default(cls, "checks"),
+                   help="consecutive checks the equilibrium test must pass")
+    p.add_argument("--tolerance", type=float, default=options.default(cls, "stress_tolerance"),
+                   help="|lid - target| and |floor - target| below this fraction of the target")
+    p.add_argument("--kinetic-max", type=float, default=options.default(cls, "kinetic_ratio_max"),
+                   help="kinetic energy below this fraction of target x solid volume")
+    p.add_argument("--gain", type=float, default=options.default(cls, "gain_per_us"),
+                   help="lid servo: rate = gain x (lid - target) / target, 1/us")
+    p.add_argument("--max-rate", type=float, default=options.default(cls, "max_rate_per_us"),
+                   help="lid servo rate cap, 1/us")
+    p.add_argument("--lid-gap", type=float, default=options.default(cls, "lid_gap_um"),
+                   help="lid start above the top sphere surface, um")
+    _wall_args(p, cls)
+
+
 def _shear_args(p, cls) -> None:
     p.add_argument("--control", choices=("volume", "normal-stress"),
                    default=options.default(cls, "control"),
@@ -168,6 +191,7 @@ def _nve_args(p, cls) -> None:
 
 
 _PROTOCOL_ARGS = {"settle": _settle_args, "compress-iso": _stage_args, "compress-1d": _oedo_args,
+                  "oedometer": _oedometer_args,
                   "shear": _shear_args, "nve": _nve_args}
 
 
@@ -216,8 +240,13 @@ def _run_options(args, cls) -> dict:
              "stop_stress": "stop_stress_kPa", "lid_gap": "lid_gap_um",
              "wall_epsilon": "wall_epsilon_fJ_per_um2", "body_accel": "body_accel_um_per_us2",
              "shear_rate": "shear_rate_per_us", "normal_stress": "normal_stress_kPa",
-             "temperature": "temperature_K"}
+             "temperature": "temperature_K", "stresses": "stresses_kPa",
+             "stage_max_steps": "stage_max_steps", "check_every": "check_every",
+             "checks": "checks", "tolerance": "stress_tolerance",
+             "kinetic_max": "kinetic_ratio_max"}
     fields = cls.__dataclass_fields__
+    if "gain_per_us" in fields:  # the oedometer's servo gain is relative to its target
+        names["gain"] = "gain_per_us"
     return {field: getattr(args, option) for option, field in names.items()
             if hasattr(args, option) and field in fields}
 

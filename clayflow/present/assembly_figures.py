@@ -74,3 +74,44 @@ def assembly_figure(kind: str, curves: dict, frames: list[dict], path) -> Path:
     twin.set_ylabel(axis_label("coordination") + ", dashed")
     fig.suptitle(kind)
     return save_figure(fig, Path(path))
+
+
+def oedometer_figure(stages: list[dict], indices: dict, path) -> Path:
+    """A laboratory report's two panels: void ratio against log10 of the lid stress per stage
+    (loading, unloading, reloading; open markers: not in equilibrium) with the fitted Cc and
+    Cs lines, and K0 per stage from the side walls and from the virial."""
+    fig = Figure(figsize=(10, 4.2))
+    ax, bx = fig.subplots(1, 2)
+    s = np.array([x["lid_stress_kPa"] for x in stages])
+    e = np.array([x["void_ratio"] for x in stages])
+    ax.plot(s, e, "-", color="0.6", lw=0.8)
+    for branch, marker in (("loading", "o"), ("unloading", "v"), ("reloading", "^")):
+        for ok in (True, False):
+            pick = [k for k, x in enumerate(stages) if x["branch"] == branch and x["equilibrium"] == ok]
+            if pick:
+                ax.plot(s[pick], e[pick], marker, ms=6, mfc=None if ok else "none",
+                        color={"loading": "C0", "unloading": "C1", "reloading": "C2"}[branch],
+                        label=branch + ("" if ok else " (not in equilibrium)"))
+    for name, style in (("Cc", "C0--"), ("Cs", "C1--")):
+        fit = indices.get(name)
+        if fit:
+            xs = s[[k for k, x in enumerate(stages) if x["stage"] in fit["stages"]]]
+            grid = np.geomspace(xs.min(), xs.max(), 20)
+            ax.plot(grid, fit["intercept"] - fit["index"] * np.log10(grid), style, lw=1,
+                    label=f"{name} = {fit['index']:.3g}")
+    ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel(axis_label("lid_stress_kPa"))
+    ax.set_ylabel(axis_label("void_ratio"))
+    ax.legend(fontsize=7)
+    k = [x["stage"] for x in stages]
+    for column, marker, label in (("K0_walls", "s", "side walls / lid"),
+                                  ("K0_virial", "o", "virial (P_xx + P_yy) / 2P_zz")):
+        values = [x[column] for x in stages]
+        if any(v is not None for v in values):
+            bx.plot(k, [np.nan if v is None else v for v in values], marker + "-", label=label)
+    bx.axhline(1.0, color="0.7", lw=0.8)
+    bx.set_xlabel("stage")
+    bx.set_ylabel("K0 = sigma_h / sigma_v")
+    bx.legend(fontsize=7)
+    return save_figure(fig, path)

@@ -169,6 +169,43 @@ def assembly_report_lines(analysis, inputs: dict, figures=()) -> list[str]:
     return lines + [""] + figure_links(analysis.run_dir, figures)
 
 
+def oedometer_report_lines(analysis, indices: dict, figures=()) -> list[str]:
+    """The oedometer part of report.md: the stage table, Cc, Cs, Cc/Cs, K0, and the published
+    behaviour beside them (set beside, not tuned to)."""
+    s, inputs = analysis.start, analysis.inputs
+    lines = [f"# clayflow {analysis.kind} report", "",
+             f"{s['n_platelets']} platelets, {s['n_spheres']} spheres ({s['boundary']} box). "
+             f"Equilibrium: |lid - target| and |floor - target| < {inputs['stress_tolerance']:g} "
+             f"x target and kinetic energy < {inputs['kinetic_ratio_max']:g} x target x solid "
+             f"volume at {inputs['checks']} checks in a row (every {inputs['check_every']} "
+             f"steps), or at most {inputs['stage_max_steps']} steps per stage; "
+             f"{indices['stages_in_equilibrium']} of {indices['stages']} stages reached it.", "",
+             "| stage | branch | target kPa | lid kPa | floor kPa | e | K0 walls | K0 virial "
+             "| OCR | steps | equilibrium | I | KE ratio | Z | S_z |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for x in analysis.stages:
+        lines.append(f"| {x['stage']} | {x['branch']} | {x['target_kPa']:g} | "
+                     f"{_fmt(x['lid_stress_kPa'])} | {_fmt(x['floor_stress_kPa'])} | "
+                     f"{x['void_ratio']:.4f} | {_fmt(x['K0_walls'])} | {_fmt(x['K0_virial'])} | "
+                     f"{x['OCR']:.3g} | {x['steps']} | {'yes' if x['equilibrium'] else 'NO'} | "
+                     f"{_fmt(x['inertial_number'])} | {_fmt(x['kinetic_ratio'])} | "
+                     f"{_fmt(x['coordination'])} | {_fmt(x['S_z'])} |")
+    cc, cs = indices["Cc"], indices["Cs"]
+    lines += ["", "Cc (loading stages " + (", ".join(map(str, cc["stages"])) if cc else "-")
+              + f"): {_fmt(cc['index']) if cc else 'n/a (fewer than 2 loading stages)'}; "
+              "Cs (first unloading branch " + (", ".join(map(str, cs["stages"])) if cs else "-")
+              + f"): {_fmt(cs['index']) if cs else 'n/a (no unloading)'}; "
+              f"Cc/Cs: {_fmt(indices['Cc_over_Cs'])}"
+              + ("" if (not cc or cc["all_in_equilibrium"]) and (not cs or cs["all_in_equilibrium"])
+                 else " (a fitted stage was not in equilibrium)") + ".",
+              "",
+              "Published, beside (not tuned to): K0 close to 1 for frictionless platelets "
+              "(Bandera et al. 2024); with friction K0 = 1 - sin(phi') (Jaky; Mesri and Hayat "
+              "1993), rising on unloading as OCR^sin(phi') (Mayne and Kulhawy 1982); Cc/Cs 6 to "
+              "9 for clay-mineral mixtures (Jin et al. 2013).", ""]
+    return lines
+
+
 def _solid_volume_words(start: dict) -> str:
     """What the solid volume is, with the nominal one beside it (older run folders: nominal)."""
     if "nominal_solid_volume_um3" not in start:

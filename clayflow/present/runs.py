@@ -85,3 +85,22 @@ def present_two_spheres(analysis, folder, figures: bool = True) -> list[Path]:
     """summary.json with every distance's record."""
     write_json(folder.path / "summary.json", analysis.summary())
     return []
+
+
+def present_oedometer(analysis, folder, figures: bool = True) -> list[Path]:
+    """What :func:`present_assembly` writes, and stages.csv (the per-stage table), the
+    e-log sigma and K0 figure, the stage table and indices in report.md and summary.json."""
+    from clayflow.present.assembly_figures import oedometer_figure
+    from clayflow.present.report import oedometer_report_lines
+
+    drawn = present_assembly(analysis, folder, figures)
+    write_csv(folder.path / "stages.csv", analysis.stage_columns, analysis.stages)
+    indices = analysis.results["oedometer"]
+    if figures:
+        drawn.append(oedometer_figure(analysis.stages, indices, folder.figures / "oedometer.png"))
+    write_report(folder.path / "report.md",
+                 oedometer_report_lines(analysis, indices, drawn)
+                 + assembly_report_lines(analysis, analysis.inputs, drawn)[1:])
+    write_json(folder.path / "summary.json",
+               {**analysis.summary(), "figures": _relative(folder, drawn)})
+    return drawn

@@ -15,6 +15,7 @@ from typing import Callable
 
 from clayflow.analysis.approach import ApproachAnalysis
 from clayflow.analysis.assembly import AssemblyAnalysis
+from clayflow.analysis.oedometer import OedometerAnalysis
 from clayflow.analysis.shear import ShearAnalysis
 from clayflow.analysis.two_spheres import TwoSphereAnalysis
 from clayflow.errors import RunFolderError
@@ -22,6 +23,7 @@ from clayflow.present import runs as presenters
 from clayflow.protocols.assembly.build import BuildAssembly
 from clayflow.protocols.assembly.compress import IsotropicCompression, OedometricCompression
 from clayflow.protocols.assembly.nve import FreeDynamics
+from clayflow.protocols.assembly.oedometer import OedometerStages
 from clayflow.protocols.assembly.settle import SettleProtocol
 from clayflow.protocols.assembly.shear import SampleShear
 from clayflow.protocols.pair.approach import ApproachProtocol
@@ -55,6 +57,7 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
          presenters.present_assembly),
     Kind(OedometricCompression, "compress-1d", "assembly", AssemblyAnalysis,
          presenters.present_assembly),
+    Kind(OedometerStages, "oedometer", "assembly", OedometerAnalysis, presenters.present_oedometer),
     Kind(SampleShear, "shear", "assembly", AssemblyAnalysis, presenters.present_assembly),
     Kind(FreeDynamics, "nve", "assembly", AssemblyAnalysis, presenters.present_assembly),
 )}

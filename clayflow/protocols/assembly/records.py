@@ -54,6 +54,15 @@ LATERAL_WALL_RECORD = [
 ]
 SETTLE_RECORD = [("top_sphere_z_um", "$(c_zmax:%.12g)")]
 TARGET_RECORD = [("target_stress_kPa", "$(v_ptarget:%.10g)")]
+#: oedometer stages: the stage index, the servo's engineering rate of the lid-to-floor height
+#: (1/us, positive: the lid rises), kinetic energy over target x solid volume, and 1 where the
+#: equilibrium test of a check holds at that row (protocols/assembly/oedometer.py)
+OEDOMETER_RECORD = [
+    ("stage", "$(v_stage)"),
+    ("lid_rate_per_us", "$(v_boxrate:%.10g)"),
+    ("kinetic_ratio", "$(v_kinetic:%.10g)"),
+    ("equilibrium_check", "$(v_ok)"),
+]
 SAMPLE_SHEAR_RECORD = [
     ("shear_strain", "$(xz/lz:%.10g)"),
     ("shear_stress_kPa", "$(-v_pxz:%.10g)"),

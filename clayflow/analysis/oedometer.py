@@ -1,0 +1,176 @@
+"""Oedometer stages: the per-stage table, e against log10 sigma_v, Cc, Cs, K0 (a results object).
+
+Reads what :class:`~clayflow.analysis.assembly.AssemblyAnalysis` reads, and ``raw/stages.dat``
+(one line per stage, written by LAMMPS after the stage's run: stage, target kPa, first and last
+step, equilibrium 1 or 0). A stage's state is the record row of its last step (the deck
+records a row at every equilibrium check, and a stage ends on a check step):
+
+- void ratio e = sample volume / solid volume - 1 (the union of the platelets' spheres, the
+  one solid volume of every stage; the sample from the fixed floor to the lid);
+- sigma_v: the lid stress (the applied stress, what Cc and Cs use), the floor stress beside it;
+- sigma_h: the side walls' stress (``walls`` boxes) and the virial's (P_xx + P_yy) / 2;
+  K0 = sigma_h / sigma_v from the walls (over the lid stress) and from the virial (over the
+  virial's P_zz: one source for both components);
+- quasi-static measures over the stage's last ``checks`` rows: the inertial number
+  I = |lid rate| d sqrt(rho_s / sigma_v) (d the mean platelet diameter, rho_s the platelet
+  mass over the union solid volume) and kinetic energy / (target x solid volume);
+- fabric: the last snapshot of the stage (coordination, S_z, FF/EF/EE fractions), if any.
+
+Branches: a stage is ``loading`` above every earlier target (virgin compression),
+``unloading`` below the stage before it, ``reloading`` otherwise. Cc = -de/dlog10 sigma_v, a
+least-squares line through the loading stages at the highest stresses (the last three, or two
+when there are only two); Cs the same through the first unloading branch (its peak, the
+loading stage before it, included). Stresses kPa, lengths um.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from clayflow.analysis.assembly import AssemblyAnalysis, measured
+from clayflow.errors import AnalysisError
+
+#: loading stages at the highest stresses that the compression index is fitted through
+CC_STAGES = 3
+STAGE_COLUMNS = ["stage", "branch", "target_kPa", "first_step", "last_step", "steps",
+                 "equilibrium", "void_ratio", "solids_fraction", "lid_stress_kPa",
+                 "floor_stress_kPa", "lid_error", "virial_pzz_kPa", "side_walls_kPa",
+                 "side_virial_kPa", "K0_walls", "K0_virial", "OCR", "inertial_number",
+                 "kinetic_ratio", "fabric_step", "coordination", "S_z", "fraction_FF",
+                 "fraction_EF", "fraction_EE"]
+
+
+def read_stages(path) -> list[dict]:
+    """``raw/stages.dat``: stage, target_kPa, first_step, last_step, equilibrium per line."""
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as exc:
+        raise AnalysisError(f"no stage list: {path} ({exc.strerror})") from None
+    out = []
+    for line in lines:
+        if line.startswith("#") or not line.strip():
+            continue
+        k, target, first, last, ok = line.split()
+        out.append({"stage": int(k), "target_kPa": float(target), "first_step": int(float(first)),
+                    "last_step": int(float(last)), "equilibrium": bool(int(float(ok)))})
+    return out
+
+
+def branches(targets) -> list[str]:
+    """loading / unloading / reloading of each target in order (module docstring)."""
+    out, peak = [], -np.inf
+    for k, s in enumerate(targets):
+        if s > peak:
+            out.append("loading")
+        elif k and s < targets[k - 1]:
+            out.append("unloading")
+        else:
+            out.append("reloading")
+        peak = max(peak, s)
+    return out
+
+
+def fit_index(stages: list[dict]) -> dict | None:
+    """-de/dlog10(lid stress) through ``stages`` (None below 2 points or a stress span of
+    less than 0.1 decade), with its points and whether all were in equilibrium."""
+    if len(stages) < 2:
+        return None
+    x = np.log10([s["lid_stress_kPa"] for s in stages])
+    if not np.all(np.isfinite(x)) or np.ptp(x) < 0.1:
+        return None
+    slope, intercept = np.polyfit(x, [s["void_ratio"] for s in stages], 1)
+    return {"index": float(-slope), "intercept": float(intercept),
+            "stages": [s["stage"] for s in stages],
+            "all_in_equilibrium": all(s["equilibrium"] for s in stages)}
+
+
+def _ratio(a, b):
+    return float(a / b) if b else None
+
+
+class OedometerAnalysis(AssemblyAnalysis):
+    """An oedometer run folder: everything :class:`AssemblyAnalysis` gives, and ``stages``
+    (one dict per stage, :data:`STAGE_COLUMNS`) with ``results["oedometer"]`` (Cc, Cs, Cc/Cs,
+    K0 on loading and unloading, stages in equilibrium)."""
+
+    stage_columns = STAGE_COLUMNS
+
+    def run(self) -> "OedometerAnalysis":
+        super().run()
+        listed = read_stages(self.run_dir / "raw" / "stages.dat")
+        if not listed:
+            raise AnalysisError(f"{self.run_dir / 'raw' / 'stages.dat'} lists no finished stage")
+        keep = measured(self.curves)
+        rec = {k: v[keep] for k, v in self.curves.items()}
+        rho = self.start["total_mass_pg"] / self.start["solid_volume_um3"]
+        d_mean = self.start["diameter_um_min_mean_max"][1]
+        checks = int(self.inputs["checks"])
+        labels = branches([s["target_kPa"] for s in listed])
+        peak = 0.0
+        self.stages = []
+        for s, branch in zip(listed, labels):
+            rows = np.flatnonzero((rec["step"] > s["first_step"]) & (rec["step"] <= s["last_step"]))
+            if not rows.size:
+                raise AnalysisError(f"no record row in stage {s['stage']} of {self.run_dir}")
+            last = {k: float(v[rows[-1]]) for k, v in rec.items()}
+            tail = rows[-checks:]
+            sigma = last["lid_stress_kPa"]
+            side_virial = 0.5 * (last["pxx_kPa"] + last["pyy_kPa"])
+            side_walls = (0.5 * (last["x_wall_stress_kPa"] + last["y_wall_stress_kPa"])
+                          if "x_wall_stress_kPa" in last else None)
+            inertial = (np.abs(rec["lid_rate_per_us"][tail]) * d_mean
+                        * np.sqrt(rho / np.maximum(rec["lid_stress_kPa"][tail], 1e-12)))
+            peak = max(peak, s["target_kPa"])
+            row = {**s, "branch": branch, "steps": s["last_step"] - s["first_step"],
+                   "void_ratio": last["void_ratio"], "solids_fraction": last["solids_fraction"],
+                   "lid_stress_kPa": sigma, "floor_stress_kPa": last["floor_stress_kPa"],
+                   "lid_error": (sigma - s["target_kPa"]) / s["target_kPa"],
+                   "virial_pzz_kPa": last["pzz_kPa"], "side_walls_kPa": side_walls,
+                   "side_virial_kPa": side_virial,
+                   "K0_walls": _ratio(side_walls, sigma) if side_walls is not None else None,
+                   "K0_virial": _ratio(side_virial, last["pzz_kPa"]),
+                   "OCR": peak / s["target_kPa"],
+                   "inertial_number": float(np.mean(inertial)),
+                   "kinetic_ratio": float(np.mean(rec["kinetic_ratio"][tail]))}
+            row.update(self._stage_fabric(s["first_step"], s["last_step"]))
+            self.stages.append(row)
+        self.results["oedometer"] = self._indices()
+        return self
+
+    def _stage_fabric(self, first: int, last: int) -> dict:
+        frames = [f for f in self.frames if first < f["step"] <= last]
+        if not frames:
+            return {"fabric_step": None, "coordination": None, "S_z": None,
+                    "fraction_FF": None, "fraction_EF": None, "fraction_EE": None}
+        f = frames[-1]
+        return {"fabric_step": int(f["step"]), "coordination": f["coordination"], "S_z": f["S_z"],
+                "fraction_FF": f["fraction_FF"], "fraction_EF": f["fraction_EF"],
+                "fraction_EE": f["fraction_EE"]}
+
+    def _indices(self) -> dict:
+        stages = self.stages
+        loading = [s for s in stages if s["branch"] == "loading"]
+        cc = fit_index(loading[-CC_STAGES:] if len(loading) > CC_STAGES else loading)
+        first_unload = next((k for k, s in enumerate(stages) if s["branch"] == "unloading"), None)
+        cs = None
+        if first_unload is not None:
+            branch = [stages[first_unload - 1]]
+            for s in stages[first_unload:]:
+                if s["branch"] != "unloading":
+                    break
+                branch.append(s)
+            cs = fit_index(branch)
+        k0 = {}
+        for name in ("loading", "unloading", "reloading"):
+            chosen = [s for s in stages if s["branch"] == name]
+            for source in ("walls", "virial"):
+                values = [s[f"K0_{source}"] for s in chosen if s[f"K0_{source}"] is not None]
+                k0[f"{name}_{source}"] = values
+        return {"stages": len(stages),
+                "stages_in_equilibrium": sum(s["equilibrium"] for s in stages),
+                "Cc": cc, "Cs": cs,
+                "Cc_over_Cs": (cc["index"] / cs["index"]) if cc and cs and cs["index"] else None,
+                "K0": k0, "peak_stress_kPa": max(s["lid_stress_kPa"] for s in stages)}
+
+    def summary(self) -> dict:
+        return {**super().summary(), "stages": self.stages}

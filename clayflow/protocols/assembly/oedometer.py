@@ -1,0 +1,225 @@
+"""The oedometer: stress-controlled stages of 1-D compression, each held to equilibrium.
+
+A walled sample (``z-walls``: periodic sides; ``walls``: side walls too) between a floor fixed
+in the lab frame and a lid, the box's top face (the prepare block of the 1-D compression: the
+box reaches one lid-to-floor height H below the floor, so only the lid moves). The lid is
+servoed on the **lid stress** (the lid wall's force over the box's xy area), not on the virial
+P_zz, which misses most of the walls' forces: fix deform's variable style changes the z edge
+every 2 steps at the engineering rate
+
+    rate = gain x (lid stress - target) / target,   capped at +- max_rate_per_us,
+
+so a stage relaxes at the same relative pace whatever its target. The targets
+``stresses_kPa`` are loading, unloading and reloading stages in any order. Each stage is one
+``run`` of at most ``stage_max_steps`` steps, ended early by ``fix halt`` once the
+**equilibrium criterion** has held at ``checks`` consecutive checks, one every
+``check_every`` steps:
+
+- |lid stress - target| < ``stress_tolerance`` x target, and the same for the floor stress
+  (lid and floor agree: inertia and drag carry almost nothing, the oedometer's unbalanced
+  force);
+- kinetic energy of the platelets (translation + rotation) < ``kinetic_ratio_max`` x target x
+  solid volume (rho v^2 / (2 sigma): a squared inertial number of the velocity fluctuations).
+
+A stage that reaches ``stage_max_steps`` without it is recorded as not in equilibrium
+(``raw/stages.dat``: one line per stage with its first and last step and the flag, written by
+LAMMPS after the stage's run). Rejected before LAMMPS starts: an empty list, a stress that is
+not positive, or one above what the lid wall or the face-face contact law can carry (see
+:meth:`OedometerStages.stress_capacity_kPa`).
+
+No checkpoints: the deck is a sequence of runs, and the lid servo counts its box change from
+each stage's start. Stresses kPa, rates 1/us, gain 1/us, lengths um, energies fJ.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, replace
+
+from clayflow.deck import render
+from clayflow.errors import ParameterError, require_positive
+from clayflow.geometry.platelet import lattice_face_density
+from clayflow.protocols.assembly.base import DEFORM_EVERY, AssemblyPlan, AssemblyProtocol
+from clayflow.protocols.assembly.records import (LATERAL_WALL_RECORD, OEDOMETER_RECORD,
+                                                 TARGET_RECORD, WALL_RECORD)
+from clayflow.protocols.assembly.settle import WALL_EPSILON_FJ_PER_UM2
+
+#: the default stages (kPa): loading to 16, unloading to an eighth of it, reloading
+OEDOMETER_STRESSES_KPA = (1.0, 2.0, 4.0, 8.0, 16.0, 8.0, 4.0, 2.0, 4.0, 8.0, 16.0)
+#: the share of a full layer's wall capacity a lid may be asked for: with epsilon 10 fJ/um^2
+#: a sphere went through a wall at 32 kPa, 4.3 % of the 739 kPa a full layer of face spheres
+#: pressed to the wall plane would carry (docs/assembly.md)
+WALL_LOAD_FRACTION = 0.04
+#: snapshots over the longest run the stages can take (when dump_every is not given)
+SNAPSHOTS_PER_RUN = 20
+#: what a stage after the first removes of the one before (the last stage's servo is removed
+#: by the finishing block)
+UNFIX_PREVIOUS = "unfix           halt\nunfix           okwin\nunfix           load\n"
+
+
+def face_contact_pressure_kPa(law, face_density_per_um2: float, r_min_um: float) -> float:
+    """The largest face-on pressure the law can give (kPa): p(D) = 2 pi n^2 D Phi(D) between
+    two parallel sheets of n spheres per um^2 at mid-plane distance D (Phi with Phi(rc) = 0,
+    DESIGN.md), over D from ``r_min_um`` (the table's inner end) to the cutoff.
+
+    >>> from clayflow.laws import BarrierWellLaw
+    >>> round(face_contact_pressure_kPa(BarrierWellLaw(), 1847.52, 0.02))
+    2879
+    """
+    n = 2001
+    best = 0.0
+    for k in range(n):
+        d = r_min_um + (law.cutoff_um - r_min_um) * k / (n - 1)
+        best = max(best, 2.0 * math.pi * face_density_per_um2 ** 2 * d * float(law.energy(d)))
+    return best
+
+
+@dataclass(frozen=True)
+class OedometerStages(AssemblyProtocol):
+    """Oedometer stages on a walled assembly (module docstring; stresses kPa, gain and rates
+    1/us, wall epsilon fJ/um^2, lengths um).
+
+    Loop order of ``run``: check (stresses against the wall and contact capacity); write the
+    deck (the lid start from the start state's top sphere, one run per stage); run it; analyse
+    (per stage: void ratio, lid, floor and side stresses, K0, steps, equilibrium, inertial
+    number; Cc, Cs, fabric).
+    """
+
+    stresses_kPa: tuple = OEDOMETER_STRESSES_KPA
+    stage_max_steps: int = 20000
+    check_every: int = 100
+    checks: int = 5
+    stress_tolerance: float = 0.02
+    kinetic_ratio_max: float = 1e-4
+    gain_per_us: float = 2.0
+    max_rate_per_us: float = 0.05
+    lid_gap_um: float = 0.005
+    wall_epsilon_fJ_per_um2: float = WALL_EPSILON_FJ_PER_UM2
+    n_steps: int = 0  # set from the stages: len(stresses_kPa) x stage_max_steps, the most they take
+
+    kind = "assembly-oedometer"
+    boundaries = ("z-walls", "walls")
+    prepare = "lid"
+    finish = "deform"
+    load = "oedometer"
+    resumable = False
+
+    def __post_init__(self):
+        if isinstance(self.stresses_kPa, list):
+            object.__setattr__(self, "stresses_kPa", tuple(self.stresses_kPa))
+        if isinstance(self.stresses_kPa, tuple) and isinstance(self.stage_max_steps, int):
+            most = len(self.stresses_kPa) * self.stage_max_steps
+            if self.n_steps not in (0, most):
+                raise ParameterError("n_steps", self.n_steps, f"0 or {most}: the stages set it "
+                                     "(stresses x stage_max_steps)")
+            object.__setattr__(self, "n_steps", most)
+        super().__post_init__()
+
+    @property
+    def max_steps(self) -> int:
+        """The most steps the stages can take (record, snapshot intervals follow from it)."""
+        return self.n_steps
+
+    @property
+    def title(self) -> str:
+        lateral = "side walls" if self.walls == "all" else "periodic sides"
+        return (f"oedometer ({lateral}): lid stress stages "
+                + ", ".join(f"{s:g}" for s in self.stresses_kPa)
+                + f" kPa, each to equilibrium or {self.stage_max_steps} steps")
+
+    @property
+    def lid_start_um(self) -> float:
+        """Where the lid starts: the top sphere surface of the start state + ``lid_gap_um``."""
+        return self.start.top_z_um + 0.5 * self.start.summary["thickness_um"] + self.lid_gap_um
+
+    @property
+    def lid_height_um(self) -> float:
+        """The lid-to-floor height H at the start (um)."""
+        return self.lid_start_um - self.start.summary["floor_z_um"]
+
+    def stress_capacity_kPa(self) -> dict:
+        """What the lid and the contacts can carry (kPa), and why: the lid wall (stiffness 2
+        epsilon, acting over one sphere radius) pressing a full layer of face spheres to its
+        plane, times WALL_LOAD_FRACTION; the face-face law's largest face-on pressure (a
+        necessary bound: a bed carries the stress on a fraction of its area)."""
+        n_face = lattice_face_density(self.start.summary["spacing_um"])
+        radius = 0.5 * self.start.summary["thickness_um"]
+        wall = WALL_LOAD_FRACTION * 2.0 * self.wall_epsilon_fJ_per_um2 * radius * n_face
+        contact = face_contact_pressure_kPa(self.law, n_face, self.table_r_min)
+        return {"wall_kPa": wall, "contact_kPa": contact, "limit_kPa": min(wall, contact)}
+
+    def check_parameters(self) -> None:
+        stresses = self.stresses_kPa
+        if not (isinstance(stresses, (tuple, list)) and len(stresses) >= 1):
+            raise ParameterError("stresses_kPa", stresses, "a non-empty list of lid stresses, kPa")
+        for s in stresses:
+            require_positive("stresses_kPa", s)
+        capacity = self.stress_capacity_kPa()
+        if max(stresses) > capacity["limit_kPa"]:
+            raise ParameterError(
+                "stresses_kPa", max(stresses),
+                f"at most {capacity['limit_kPa']:.4g} kPa: the lid wall carries about "
+                f"{capacity['wall_kPa']:.4g} kPa (raise wall_epsilon_fJ_per_um2) and the "
+                f"face-face law at most {capacity['contact_kPa']:.4g} kPa face on")
+        for name in ("stage_max_steps", "check_every", "checks"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value > 0):
+                raise ParameterError(name, value, "an integer > 0")
+        if self.check_every % 2:
+            raise ParameterError("check_every", self.check_every, "an even number of steps "
+                                 "(the box changes on even steps)")
+        if self.stage_max_steps % self.check_every:
+            raise ParameterError("stage_max_steps", self.stage_max_steps,
+                                 f"a multiple of check_every ({self.check_every})")
+        if self.checks * self.check_every > self.stage_max_steps:
+            raise ParameterError("checks", self.checks, f"at most stage_max_steps / check_every "
+                                 f"({self.stage_max_steps // self.check_every})")
+        if self.record_every is not None and self.record_every != self.check_every:
+            raise ParameterError("record_every", self.record_every,
+                                 f"None or check_every ({self.check_every}): a row at every check")
+        if self.checkpoint_every:
+            raise ParameterError("checkpoint_every", self.checkpoint_every,
+                                 "0 or None: oedometer stages write no checkpoints")
+        if not 0.0 < self.stress_tolerance < 1.0:
+            raise ParameterError("stress_tolerance", self.stress_tolerance, "a fraction in (0, 1)")
+        for name in ("kinetic_ratio_max", "gain_per_us", "max_rate_per_us", "lid_gap_um",
+                     "wall_epsilon_fJ_per_um2"):
+            require_positive(name, getattr(self, name))
+
+    @functools.cached_property
+    def plan(self) -> AssemblyPlan:
+        """The assembly plan, with a record row at every check, snapshots every
+        ``dump_every`` steps (default: about 20 over the longest the stages can take) and no
+        checkpoints."""
+        plan = AssemblyProtocol.plan.func(self)
+        dump = (self.dump_every if self.dump_every is not None
+                else max(2, 2 * round(self.max_steps / SNAPSHOTS_PER_RUN / 2)))
+        reasons = {**plan.reasons, "checkpoints": "none (oedometer stages: one run per stage)",
+                   "record": f"a row at every equilibrium check ({self.check_every} steps)"}
+        return replace(plan, record_every=self.check_every, dump_every=dump, checkpoint_every=0,
+                       checkpoint_first=1, thermo_every=self.thermo_every or 10 * self.check_every,
+                       reasons=reasons)
+
+    def record(self):
+        lateral = LATERAL_WALL_RECORD if self.walls == "all" else []
+        return super().record() + WALL_RECORD + lateral + TARGET_RECORD + OEDOMETER_RECORD
+
+    def stage_blocks(self) -> str:
+        """The stages' deck lines, one rendered block per stage."""
+        return "\n".join(render("assembly/blocks/oedometer_stage.lmp", {
+            "stage": k, "target_kPa": float(s), "stage_max_steps": self.stage_max_steps,
+            "check_every": self.check_every, "checks": self.checks,
+            "min_steps": self.checks * self.check_every, "deform_every": DEFORM_EVERY,
+            "unfix_previous": "" if k == 0 else UNFIX_PREVIOUS,
+        }).rstrip("\n") for k, s in enumerate(self.stresses_kPa))
+
+    def deck_values(self) -> dict:
+        return {"wall_stiffness": self.wall_epsilon_fJ_per_um2, "lid_gap_um": self.lid_gap_um,
+                "lid_start_um": self.lid_start_um, "lid_height_um": self.lid_height_um,
+                "box_bottom_um": self.start.summary["floor_z_um"] - self.lid_height_um,
+                "gain": float(self.gain_per_us), "max_rate_per_us": float(self.max_rate_per_us),
+                "stress_tolerance": float(self.stress_tolerance),
+                "kinetic_ratio_max": float(self.kinetic_ratio_max),
+                "first_target_kPa": float(self.stresses_kPa[0]),
+                "stage_blocks": self.stage_blocks(), "run": "stages", "halt": "stages"}
