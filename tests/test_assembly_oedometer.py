@@ -1,0 +1,115 @@
+"""Oedometer stages in real LAMMPS (12 platelets of D = 0.15 um, settled, then compressed at a
+fixed rate to a void ratio of about 2): the lid servo, the per-stage table, the equilibrium
+flag, and the refusals before LAMMPS starts."""
+
+import csv
+
+import pytest
+
+from clayflow.analysis.oedometer import STAGE_COLUMNS, branches
+from clayflow.errors import ParameterError
+from clayflow.protocols.assembly.build import BuildAssembly
+from clayflow.protocols.assembly.compress import OedometricCompression
+from clayflow.protocols.assembly.oedometer import OedometerStages
+from clayflow.protocols.assembly.settle import SettleProtocol
+from clayflow.protocols.runner import run as run_protocol
+from clayflow.scenes.assembly import AssemblySpec
+
+pytestmark = pytest.mark.lammps
+QUIET = dict(progress=lambda text: None)
+SMALL = dict(n_platelets=12, distribution="fixed", diameters_um=(0.15,), seed=5)
+#: the servo settings these beds need (the defaults suit denser, larger beds)
+SERVO = dict(max_rate_per_us=0.1, gain_per_us=2.0, stress_tolerance=0.05, kinetic_ratio_max=1e-3)
+
+
+@pytest.fixture(scope="module")
+def bed(tmp_path_factory):
+    """A z-walls bed settled and then compressed at -0.5 /us to e of about 2."""
+    root = tmp_path_factory.mktemp("oedometer")
+    spec = AssemblySpec(solids_fraction=0.04, boundary="z-walls", box_aspect=(1, 1, 2), **SMALL)
+    run_protocol(BuildAssembly(source=spec), root / "build", **QUIET)
+    run_protocol(SettleProtocol(source=str(root / "build"), n_steps=1000, dump_every=0),
+                 root / "settle", **QUIET)
+    run_protocol(OedometricCompression(source=str(root / "settle"), n_steps=5600,
+                                       strain_rate_per_us=-0.5, dump_every=0), root / "pre", **QUIET)
+    return root / "pre"
+
+
+@pytest.fixture(scope="module")
+def stages(bed):
+    """Loading 0.5 -> 1 kPa, unloading to 0.5 kPa, at most 8000 steps a stage."""
+    protocol = OedometerStages(source=str(bed), stresses_kPa=(0.5, 1.0, 0.5),
+                               stage_max_steps=8000, **SERVO)
+    return protocol, run_protocol(protocol, bed.parent / "oedo", **QUIET)
+
+
+def test_each_stage_is_held_to_its_criterion_or_flagged(stages):
+    protocol, result = stages
+    table = result.analysis.stages
+    assert [s["target_kPa"] for s in table] == [0.5, 1.0, 0.5]
+    assert [s["branch"] for s in table] == ["loading", "loading", "unloading"]
+    for s in table:
+        if s["equilibrium"]:  # the flag is honest: the criterion holds at the stage's end
+            assert abs(s["lid_stress_kPa"] - s["target_kPa"]) < 0.05 * s["target_kPa"]
+            assert abs(s["floor_stress_kPa"] - s["target_kPa"]) < 0.05 * s["target_kPa"]
+            assert s["kinetic_ratio"] < 1e-3
+            assert s["steps"] < protocol.stage_max_steps
+        else:  # never silently: a stage without equilibrium ran its step limit
+            assert s["steps"] == protocol.stage_max_steps
+    assert any(s["equilibrium"] for s in table)  # the servo does reach a target (stage 0 here)
+    # unloading lowers the lid stress, and the void ratio does not fall
+    assert table[2]["lid_stress_kPa"] < table[1]["lid_stress_kPa"]
+    assert table[2]["void_ratio"] >= table[1]["void_ratio"]
+    # the side stress of a z-walls box comes from the virial only
+    assert all(s["K0_walls"] is None and s["K0_virial"] is not None for s in table)
+
+
+def test_the_stage_table_summary_and_figure_are_written(stages):
+    protocol, result = stages
+    folder = result.analysis.run_dir
+    with open(folder / "stages.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert list(rows[0]) == STAGE_COLUMNS and len(rows) == 3
+    oedo = result.analysis.results["oedometer"]
+    assert oedo["Cc"]["stages"] == [0, 1] and oedo["Cs"]["stages"] == [1, 2]
+    assert oedo["Cc_over_Cs"] == pytest.approx(oedo["Cc"]["index"] / oedo["Cs"]["index"])
+    assert (folder / "figures" / "oedometer.png").stat().st_size > 0
+    assert "| stage | branch |" in (folder / "report.md").read_text()
+
+
+def test_a_stage_given_too_few_steps_is_flagged_not_in_equilibrium(bed, tmp_path):
+    protocol = OedometerStages(source=str(bed), stresses_kPa=(2.0, 4.0), stage_max_steps=600,
+                               dump_every=0, **SERVO)
+    table = run_protocol(protocol, tmp_path / "short", **QUIET).analysis.stages
+    assert [s["equilibrium"] for s in table] == [False, False]
+    assert [s["steps"] for s in table] == [600, 600]
+
+
+@pytest.mark.parametrize("changes, name", [
+    (dict(stresses_kPa=()), "stresses_kPa"),
+    (dict(stresses_kPa=(1.0, -2.0)), "stresses_kPa"),
+    (dict(stresses_kPa=(1.0, 500.0)), "stresses_kPa"),  # above what the lid wall carries
+    (dict(check_every=101), "check_every"),
+    (dict(stage_max_steps=250), "stage_max_steps"),
+    (dict(checkpoint_every=100), "checkpoint_every"),
+    (dict(stress_tolerance=1.5), "stress_tolerance"),
+])
+def test_bad_input_is_refused_before_lammps_starts(bed, tmp_path, changes, name):
+    with pytest.raises(ParameterError, match=name):
+        run_protocol(OedometerStages(source=str(bed), **changes), tmp_path / "bad", **QUIET)
+    assert not (tmp_path / "bad" / "raw" / "record.dat").exists()
+
+
+def test_a_stronger_wall_carries_a_higher_stress(bed):
+    weak = OedometerStages(source=str(bed), stresses_kPa=(200.0,))
+    with pytest.raises(ParameterError, match="wall_epsilon"):
+        weak.check()
+    strong = OedometerStages(source=str(bed), stresses_kPa=(200.0,), wall_epsilon_fJ_per_um2=100.0)
+    assert strong.stress_capacity_kPa()["wall_kPa"] == pytest.approx(
+        2 * weak.stress_capacity_kPa()["wall_kPa"])
+    strong.check()
+
+
+def test_branches_name_loading_unloading_and_reloading():
+    assert branches([1, 2, 4, 2, 1, 2, 4, 8]) == ["loading", "loading", "loading", "unloading",
+                                                  "unloading", "reloading", "reloading", "loading"]
