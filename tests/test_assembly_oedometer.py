@@ -56,7 +56,8 @@ def test_each_stage_is_held_to_its_criterion_or_flagged(stages):
             assert s["steps"] < protocol.stage_max_steps
         else:  # never silently: a stage without equilibrium ran its step limit
             assert s["steps"] == protocol.stage_max_steps
-    assert any(s["equilibrium"] for s in table)  # the servo does reach a target (stage 0 here)
+    # the servo reaches every target of this schedule well before the step limit
+    assert all(s["equilibrium"] for s in table)
     # unloading lowers the lid stress, and the void ratio does not fall
     assert table[2]["lid_stress_kPa"] < table[1]["lid_stress_kPa"]
     assert table[2]["void_ratio"] >= table[1]["void_ratio"]
@@ -89,7 +90,7 @@ def test_a_stage_given_too_few_steps_is_flagged_not_in_equilibrium(bed, tmp_path
     (dict(stresses_kPa=()), "stresses_kPa"),
     (dict(stresses_kPa=(1.0, -2.0)), "stresses_kPa"),
     (dict(stresses_kPa=(1.0, 500.0)), "stresses_kPa"),  # above what the lid wall carries
-    (dict(check_every=101), "check_every"),
+    (dict(check_every=0), "check_every"),
     (dict(stage_max_steps=250), "stage_max_steps"),
     (dict(checkpoint_every=100), "checkpoint_every"),
     (dict(stress_tolerance=1.5), "stress_tolerance"),

@@ -328,7 +328,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             "dump_every": plan.dump_every, "checkpoint": "on" if plan.checkpoint_every else "off",
             "checkpoint_every": plan.checkpoint_every, "checkpoint_first": plan.checkpoint_first,
             "deform_every": DEFORM_EVERY, "timestep_us": plan.timestep_us, "load": self.load,
-            "halt": "none", "run": "plain", "n_steps": self.n_steps, "finish": self.finish, "seed": self.seed,
+            "halt": "none", "run": "plain", "lid_position": "zhi", "n_steps": self.n_steps, "finish": self.finish, "seed": self.seed,
         }
         values.update(self.deck_values())
         return values

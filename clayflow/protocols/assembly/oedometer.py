@@ -40,7 +40,7 @@ from dataclasses import dataclass, replace
 from clayflow.deck import render
 from clayflow.errors import ParameterError, require_positive
 from clayflow.geometry.platelet import lattice_face_density
-from clayflow.protocols.assembly.base import DEFORM_EVERY, AssemblyPlan, AssemblyProtocol
+from clayflow.protocols.assembly.base import AssemblyPlan, AssemblyProtocol
 from clayflow.protocols.assembly.records import (LATERAL_WALL_RECORD, OEDOMETER_RECORD,
                                                  TARGET_RECORD, WALL_RECORD)
 from clayflow.protocols.assembly.settle import WALL_EPSILON_FJ_PER_UM2
@@ -51,6 +51,8 @@ OEDOMETER_STRESSES_KPA = (1.0, 2.0, 4.0, 8.0, 16.0, 8.0, 4.0, 2.0, 4.0, 8.0, 16.
 #: a sphere went through a wall at 32 kPa, 4.3 % of the 739 kPa a full layer of face spheres
 #: pressed to the wall plane would carry (docs/assembly.md)
 WALL_LOAD_FRACTION = 0.04
+#: room above the lid's start for it to rise on unloading, a fraction of its start height
+LID_RISE = 0.5
 #: snapshots over the longest run the stages can take (when dump_every is not given)
 SNAPSHOTS_PER_RUN = 20
 #: what a stage after the first removes of the one before (the last stage's servo is removed
@@ -100,8 +102,8 @@ class OedometerStages(AssemblyProtocol):
 
     kind = "assembly-oedometer"
     boundaries = ("z-walls", "walls")
-    prepare = "lid"
-    finish = "deform"
+    prepare = "oedometer"
+    finish = "static"
     load = "oedometer"
     resumable = False
 
@@ -166,9 +168,6 @@ class OedometerStages(AssemblyProtocol):
             value = getattr(self, name)
             if not (isinstance(value, int) and value > 0):
                 raise ParameterError(name, value, "an integer > 0")
-        if self.check_every % 2:
-            raise ParameterError("check_every", self.check_every, "an even number of steps "
-                                 "(the box changes on even steps)")
         if self.stage_max_steps % self.check_every:
             raise ParameterError("stage_max_steps", self.stage_max_steps,
                                  f"a multiple of check_every ({self.check_every})")
@@ -210,7 +209,7 @@ class OedometerStages(AssemblyProtocol):
         return "\n".join(render("assembly/blocks/oedometer_stage.lmp", {
             "stage": k, "target_kPa": float(s), "stage_max_steps": self.stage_max_steps,
             "check_every": self.check_every, "checks": self.checks,
-            "min_steps": self.checks * self.check_every, "deform_every": DEFORM_EVERY,
+            "min_steps": self.checks * self.check_every,
             "unfix_previous": "" if k == 0 else UNFIX_PREVIOUS,
         }).rstrip("\n") for k, s in enumerate(self.stresses_kPa))
 
@@ -218,6 +217,8 @@ class OedometerStages(AssemblyProtocol):
         return {"wall_stiffness": self.wall_epsilon_fJ_per_um2, "lid_gap_um": self.lid_gap_um,
                 "lid_start_um": self.lid_start_um, "lid_height_um": self.lid_height_um,
                 "box_bottom_um": self.start.summary["floor_z_um"] - self.lid_height_um,
+                "box_top_um": self.lid_start_um + LID_RISE * self.lid_height_um,
+                "lid_position": f"{self.lid_start_um:.12g}",
                 "gain": float(self.gain_per_us), "max_rate_per_us": float(self.max_rate_per_us),
                 "stress_tolerance": float(self.stress_tolerance),
                 "kinetic_ratio_max": float(self.kinetic_ratio_max),
