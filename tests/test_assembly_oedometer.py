@@ -71,6 +71,9 @@ def test_the_stage_table_summary_and_figure_are_written(stages):
     with open(folder / "stages.csv") as f:
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == STAGE_COLUMNS and len(rows) == 3
+    # the fabric of each stage is that of its end state
+    for s in result.analysis.stages:
+        assert s["fabric_step"] == s["last_step"] and s["coordination"] > 0
     oedo = result.analysis.results["oedometer"]
     assert oedo["Cc"]["stages"] == [0, 1] and oedo["Cs"]["stages"] == [1, 2]
     assert oedo["Cc_over_Cs"] == pytest.approx(oedo["Cc"]["index"] / oedo["Cs"]["index"])

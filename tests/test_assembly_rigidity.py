@@ -9,6 +9,7 @@ import pytest
 from clayflow.protocols.assembly.build import BuildAssembly
 from clayflow.protocols.assembly.compress import IsotropicCompression, OedometricCompression
 from clayflow.protocols.assembly.nve import FreeDynamics
+from clayflow.protocols.assembly.oedometer import OedometerStages
 from clayflow.protocols.assembly.settle import SettleProtocol
 from clayflow.protocols.assembly.shear import SampleShear
 from clayflow.protocols.runner import run as run_protocol
@@ -44,15 +45,18 @@ def stages(tmp_path_factory):
         "settle": SettleProtocol(source=str(root / "bed"), n_steps=1000, dump_every=200),
         "compress-1d": OedometricCompression(source=str(root / "settle"), n_steps=600,
                                              strain_rate_per_us=-0.5, dump_every=200),
+        "oedometer": OedometerStages(source=str(root / "compress-1d"), stresses_kPa=(0.2, 0.1),
+                                     stage_max_steps=600, max_rate_per_us=0.5, dump_every=200),
     }
     for name, protocol in chain.items():
         run_protocol(protocol, root / name, **QUIET)
-    reference = {name: root / ("bed" if name in ("settle", "compress-1d") else "cube")
+    reference = {name: root / ("bed" if name in ("settle", "compress-1d", "oedometer") else "cube")
                  for name in chain}
     return root, reference
 
 
-@pytest.mark.parametrize("stage", ["settle", "compress-1d", "compress-iso", "shear", "nve"])
+@pytest.mark.parametrize("stage", ["settle", "compress-1d", "oedometer", "compress-iso", "shear",
+                                   "nve"])
 def test_platelets_stay_rigid_in_snapshots_and_final_data(stages, stage):
     root, reference = stages
     ref = read_data_state(reference[stage] / "raw" / "final.data")

@@ -14,7 +14,8 @@ records a row at every equilibrium check, and a stage ends on a check step):
 - quasi-static measures over the stage's last ``checks`` rows: the inertial number
   I = |lid rate| d sqrt(rho_s / sigma_v) (d the mean platelet diameter, rho_s the platelet
   mass over the union solid volume) and kinetic energy / (target x solid volume);
-- fabric: the last snapshot of the stage (coordination, S_z, FF/EF/EE fractions), if any.
+- fabric: the stage's end state (``raw/stage<k>.lammpstrj``, written by LAMMPS after the
+  stage's run): coordination, S_z, FF/EF/EE fractions.
 
 Branches: a stage is ``loading`` above every earlier target (virgin compression),
 ``unloading`` below the stage before it, ``reloading`` otherwise. Cc = -de/dlog10 sigma_v, a
@@ -27,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from clayflow.analysis.assembly import AssemblyAnalysis, measured
+from clayflow.analysis.assembly import AssemblyAnalysis, dump_fabric, measured
 from clayflow.errors import AnalysisError
 
 #: loading stages at the highest stresses that the compression index is fitted through
@@ -132,17 +133,16 @@ class OedometerAnalysis(AssemblyAnalysis):
                    "OCR": peak / s["target_kPa"],
                    "inertial_number": float(np.mean(inertial)),
                    "kinetic_ratio": float(np.mean(rec["kinetic_ratio"][tail]))}
-            row.update(self._stage_fabric(s["first_step"], s["last_step"]))
+            row.update(self._stage_fabric(s["stage"]))
             self.stages.append(row)
         self.results["oedometer"] = self._indices()
         return self
 
-    def _stage_fabric(self, first: int, last: int) -> dict:
-        frames = [f for f in self.frames if first < f["step"] <= last]
-        if not frames:
-            return {"fabric_step": None, "coordination": None, "S_z": None,
-                    "fraction_FF": None, "fraction_EF": None, "fraction_EE": None}
-        f = frames[-1]
+    def _stage_fabric(self, stage: int) -> dict:
+        plan = self.inputs["plan"]
+        f = dump_fabric(self.run_dir / "raw" / f"stage{stage}.lammpstrj", plan["timestep_us"],
+                        self.start.get("periodic", [True, True, False]),
+                        plan["contact_distance_um"], plan["pair_cutoff_um"])[-1]
         return {"fabric_step": int(f["step"]), "coordination": f["coordination"], "S_z": f["S_z"],
                 "fraction_FF": f["fraction_FF"], "fraction_EF": f["fraction_EF"],
                 "fraction_EE": f["fraction_EE"]}

@@ -158,7 +158,7 @@ def _oedometer_args(p, cls) -> None:
     p.add_argument("--stage-max-steps", type=int, default=options.default(cls, "stage_max_steps"),
                    help="most steps of a stage (then it is flagged: not in equilibrium)")
     p.add_argument("--check-every", type=int, default=options.default(cls, "check_every"),
-                   help="steps between equilibrium checks, even")
+                   help="steps between equilibrium checks")
     p.add_argument("--checks", type=int, default=options.default(cls, "checks"),
                    help="consecutive checks the equilibrium test must pass")
     p.add_argument("--tolerance", type=float, default=options.default(cls, "stress_tolerance"),

@@ -179,7 +179,9 @@ def oedometer_report_lines(analysis, indices: dict, figures=()) -> list[str]:
              f"x target and kinetic energy < {inputs['kinetic_ratio_max']:g} x target x solid "
              f"volume at {inputs['checks']} checks in a row (every {inputs['check_every']} "
              f"steps), or at most {inputs['stage_max_steps']} steps per stage; "
-             f"{indices['stages_in_equilibrium']} of {indices['stages']} stages reached it.", "",
+             f"{indices['stages_in_equilibrium']} of {indices['stages']} stages reached it, in "
+             f"{sum(x['steps'] for x in analysis.stages)} steps of "
+             f"{inputs['plan']['timestep_us']:.4g} us in all.", "",
              "| stage | branch | target kPa | lid kPa | floor kPa | e | K0 walls | K0 virial "
              "| OCR | steps | equilibrium | I | KE ratio | Z | S_z |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]

@@ -100,7 +100,7 @@ def present_oedometer(analysis, folder, figures: bool = True) -> list[Path]:
         drawn.append(oedometer_figure(analysis.stages, indices, folder.figures / "oedometer.png"))
     write_report(folder.path / "report.md",
                  oedometer_report_lines(analysis, indices, drawn)
-                 + assembly_report_lines(analysis, analysis.inputs, drawn)[1:])
+                 + assembly_report_lines(analysis, analysis.inputs, drawn)[3:])
     write_json(folder.path / "summary.json",
                {**analysis.summary(), "figures": _relative(folder, drawn)})
     return drawn

@@ -55,6 +55,8 @@ COMMANDS = {
     "assembly-shear": ["assembly", "run", "shear", "--from", "cube", "--name", "sample-shear",
                        "--deck-only"],
     "assembly-nve": ["assembly", "run", "nve", "--from", "cube", "--name", "nve", "--deck-only"],
+    "assembly-oedometer": ["assembly", "run", "oedometer", "--from", "bed", "--stresses",
+                           "1,2,5,10,5,2,5,10,20", "--name", "oedometer", "--deck-only"],
 }
 
 
