@@ -1,15 +1,15 @@
 """The oedometer: stress-controlled stages of 1-D compression, each held to equilibrium.
 
 A walled sample (``z-walls``: periodic sides; ``walls``: side walls too) between a floor fixed
-in the lab frame and a lid, the box's top face (the prepare block of the 1-D compression: the
-box reaches one lid-to-floor height H below the floor, so only the lid moves). The lid is
-servoed on the **lid stress** (the lid wall's force over the box's xy area), not on the virial
-P_zz, which misses most of the walls' forces: fix deform's variable style changes the z edge
-every 2 steps at the engineering rate
+in the lab frame and a lid, a wall inside a box that does not change (so no atom is ever
+remapped). The lid is servoed on the **lid stress** (the lid wall's force over the box's xy
+area), not on the virial P_zz, which misses most of the walls' forces: it moves at the
+engineering rate of its stage-start height
 
     rate = gain x (lid stress - target) / target,   capped at +- max_rate_per_us,
 
-so a stage relaxes at the same relative pace whatever its target. The targets
+its position the integral of that rate (``fix ave/time ... ave running``; fix deform's variable
+style on the box's top face let the box stall in LAMMPS 22Jul2025), so a stage relaxes at the same relative pace whatever its target. The targets
 ``stresses_kPa`` are loading, unloading and reloading stages in any order. Each stage is one
 ``run`` of at most ``stage_max_steps`` steps, ended early by ``fix halt`` once the
 **equilibrium criterion** has held at ``checks`` consecutive checks, one every
@@ -27,8 +27,8 @@ LAMMPS after the stage's run). Rejected before LAMMPS starts: an empty list, a s
 not positive, or one above what the lid wall or the face-face contact law can carry (see
 :meth:`OedometerStages.stress_capacity_kPa`).
 
-No checkpoints: the deck is a sequence of runs, and the lid servo counts its box change from
-each stage's start. Stresses kPa, rates 1/us, gain 1/us, lengths um, energies fJ.
+Each stage's end state goes to ``raw/stage<k>.lammpstrj`` (its fabric). No checkpoints: the
+deck is a sequence of runs, and the lid servo integrates its rate from each stage's start. Stresses kPa, rates 1/us, gain 1/us, lengths um, energies fJ.
 """
 
 from __future__ import annotations
