@@ -160,6 +160,12 @@ def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, me
             name, protocol = ANCHOR_NAME, anchor_protocol(base)
         else:
             name, protocol = f"mu_s_{mu_s:.6f}_fs0_{offset:.6f}", trial(mu_s, offset)
+            # iterates closer than the name's digits (a search stalled at a bracket end) get
+            # a folder each: the same sequence, so the same names, on resume
+            same = [it for it in result.iterates if Path(it["run_dir"]).name.startswith(name)
+                    and (it["mu_s"], it["offset_nN"]) != (mu_s, offset)]
+            if same:
+                name = f"{name}_{len(same) + 1}"
         run = iterates.run(protocol, name)
         env = run.analysis.envelope if measure == "peak" else run.analysis.envelope_steady
         result.iterates.append({"mu_s": mu_s, "offset_nN": offset, "mu_p": env["mu_p"],
