@@ -72,6 +72,9 @@ QUICK = {
     # short runs: every run protocol, its deck, checkpoints, MPI and analysis, not a settled
     # state
     "assembly run": ([], [("--steps", "300")]),
+    # the stages set the oedometer's run length: 300 steps per stage (checked every 50), so
+    # every stage runs, servos and is judged; on the 12-platelet bed most end unsettled (flagged)
+    "assembly run oedometer": ([], [("--stage-max-steps", "300"), ("--check-every", "50")]),
 }
 
 #: commands run as option parsing and protocol checks only, and why
