@@ -111,8 +111,23 @@ class IsotropicCompression(AssemblyProtocol):
         return {"strain_rate_per_us": float(self.strain_rate_per_us), **_stage_values(self)}
 
 
+class LidOnBed:
+    """The lid of a walled stage (a ``lid_gap_um`` field, a ``start`` state): it starts just
+    above the bed, over the fixed floor (um)."""
+
+    @property
+    def lid_start_um(self) -> float:
+        """Where the lid starts: the top sphere surface of the start state + ``lid_gap_um``."""
+        return self.start.top_z_um + 0.5 * self.start.summary["thickness_um"] + self.lid_gap_um
+
+    @property
+    def lid_height_um(self) -> float:
+        """The lid-to-floor height H at the start (um)."""
+        return self.lid_start_um - self.start.summary["floor_z_um"]
+
+
 @dataclass(frozen=True)
-class OedometricCompression(AssemblyProtocol):
+class OedometricCompression(LidOnBed, AssemblyProtocol):
     """One-dimensional compression of a walled assembly between its floor and lid (rates 1/us,
     stresses kPa, lengths um, wall stiffness nN/um).
 
@@ -157,16 +172,6 @@ class OedometricCompression(AssemblyProtocol):
                     f"{self.strain_rate_per_us:g} /us{stop}")
         return (f"1-D compression ({lateral}) to P_zz = {self.stress_start_kPa:g} kPa x "
                 f"{self.stress_ratio:g}^stage (<= {self.stress_max_kPa:g} kPa)")
-
-    @property
-    def lid_start_um(self) -> float:
-        """Where the lid starts: the top sphere surface of the start state + ``lid_gap_um``."""
-        return self.start.top_z_um + 0.5 * self.start.summary["thickness_um"] + self.lid_gap_um
-
-    @property
-    def lid_height_um(self) -> float:
-        """The lid-to-floor height H at the start (um)."""
-        return self.lid_start_um - self.start.summary["floor_z_um"]
 
     def check_parameters(self) -> None:
         if self.control not in CONTROLS:

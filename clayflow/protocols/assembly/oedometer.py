@@ -41,6 +41,7 @@ from clayflow.deck import render
 from clayflow.errors import ParameterError, require_positive
 from clayflow.geometry.platelet import lattice_face_density
 from clayflow.protocols.assembly.base import AssemblyPlan, AssemblyProtocol
+from clayflow.protocols.assembly.compress import LidOnBed
 from clayflow.protocols.assembly.records import (LATERAL_WALL_RECORD, OEDOMETER_RECORD,
                                                  TARGET_RECORD, WALL_RECORD)
 from clayflow.protocols.assembly.settle import WALL_EPSILON_FJ_PER_UM2
@@ -78,7 +79,7 @@ def face_contact_pressure_kPa(law, face_density_per_um2: float, r_min_um: float)
 
 
 @dataclass(frozen=True)
-class OedometerStages(AssemblyProtocol):
+class OedometerStages(LidOnBed, AssemblyProtocol):
     """Oedometer stages on a walled assembly (module docstring; stresses kPa, gain and rates
     1/us, wall epsilon fJ/um^2, lengths um).
 
@@ -129,16 +130,6 @@ class OedometerStages(AssemblyProtocol):
         return (f"oedometer ({lateral}): lid stress stages "
                 + ", ".join(f"{s:g}" for s in self.stresses_kPa)
                 + f" kPa, each to equilibrium or {self.stage_max_steps} steps")
-
-    @property
-    def lid_start_um(self) -> float:
-        """Where the lid starts: the top sphere surface of the start state + ``lid_gap_um``."""
-        return self.start.top_z_um + 0.5 * self.start.summary["thickness_um"] + self.lid_gap_um
-
-    @property
-    def lid_height_um(self) -> float:
-        """The lid-to-floor height H at the start (um)."""
-        return self.lid_start_um - self.start.summary["floor_z_um"]
 
     def stress_capacity_kPa(self) -> dict:
         """What the lid and the contacts can carry (kPa), and why: the lid wall (stiffness 2
