@@ -99,8 +99,8 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
     |mu_p - target| <= tolerance (and |strength - target| <= strength_tolerance_nN, default
     2 % of the target). ``measure``: 'peak' (the paper's strength, max tangential force) or
     'steady' (mean sliding force) envelope. First mu_s at F_s0 = 0 (anchored secant from
-    mu_s = 0, every step inside ``bracket``; the anchor is iterate 0); then, for a strength, Broyden on (mu_s, F_s0) from there, which needs the
-    clayflow/table plugin (``auto`` takes it for every iterate). Iterates run without
+    mu_s = 0, every step inside ``bracket``; the anchor is iterate 0); then, for a strength,
+    Broyden on (mu_s, F_s0) from there, which needs the clayflow/table plugin (``auto`` takes it for every iterate). Iterates run without
     figures; the best one is analysed with them at the end. A completed iterate with the same
     inputs is reused unless ``overwrite``. ``progress`` takes a line per iterate,
     ``case_progress`` (default: nowhere) the lines of every iterate's runs.
@@ -142,7 +142,7 @@ def _calibrate(base, target_mu_p, out_dir, lo, hi, tolerance, max_iterations, me
     k_t = base.tangential.stiffness_nN_per_um if base.tangential.active \
         else DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM
 
-    tension = base.tangential.tension  # "offset" unless the base is a Coulomb law that says
+    tension = base.tangential.tension  # the base's convention ("offset" unless it is Coulomb)
 
     def trial(mu_s: float, offset: float = 0.0) -> ShearProtocol:
         return replace(base, tangential=TangentialLaw("coulomb", k_t, mu_s, offset_nN=offset,
