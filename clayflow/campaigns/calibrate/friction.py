@@ -100,8 +100,9 @@ def calibrate_friction(base: ShearProtocol, target_mu_p: float, out_dir,
     2 % of the target). ``measure``: 'peak' (the paper's strength, max tangential force) or
     'steady' (mean sliding force) envelope. First mu_s at F_s0 = 0 (anchored secant from
     mu_s = 0, every step inside ``bracket``; the anchor is iterate 0); then, for a strength,
-    Broyden on (mu_s, F_s0) from there, which needs the clayflow/table plugin (``auto`` takes it for every iterate). Iterates run without
-    figures; the best one is analysed with them at the end. A completed iterate with the same
+    Broyden on (mu_s, F_s0) from there, which needs the clayflow/table plugin (``auto``
+    takes it for every iterate). Iterates run without figures; the best one is analysed with
+    them at the end. A completed iterate with the same
     inputs is reused unless ``overwrite``. ``progress`` takes a line per iterate,
     ``case_progress`` (default: nowhere) the lines of every iterate's runs.
     """
