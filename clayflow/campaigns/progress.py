@@ -10,12 +10,14 @@ job never goes quiet for long.
 
 from __future__ import annotations
 
+import multiprocessing
 import queue
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
-from clayflow.protocols.runner import is_case_end
+from clayflow.protocols.runner import is_case_end, worker_process_init
 
 #: the longest a non-terminal output stays quiet (s)
 HEARTBEAT_S = 10.0
@@ -106,3 +108,17 @@ class CampaignProgress:
                 break
         self.close()
         return {task: results[task] for task in futures}
+
+
+def run_in_workers(name: str, tasks: dict, expected_cases: dict[str, int], jobs: int) -> dict:
+    """Run ``tasks`` (task -> (function, *args), each called as ``function(*args, say)``) in
+    ``jobs`` spawned worker processes, submitted in the dict's order, with one progress line
+    for them all (``expected_cases``: task -> cases its lines will report); results by task."""
+    context = multiprocessing.get_context("spawn")
+    progress = CampaignProgress(name, expected_cases)
+    with context.Manager() as manager, ProcessPoolExecutor(
+            max_workers=max(1, jobs), initializer=worker_process_init, mp_context=context) as pool:
+        lines = manager.Queue()
+        futures = {task: pool.submit(function, *args, WorkerSay(task, lines))
+                   for task, (function, *args) in tasks.items()}
+        return progress.follow(futures, lines)

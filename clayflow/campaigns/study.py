@@ -34,10 +34,8 @@ machine); each run keeps its own run folder under ``out_dir``.
 
 from __future__ import annotations
 
-import multiprocessing
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -54,10 +52,9 @@ from clayflow.present.report import (approach_report_lines, friction_study_text,
                                      write_report)
 from clayflow.store import write_json
 from clayflow.campaigns.folder import campaign_folder
-from clayflow.campaigns.progress import CampaignProgress, WorkerSay
+from clayflow.campaigns.progress import run_in_workers
 from clayflow.protocols.backend import plugin_unavailable
-from clayflow.protocols.runner import (analyse, read_results, run as run_protocol,
-                                       worker_process_init)
+from clayflow.protocols.runner import analyse, read_results, run as run_protocol
 
 PAPER_JITTER = 0.4
 STRONG_JITTER = 0.8
@@ -199,16 +196,11 @@ def _reproduce(out_dir: Path, base, shear, arrangements, with_shear, with_approa
         if job is _run_job:
             protocol.check()  # everything validated before anything starts
     started = time.perf_counter()
-    context = multiprocessing.get_context("spawn")
-    progress = CampaignProgress("reproduce", {name: _expected_cases(*tasks[name]) for name in tasks})
-    with context.Manager() as manager, ProcessPoolExecutor(
-            max_workers=max(1, jobs), initializer=worker_process_init, mp_context=context) as pool:
-        lines = manager.Queue()
-        # the calibrations are chains of runs: start them first so the other runs fill the pool
-        order = sorted(tasks, key=lambda name: tasks[name][0] is not _calibrate_job)
-        futures = {name: pool.submit(_job, *tasks[name], out_dir / name, overwrite,
-                                     WorkerSay(name, lines)) for name in order}
-        results = progress.follow(futures, lines)
+    # the calibrations are chains of runs: start them first so the other runs fill the pool
+    order = sorted(tasks, key=lambda name: tasks[name][0] is not _calibrate_job)
+    results = run_in_workers("reproduce", {name: (_job, *tasks[name], out_dir / name, overwrite)
+                                           for name in order},
+                             {name: _expected_cases(*tasks[name]) for name in tasks}, jobs)
     summary = {"wall_time_s": time.perf_counter() - started, "jobs": jobs,
                "settings": "paper-faithful dynamic" if paper else "recommended (each protocol's plan)"}
     if panels:

@@ -12,8 +12,6 @@ held-out runs go to a pool of worker processes; each keeps its own folder.
 from __future__ import annotations
 
 import math
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -21,11 +19,11 @@ import numpy as np
 
 from clayflow.campaigns.calibrate.friction import calibrate_friction
 from clayflow.campaigns.folder import campaign_folder
-from clayflow.campaigns.progress import CampaignProgress, WorkerSay
+from clayflow.campaigns.progress import run_in_workers
 from clayflow.errors import CalibrationError, ParameterError
 from clayflow.laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM, TangentialLaw
 from clayflow.protocols.pair.shear import ShearProtocol
-from clayflow.protocols.runner import run as run_protocol, worker_process_init
+from clayflow.protocols.runner import run as run_protocol
 from clayflow.store import write_csv, write_json
 
 #: realisation k has the seeds of ``base`` plus k * SEED_STRIDE (both platelets)
@@ -120,23 +118,12 @@ def calibrate_friction_realisations(base: ShearProtocol, target_mu_p: float, out
                              jobs, options, say)
 
 
-def _pool_run(name: str, tasks: dict, jobs: int, say, expected_per_task: int) -> dict:
-    """Run ``tasks`` (name -> (function, args...)) in worker processes; results by name."""
-    context = multiprocessing.get_context("spawn")
-    progress = CampaignProgress(name, {t: expected_per_task for t in tasks})
-    with context.Manager() as manager, ProcessPoolExecutor(
-            max_workers=jobs, initializer=worker_process_init, mp_context=context) as pool:
-        lines = manager.Queue()
-        futures = {t: pool.submit(job, *args, WorkerSay(t, lines)) for t, (job, *args) in tasks.items()}
-        return progress.follow(futures, lines)
-
-
 def _realisations(base, target, out_dir, n, n_held, jobs, options, say) -> FrictionRealisations:
     result = FrictionRealisations(target_mu_p=target, tolerance=options["tolerance"])
     loads = len(base.case_tags())
     tasks = {f"realisation-{k}": (_calibrate_one, realisation(base, k), target,
                                   out_dir / f"realisation-{k}", options) for k in range(n)}
-    found = _pool_run("calibrate friction", tasks, jobs, say, 3 * loads)
+    found = run_in_workers("calibrate friction", tasks, {t: 3 * loads for t in tasks}, jobs)
     for k, (name, row) in enumerate(found.items()):
         protocol = realisation(base, k)
         result.rows.append({"role": "calibrated", "index": k, "big_seed": protocol.big.seed,
@@ -159,7 +146,8 @@ def _realisations(base, target, out_dir, n, n_held, jobs, options, say) -> Frict
                                                     tangential_backend=_backend(base, options)),
                                   target, out_dir / f"held-out-{j}", options)
                 for j in range(n_held)}
-        for j, (name, row) in enumerate(_pool_run("held out", held, jobs, say, loads).items()):
+        for j, (name, row) in enumerate(run_in_workers("held out", held, {t: loads for t in held},
+                                                       jobs).items()):
             protocol = realisation(base, n + j)
             result.rows.append({"role": "held out", "index": n + j, "big_seed": protocol.big.seed,
                                 "small_seed": protocol.small.seed, **row, "folder": name})
