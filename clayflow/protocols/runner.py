@@ -246,18 +246,22 @@ def worker_process_init() -> None:
     engine.die_with_parent()
 
 
+def _kind_of(folder: RunFolder):
+    """The registered kind of a run folder: its statepoint says which."""
+    return lookup(folder.statepoint["inputs"].get("protocol", "approach"))
+
+
 def read_results(run_dir):
     """The results object of a run folder, recomputed from its raw outputs; writes nothing
     (for a run already presented, e.g. a calibration's best iterate)."""
     folder = RunFolder(run_dir)
-    return lookup(folder.statepoint["inputs"].get("protocol", "approach")).analysis(folder.path).run()
+    return _kind_of(folder).analysis(folder.path).run()
 
 
 def analyse(run_dir, figures: bool = True):
     """Recompute a run folder's results from its raw outputs and present them again (curves,
     summary, figures, report); returns the results object. Any kind: the statepoint says which."""
     folder = RunFolder(run_dir)
-    kind = lookup(folder.statepoint["inputs"].get("protocol", "approach"))
-    analysis = kind.analysis(folder.path).run()
-    kind.present(analysis, folder, figures=figures)
+    analysis = read_results(run_dir)
+    _kind_of(folder).present(analysis, folder, figures=figures)
     return analysis
