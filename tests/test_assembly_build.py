@@ -151,3 +151,27 @@ def test_mdanalysis_reads_the_assembly_data_file(tmp_path):
     np.testing.assert_array_equal(u.atoms.resids, a.mol)
     x, _ = wrap(a.xyz, np.zeros(3), a.box_um, (True, True, True))
     np.testing.assert_allclose(u.atoms.positions, x, atol=1e-5)  # float32
+
+
+def test_stacks_are_face_face_platelets_with_aligned_normals():
+    from clayflow.analysis.fabric import frame_fabric
+    from clayflow.geometry import PlateletSpec, build_platelet
+
+    p = build_platelet(PlateletSpec(diameter_um=0.2, jitter=0.0))
+    flat = np.column_stack([p.uv, np.zeros(p.n_spheres)])
+    types = np.where(p.is_edge, 2, 1)
+    # three platelets stacked face to face 0.039 um apart (in contact), a fourth standing on
+    # its edge beside them (its normal along x), touching the top one's face, and a fifth alone
+    standing = np.column_stack([np.zeros(p.n_spheres), p.uv[:, 0], p.uv[:, 1]])
+    bodies = [flat, flat + [0, 0, 0.039], flat + [0, 0, 0.078],
+              standing + [0, 0, 0.078 + 0.039 + 0.1], flat + [1.0, 1.0, 0.5]]
+    xyz = np.vstack(bodies)
+    mol = np.repeat(np.arange(1, 6), p.n_spheres)
+    fab = frame_fabric(xyz, [3.0, 3.0, 3.0, 90, 90, 90], mol, np.tile(types, 5),
+                       (False, False, False), contact_distance_um=0.045, cutoff_um=0.06)
+    assert fab["contacts"]["FF"] == 2  # the stack's two contacts
+    assert fab["n_contacts"] == 3  # and the standing platelet's edge on the top face
+    # stacks of 3, 1 and 1: a platelet picked at random is in a stack of (9 + 1 + 1) / 5
+    assert fab["stack_max_size"] == 3
+    assert fab["stack_mean_size"] == pytest.approx(11 / 5)
+    assert fab["stacked_fraction"] == pytest.approx(3 / 5)

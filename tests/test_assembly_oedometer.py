@@ -1,13 +1,17 @@
 """Oedometer stages in real LAMMPS (12 platelets of D = 0.15 um, settled, then compressed at a
-fixed rate to a void ratio of about 2): the lid servo, the per-stage table, the equilibrium
-flag, and the refusals before LAMMPS starts."""
+fixed rate to a void ratio of about 2): the lid servo, the per-stage rate caps planned from an
+inertial-number bound, the per-stage table, the equilibrium flag, the rate check, and the
+refusals before LAMMPS starts."""
 
 import csv
+import math
 
 import pytest
 
-from clayflow.analysis.oedometer import STAGE_COLUMNS, branches
-from clayflow.errors import ParameterError
+from clayflow.analysis.oedometer import STAGE_COLUMNS, branches, read_stages
+from clayflow.campaigns.rate_check import rate_check
+from clayflow.errors import ParameterError, SimulationError
+from clayflow.store import RunFolder
 from clayflow.protocols.assembly.build import BuildAssembly
 from clayflow.protocols.assembly.compress import OedometricCompression
 from clayflow.protocols.assembly.oedometer import OedometerStages
@@ -18,8 +22,9 @@ from clayflow.scenes.assembly import AssemblySpec
 pytestmark = pytest.mark.lammps
 QUIET = dict(progress=lambda text: None)
 SMALL = dict(n_platelets=12, distribution="fixed", diameters_um=(0.15,), seed=5)
-#: the servo settings these beds need (the defaults suit denser, larger beds)
-SERVO = dict(max_rate_per_us=0.1, gain_per_us=2.0, stress_tolerance=0.05, kinetic_ratio_max=1e-3)
+#: the servo settings these beds need (the defaults suit denser, larger beds): an inertial
+#: number of 0.03 caps the lid at 0.09 /us at 0.5 kPa and 0.13 /us at 1 kPa
+SERVO = dict(inertial_max=0.03, gain_per_us=2.0, stress_tolerance=0.05, kinetic_ratio_max=1e-3)
 
 
 @pytest.fixture(scope="module")
@@ -65,6 +70,21 @@ def test_each_stage_is_held_to_its_criterion_or_flagged(stages):
     assert all(s["K0_walls"] is None and s["K0_virial"] is not None for s in table)
 
 
+def test_each_stage_runs_at_its_planned_rate_cap(stages):
+    protocol, result = stages
+    caps = protocol.stage_rate_caps()
+    listed = read_stages(result.analysis.run_dir / "raw" / "stages.dat")
+    assert [s["max_rate_per_us"] for s in listed] == pytest.approx(caps, rel=1e-6)
+    # the cap grows as the square root of the target: the same inertial number at each
+    assert caps[1] / caps[0] == pytest.approx(math.sqrt(2.0), rel=1e-9)
+    for s in result.analysis.stages:
+        assert s["peak_rate_per_us"] <= s["max_rate_per_us"] * (1 + 1e-9)
+        assert s["inertial_number"] <= protocol.inertial_max * (1 + 1e-9)
+    # the loose bed's first stage travels at its cap for a while: the bound is what binds
+    assert result.analysis.stages[0]["inertial_number"] == pytest.approx(protocol.inertial_max,
+                                                                          rel=1e-6)
+
+
 def test_the_stage_table_summary_and_figure_are_written(stages):
     protocol, result = stages
     folder = result.analysis.run_dir
@@ -102,6 +122,58 @@ def test_bad_input_is_refused_before_lammps_starts(bed, tmp_path, changes, name)
     with pytest.raises(ParameterError, match=name):
         run_protocol(OedometerStages(source=str(bed), **changes), tmp_path / "bad", **QUIET)
     assert not (tmp_path / "bad" / "raw" / "record.dat").exists()
+
+
+def test_planned_caps_follow_the_inertial_bound_and_a_given_cap_overrides_them(bed):
+    planned = OedometerStages(source=str(bed), stresses_kPa=(1.0, 4.0, 16.0))
+    caps = planned.stage_rate_caps()
+    for cap, target in zip(caps, planned.stresses_kPa):
+        assert planned.stage_inertial_number(cap, target) == pytest.approx(planned.inertial_max)
+    assert caps[2] / caps[0] == pytest.approx(4.0)
+    assert "inertial number of at most 0.001" in planned.plan.reasons["lid_rate_caps"]
+    half = OedometerStages(source=str(bed), stresses_kPa=(1.0, 4.0, 16.0), rate_scale=0.5)
+    assert half.stage_rate_caps() == pytest.approx([0.5 * c for c in caps])
+    assert half.deck_values()["gain"] == pytest.approx(0.5 * planned.gain_per_us)
+    given = OedometerStages(source=str(bed), stresses_kPa=(1.0, 4.0), max_rate_per_us=0.07)
+    assert given.stage_rate_caps() == [0.07, 0.07]
+    assert "0.07 /us for every stage (given)" in given.plan.reasons["lid_rate_caps"]
+    for bad in (dict(inertial_max=0.0), dict(rate_scale=-1.0), dict(max_rate_per_us=0.0)):
+        with pytest.raises(ParameterError):
+            OedometerStages(source=str(bed), **bad).check()
+
+
+def test_the_rate_check_runs_both_rates_and_judges_each_stage(bed, tmp_path):
+    protocol = OedometerStages(source=str(bed), stresses_kPa=(0.5, 1.0), stage_max_steps=8000,
+                               dump_every=0, **SERVO)
+    summary = rate_check(protocol, tmp_path / "rc", tolerance=0.02)
+    full = read_stages(tmp_path / "rc" / "rate-1" / "raw" / "stages.dat")
+    half = read_stages(tmp_path / "rc" / "rate-0.5" / "raw" / "stages.dat")
+    assert [s["max_rate_per_us"] for s in half] == pytest.approx(
+        [0.5 * s["max_rate_per_us"] for s in full], rel=1e-6)
+    tables = []
+    for name in ("rate-1", "rate-0.5"):
+        with open(tmp_path / "rc" / name / "stages.csv") as f:
+            tables.append(list(csv.DictReader(f)))
+    for row, a, b in zip(summary["rows"], *tables):
+        strain = abs(float(a["void_ratio"]) - float(b["void_ratio"])) / (1 + float(a["void_ratio"]))
+        assert row["volumetric_strain_difference"] == pytest.approx(strain, rel=1e-9)
+        assert row["passed"] == (strain <= 0.02 and a["equilibrium"] == b["equilibrium"] == "True")
+    # the slower lid takes more steps to the first target, from the same loose bed
+    assert summary["rows"][0]["steps_half_rate"] > summary["rows"][0]["steps"]
+    assert summary["passed"] == all(r["passed"] for r in summary["rows"])
+    assert "| stage | branch |" in (tmp_path / "rc" / "report.md").read_text()
+    assert (tmp_path / "rc" / "figures" / "rate_check.png").stat().st_size > 0
+
+
+def test_platelets_pushed_through_each_other_get_the_assembly_hint(bed, tmp_path):
+    # a table that starts just inside contact: the compressed bed's first deep overlap fails
+    protocol = OedometricCompression(source=str(bed), n_steps=4000, strain_rate_per_us=-0.5,
+                                     table_r_min_um=0.0395, dump_every=0)
+    with pytest.raises(SimulationError, match="load more slowly") as caught:
+        run_protocol(protocol, tmp_path / "through", **QUIET)
+    assert "stop the approach earlier" not in str(caught.value)
+    status = RunFolder(tmp_path / "through").status
+    assert status["state"] == "failed" and "load more slowly" in status["message"]
 
 
 def test_a_stronger_wall_carries_a_higher_stress(bed):

@@ -41,7 +41,8 @@ from clayflow.analysis.logs import read_runs
 
 FABRIC_COLUMNS = ["step", "time_us", "contacts_FF", "contacts_EF", "contacts_EE", "n_contacts",
                   "fraction_FF", "fraction_EF", "fraction_EE", "coordination", "free_fraction",
-                  "interacting_pairs", "S_z", "Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz", "Q_yz"]
+                  "interacting_pairs", "S_z", "Q_xx", "Q_yy", "Q_zz", "Q_xy", "Q_xz", "Q_yz",
+                  "stack_mean_size", "stack_max_size", "stacked_fraction"]
 
 
 # ------------------------------------------------------------------ record
@@ -254,7 +255,8 @@ class AssemblyAnalysis:
         return {"kind": self.kind, "start": self.start, "final_record": last,
                 "final_contacts": {k: self.final[k] for k in
                                    ("contacts", "fractions", "sphere_pairs", "n_contacts",
-                                    "coordination", "free_fraction", "interacting_pairs")},
+                                    "coordination", "free_fraction", "interacting_pairs",
+                                    "stack_mean_size", "stack_max_size", "stacked_fraction")},
                 "final_orientation": self.final["orientation"], **self.results,
                 "costs": self.costs, "snapshots": len(self.frames)}
 

@@ -12,6 +12,11 @@
   sphere pairs within that distance, a tie going to the closest pair: FF (face, face), EF
   (edge, face), EE (edge, edge). The closest pair alone would class stacked platelets EE
   whenever a rim pair happened to be nearest. Coordination Z = 2 C / N_platelets.
+- ``stack_sizes``: stacks (tactoids) are the connected groups of platelets joined by FF
+  contacts whose normals lie within ``STACK_ANGLE_DEG`` of each other; a platelet in no such
+  contact is a stack of one. Reported: the mean stack size over platelets (the size of the
+  stack a platelet picked at random is in), the largest stack, and the fraction of platelets
+  in stacks of two or more.
 
 Lengths um. Boxes are LAMMPS boxes as a 3 x 3 matrix ``h`` whose rows are the edge vectors
 a = (lx, 0, 0), b = (xy, ly, 0), c = (xz, yz, lz).
@@ -22,6 +27,8 @@ from __future__ import annotations
 import numpy as np
 
 TYPE_PAIR_CLASSES = ("FF", "EF", "EE")
+#: the most two face-face platelets' normals may differ by for them to be one stack (deg)
+STACK_ANGLE_DEG = 20.0
 
 
 def box_matrix(dimensions) -> np.ndarray:
@@ -96,7 +103,8 @@ def classify_contacts(i: np.ndarray, j: np.ndarray, r: np.ndarray, mol: np.ndarr
     sphere_pairs = {name: int(np.sum(cls == k)) for k, name in enumerate(TYPE_PAIR_CLASSES)}
     out = {"contacts": dict.fromkeys(TYPE_PAIR_CLASSES, 0),
            "fractions": dict.fromkeys(TYPE_PAIR_CLASSES, 0.0), "sphere_pairs": sphere_pairs,
-           "n_contacts": 0, "coordination": 0.0, "free_fraction": 1.0}
+           "n_contacts": 0, "coordination": 0.0, "free_fraction": 1.0,
+           "face_face_pairs": np.zeros((0, 2), np.int64)}
     if i.size == 0:
         return out
     a, b = np.minimum(mol[i], mol[j]), np.maximum(mol[i], mol[j])
@@ -116,9 +124,39 @@ def classify_contacts(i: np.ndarray, j: np.ndarray, r: np.ndarray, mol: np.ndarr
     for k, name in enumerate(TYPE_PAIR_CLASSES):
         out["contacts"][name] = int(np.sum(chosen == k))
         out["fractions"][name] = out["contacts"][name] / n_c
+    pairs = np.stack([a[order][new], b[order][new]], axis=1)
     out.update(n_contacts=n_c, coordination=2.0 * n_c / n_platelets,
-               free_fraction=1.0 - touched.size / n_platelets)
+               free_fraction=1.0 - touched.size / n_platelets, face_face_pairs=pairs[chosen == 0])
     return out
+
+
+def stack_sizes(face_face_pairs: np.ndarray, ids: np.ndarray, normals: np.ndarray,
+                angle_deg: float = STACK_ANGLE_DEG) -> np.ndarray:
+    """The size (platelets) of every stack (module docstring), one entry per stack.
+
+    >>> ids = np.array([1, 2, 3, 4]); n = np.tile([0.0, 0.0, 1.0], (4, 1))
+    >>> sorted(stack_sizes(np.array([[1, 2], [2, 3]]), ids, n).tolist())
+    [1, 3]
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    pairs = np.asarray(face_face_pairs, np.int64).reshape(-1, 2)
+    index = np.searchsorted(ids, pairs)
+    a, b = index[:, 0], index[:, 1]
+    aligned = np.abs(np.sum(normals[a] * normals[b], axis=1)) >= np.cos(np.radians(angle_deg))
+    a, b = a[aligned], b[aligned]
+    graph = coo_matrix((np.ones(a.size), (a, b)), shape=(ids.size, ids.size))
+    _, labels = connected_components(graph, directed=False)
+    return np.bincount(labels)
+
+
+def stack_statistics(sizes: np.ndarray) -> dict:
+    """Mean stack size over platelets, largest stack, fraction of platelets in stacks of 2+."""
+    sizes = np.asarray(sizes)
+    total = sizes.sum()
+    return {"stack_mean_size": float(np.sum(sizes ** 2) / total), "stack_max_size": int(sizes.max()),
+            "stacked_fraction": float(sizes[sizes > 1].sum() / total)}
 
 
 def frame_fabric(positions, dimensions, mol, types, periodic, contact_distance_um: float,
@@ -145,8 +183,9 @@ def frame_fabric(positions, dimensions, mol, types, periodic, contact_distance_u
     near = r < contact_distance_um
     contacts = classify_contacts(i[near], j[near], r[near], mol, types, n_platelets)
     interacting = np.unique(np.minimum(mol[i], mol[j]) * (mol.max() + 1) + np.maximum(mol[i], mol[j]))
-    _, _, normals = platelet_normals(positions, mol, box_matrix(dimensions), periodic)
-    return {**contacts, "interacting_pairs": int(interacting.size),
+    ids, _, normals = platelet_normals(positions, mol, box_matrix(dimensions), periodic)
+    stacks = stack_statistics(stack_sizes(contacts.pop("face_face_pairs"), ids, normals))
+    return {**contacts, **stacks, "interacting_pairs": int(interacting.size),
             "orientation": orientation_tensor(normals)}
 
 
@@ -155,7 +194,9 @@ def fabric_row(step: int, time_us: float, fab: dict) -> dict:
     q = np.asarray(fab["orientation"]["Q"])
     row = {"step": step, "time_us": time_us, "n_contacts": fab["n_contacts"],
            "coordination": fab["coordination"], "free_fraction": fab["free_fraction"],
-           "interacting_pairs": fab["interacting_pairs"], "S_z": fab["orientation"]["S_z"]}
+           "interacting_pairs": fab["interacting_pairs"], "S_z": fab["orientation"]["S_z"],
+           "stack_mean_size": fab["stack_mean_size"], "stack_max_size": fab["stack_max_size"],
+           "stacked_fraction": fab["stacked_fraction"]}
     for name in TYPE_PAIR_CLASSES:
         row[f"contacts_{name}"] = fab["contacts"][name]
         row[f"fraction_{name}"] = fab["fractions"][name]

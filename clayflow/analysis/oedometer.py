@@ -1,8 +1,8 @@
 """Oedometer stages: the per-stage table, e against log10 sigma_v, Cc, Cs, K0 (a results object).
 
 Reads what :class:`~clayflow.analysis.assembly.AssemblyAnalysis` reads, and ``raw/stages.dat``
-(one line per stage, written by LAMMPS after the stage's run: stage, target kPa, first and last
-step, equilibrium 1 or 0). A stage's state is the record row of its last step (the deck
+(one line per stage, written by LAMMPS after the stage's run: stage, target kPa, the stage's
+lid rate cap 1/us, first and last step, equilibrium 1 or 0). A stage's state is the record row of its last step (the deck
 records a row at every equilibrium check, and a stage ends on a check step):
 
 - void ratio e = sample volume / solid volume - 1 (the union of the platelets' spheres, the
@@ -11,11 +11,12 @@ records a row at every equilibrium check, and a stage ends on a check step):
 - sigma_h: the side walls' stress (``walls`` boxes) and the virial's (P_xx + P_yy) / 2;
   K0 = sigma_h / sigma_v from the walls (over the lid stress) and from the virial (over the
   virial's P_zz: one source for both components);
-- quasi-static measures over the stage's last ``checks`` rows: the inertial number
-  I = |lid rate| d sqrt(rho_s / sigma_v) (d the mean platelet diameter, rho_s the platelet
-  mass over the union solid volume) and kinetic energy / (target x solid volume);
+- quasi-static measures: the stage's inertial number I = peak |lid rate| d sqrt(rho_s /
+  target) (d the mean platelet diameter, rho_s the platelet mass over the union solid volume;
+  the peak over the stage's rows, so the loading, not the rest it ends in), and kinetic
+  energy / (target x solid volume) over its last ``checks`` rows;
 - fabric: the stage's end state (``raw/stage<k>.lammpstrj``, written by LAMMPS after the
-  stage's run): coordination, S_z, FF/EF/EE fractions.
+  stage's run): coordination, S_z, FF/EF/EE fractions, stacks (mean size, stacked fraction).
 
 Branches: a stage is ``loading`` above every earlier target (virgin compression),
 ``unloading`` below the stage before it, ``reloading`` otherwise. Cc = -de/dlog10 sigma_v, a
@@ -33,16 +34,18 @@ from clayflow.errors import AnalysisError
 
 #: loading stages at the highest stresses that the compression index is fitted through
 CC_STAGES = 3
-STAGE_COLUMNS = ["stage", "branch", "target_kPa", "first_step", "last_step", "steps",
-                 "equilibrium", "void_ratio", "solids_fraction", "lid_stress_kPa",
+STAGE_COLUMNS = ["stage", "branch", "target_kPa", "max_rate_per_us", "first_step", "last_step",
+                 "steps", "equilibrium", "void_ratio", "solids_fraction", "lid_stress_kPa",
                  "floor_stress_kPa", "lid_error", "virial_pzz_kPa", "side_walls_kPa",
-                 "side_virial_kPa", "K0_walls", "K0_virial", "OCR", "inertial_number",
-                 "kinetic_ratio", "fabric_step", "coordination", "S_z", "fraction_FF",
-                 "fraction_EF", "fraction_EE"]
+                 "side_virial_kPa", "K0_walls", "K0_virial", "OCR", "peak_rate_per_us",
+                 "inertial_number", "kinetic_ratio", "fabric_step", "coordination", "S_z",
+                 "fraction_FF", "fraction_EF", "fraction_EE", "stack_mean_size",
+                 "stacked_fraction"]
 
 
 def read_stages(path) -> list[dict]:
-    """``raw/stages.dat``: stage, target_kPa, first_step, last_step, equilibrium per line."""
+    """``raw/stages.dat``: stage, target_kPa, max_rate_per_us, first_step, last_step,
+    equilibrium per line."""
     try:
         lines = path.read_text().splitlines()
     except OSError as exc:
@@ -51,8 +54,9 @@ def read_stages(path) -> list[dict]:
     for line in lines:
         if line.startswith("#") or not line.strip():
             continue
-        k, target, first, last, ok = line.split()
-        out.append({"stage": int(k), "target_kPa": float(target), "first_step": int(float(first)),
+        k, target, cap, first, last, ok = line.split()
+        out.append({"stage": int(k), "target_kPa": float(target), "max_rate_per_us": float(cap),
+                    "first_step": int(float(first)),
                     "last_step": int(float(last)), "equilibrium": bool(int(float(ok)))})
     return out
 
@@ -119,8 +123,7 @@ class OedometerAnalysis(AssemblyAnalysis):
             side_virial = 0.5 * (last["pxx_kPa"] + last["pyy_kPa"])
             side_walls = (0.5 * (last["x_wall_stress_kPa"] + last["y_wall_stress_kPa"])
                           if "x_wall_stress_kPa" in last else None)
-            inertial = (np.abs(rec["lid_rate_per_us"][tail]) * d_mean
-                        * np.sqrt(rho / np.maximum(rec["lid_stress_kPa"][tail], 1e-12)))
+            peak_rate = float(np.max(np.abs(rec["lid_rate_per_us"][rows])))
             peak = max(peak, s["target_kPa"])
             row = {**s, "branch": branch, "steps": s["last_step"] - s["first_step"],
                    "void_ratio": last["void_ratio"], "solids_fraction": last["solids_fraction"],
@@ -131,7 +134,8 @@ class OedometerAnalysis(AssemblyAnalysis):
                    "K0_walls": _ratio(side_walls, sigma) if side_walls is not None else None,
                    "K0_virial": _ratio(side_virial, last["pzz_kPa"]),
                    "OCR": peak / s["target_kPa"],
-                   "inertial_number": float(np.mean(inertial)),
+                   "peak_rate_per_us": peak_rate,
+                   "inertial_number": peak_rate * d_mean * float(np.sqrt(rho / s["target_kPa"])),
                    "kinetic_ratio": float(np.mean(rec["kinetic_ratio"][tail]))}
             row.update(self._stage_fabric(s["stage"]))
             self.stages.append(row)
@@ -145,7 +149,8 @@ class OedometerAnalysis(AssemblyAnalysis):
                         plan["contact_distance_um"], plan["pair_cutoff_um"])[-1]
         return {"fabric_step": int(f["step"]), "coordination": f["coordination"], "S_z": f["S_z"],
                 "fraction_FF": f["fraction_FF"], "fraction_EF": f["fraction_EF"],
-                "fraction_EE": f["fraction_EE"]}
+                "fraction_EE": f["fraction_EE"], "stack_mean_size": f["stack_mean_size"],
+                "stacked_fraction": f["stacked_fraction"]}
 
     def _indices(self) -> dict:
         stages = self.stages
@@ -174,3 +179,32 @@ class OedometerAnalysis(AssemblyAnalysis):
 
     def summary(self) -> dict:
         return {**super().summary(), "stages": self.stages}
+
+
+#: the columns of a rate check's table (rate_check_rows)
+RATE_CHECK_COLUMNS = ["stage", "branch", "target_kPa", "void_ratio", "void_ratio_half_rate",
+                      "volumetric_strain_difference", "K0_walls", "K0_walls_half_rate",
+                      "K0_virial", "K0_virial_half_rate", "steps", "steps_half_rate",
+                      "inertial_number", "inertial_number_half_rate", "equilibrium",
+                      "equilibrium_half_rate", "passed"]
+
+
+def rate_check_rows(full: list[dict], half: list[dict], tolerance: float) -> list[dict]:
+    """The same stages at two rates, side by side: a stage passes when both reached
+    equilibrium and their void ratios differ by at most ``tolerance`` as a volumetric strain,
+    |e - e_half| / (1 + e) (stage rows as :class:`OedometerAnalysis` gives them)."""
+    if [s["target_kPa"] for s in full] != [s["target_kPa"] for s in half]:
+        raise AnalysisError("the two runs of a rate check ran other stages: "
+                            f"{[s['target_kPa'] for s in full]} and "
+                            f"{[s['target_kPa'] for s in half]}")
+    rows = []
+    for a, b in zip(full, half):
+        strain = abs(a["void_ratio"] - b["void_ratio"]) / (1.0 + a["void_ratio"])
+        row = {"stage": a["stage"], "branch": a["branch"], "target_kPa": a["target_kPa"],
+               "volumetric_strain_difference": strain,
+               "passed": bool(a["equilibrium"] and b["equilibrium"] and strain <= tolerance)}
+        for name in ("void_ratio", "K0_walls", "K0_virial", "steps", "inertial_number",
+                     "equilibrium"):
+            row[name], row[f"{name}_half_rate"] = a[name], b[name]
+        rows.append(row)
+    return rows

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from clayflow.cli import options
 from clayflow.present.report import headline_lines
+from clayflow.protocols.assembly.oedometer import RATE_CHECK_TOLERANCE
 from clayflow.protocols.registry import group
 from clayflow.protocols.runner import CHUNK_STEPS, run as run_protocol, write_deck_only
 from clayflow.errors import ParameterError
@@ -168,9 +169,19 @@ def _oedometer_args(p, cls) -> None:
     p.add_argument("--gain", type=float, default=options.default(cls, "gain_per_us"),
                    help="lid servo: rate = gain x (lid - target) / target, 1/us")
     p.add_argument("--max-rate", type=float, default=options.default(cls, "max_rate_per_us"),
-                   help="lid servo rate cap, 1/us")
+                   help="one lid rate cap for every stage, 1/us (default: each stage's cap "
+                        "planned from --inertial-max)")
+    p.add_argument("--inertial-max", type=float, default=options.default(cls, "inertial_max"),
+                   help="the inertial number rate x d sqrt(rho / target) each stage's loading "
+                        "may reach (dimensionless; it plans the stages' rate caps)")
     p.add_argument("--lid-gap", type=float, default=options.default(cls, "lid_gap_um"),
                    help="lid start above the top sphere surface, um")
+    p.add_argument("--rate-check", action="store_true",
+                   help="run the stages twice, at the planned rates and at half of them (two "
+                        "worker processes), and compare them stage by stage")
+    p.add_argument("--rate-tolerance", type=float, default=RATE_CHECK_TOLERANCE,
+                   help="--rate-check: the volumetric strain |e - e_half| / (1 + e) a stage may "
+                        "differ by")
     _wall_args(p, cls)
 
 
@@ -243,7 +254,7 @@ def _run_options(args, cls) -> dict:
              "temperature": "temperature_K", "stresses": "stresses_kPa",
              "stage_max_steps": "stage_max_steps", "check_every": "check_every",
              "checks": "checks", "tolerance": "stress_tolerance",
-             "kinetic_max": "kinetic_ratio_max"}
+             "kinetic_max": "kinetic_ratio_max", "inertial_max": "inertial_max"}
     fields = cls.__dataclass_fields__
     if "gain_per_us" in fields:  # the oedometer's servo gain is relative to its target
         names["gain"] = "gain_per_us"
@@ -259,7 +270,29 @@ def cmd_assembly_build(args) -> None:
 
 def cmd_assembly_run(args) -> None:
     cls = args.protocol_class
-    _run(args, cls(source=_source(args), **_laws(args), **_run_options(args, cls)))
+    protocol = cls(source=_source(args), **_laws(args), **_run_options(args, cls))
+    if getattr(args, "rate_check", False):  # an option of the oedometer only
+        _rate_check(args, protocol)
+        return
+    _run(args, protocol)
+
+
+def _rate_check(args, protocol) -> None:
+    from clayflow.campaigns.rate_check import rate_check
+
+    if args.deck_only or args.nprocs != 1:
+        raise ParameterError("--rate-check", "with --deck-only or --np",
+                             "neither: the rate check runs both decks itself, one rank each")
+    run_dir = options.run_dir(args)
+    summary = rate_check(protocol, run_dir, tolerance=args.rate_tolerance,
+                         overwrite=args.overwrite)
+    for r in summary["rows"]:
+        print(f"stage {r['stage']} ({r['target_kPa']:g} kPa, {r['branch']}): e "
+              f"{r['void_ratio']:.4f} / {r['void_ratio_half_rate']:.4f} at half the rate, "
+              f"strain difference {r['volumetric_strain_difference']:.1e}: "
+              + ("passed" if r["passed"] else "FAILED"))
+    print(f"rate check {'passed' if summary['passed'] else 'FAILED'} "
+          f"(tolerance {summary['tolerance']:g}); report: {run_dir / 'report.md'}")
 
 
 def _run(args, protocol) -> None:

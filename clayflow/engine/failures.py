@@ -4,16 +4,17 @@ from __future__ import annotations
 
 from clayflow.errors import SimulationError
 
+#: the cause of a pair inside its table's inner end: a protocol may know a better fix
+#: (:meth:`clayflow.protocols.base.ProtocolBase.interpenetration_fix`)
+INTERPENETRATION = ("two spheres came closer than the start of the pair table (the platelets "
+                    "interpenetrated or the table starts too far out)")
+_INTERPENETRATION_FIX = ("tabulate the law from a smaller r_min_um, stop the approach earlier, "
+                         "or lower the load")
+
 # (pattern in the LAMMPS message, cause, fix)
 _KNOWN_FAILURES = [
-    ("Pair distance < table inner cutoff",
-     "two spheres came closer than the start of the pair table (the platelets interpenetrated "
-     "or the table starts too far out)",
-     "tabulate the law from a smaller r_min_um, stop the approach earlier, or lower the load"),
-    ("Pair clayflow/table: distance",
-     "two spheres came closer than the start of the pair table (the platelets interpenetrated "
-     "or the table starts too far out)",
-     "tabulate the law from a smaller r_min_um, stop the approach earlier, or lower the load"),
+    ("Pair distance < table inner cutoff", INTERPENETRATION, _INTERPENETRATION_FIX),
+    ("Pair clayflow/table: distance", INTERPENETRATION, _INTERPENETRATION_FIX),
     ("does not have the layout this plugin was compiled for",
      "the clayflow/table plugin in the deck was built for another LAMMPS version",
      "rebuild it for this LAMMPS (deck/plugin/build.sh, then -var plugin "
@@ -61,3 +62,9 @@ def translate_error(message: str, run_dir=None) -> SimulationError:
             return SimulationError(cause, run_dir=run_dir, fix=fix, lammps_message=text)
     return SimulationError("LAMMPS stopped with an error", run_dir=run_dir,
                            fix="see log.lammps in the run folder", lammps_message=text)
+
+
+def with_fix(error: SimulationError, fix: str) -> SimulationError:
+    """``error`` with another fix (the same cause, run folder and LAMMPS message)."""
+    return SimulationError(error.cause, run_dir=error.run_dir, fix=fix,
+                           lammps_message=error.lammps_message)

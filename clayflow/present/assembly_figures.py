@@ -115,3 +115,34 @@ def oedometer_figure(stages: list[dict], indices: dict, path) -> Path:
     bx.set_ylabel("K0 = sigma_h / sigma_v")
     bx.legend(fontsize=7)
     return save_figure(fig, path)
+
+
+def rate_check_figure(full: list[dict], half: list[dict], path) -> Path:
+    """The rate check: void ratio against log10 lid stress per stage at the planned rate and
+    at half of it (open markers: not in equilibrium), and K0 per stage at both."""
+    fig = Figure(figsize=(10, 4.2))
+    ax, bx = fig.subplots(1, 2)
+    for stages, color, label in ((full, "C0", "planned rate"), (half, "C3", "half the rate")):
+        s = np.array([x["lid_stress_kPa"] for x in stages])
+        e = np.array([x["void_ratio"] for x in stages])
+        ax.plot(s, e, "-", color=color, lw=0.8, alpha=0.6)
+        for ok in (True, False):
+            pick = [k for k, x in enumerate(stages) if x["equilibrium"] == ok]
+            if pick:
+                ax.plot(s[pick], e[pick], "o", color=color, mfc=None if ok else "none", ms=5,
+                        label=label + ("" if ok else " (not in equilibrium)"))
+        k = [x["stage"] for x in stages]
+        for column, marker in (("K0_walls", "s"), ("K0_virial", "o")):
+            values = [np.nan if x[column] is None else x[column] for x in stages]
+            if not np.all(np.isnan(values)):
+                bx.plot(k, values, marker + "-", color=color, mfc="none" if column == "K0_virial"
+                        else None, label=f"{label}, {column.split('_')[1]}")
+    ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel(axis_label("lid_stress_kPa"))
+    ax.set_ylabel(axis_label("void_ratio"))
+    ax.legend(fontsize=7)
+    bx.set_xlabel("stage")
+    bx.set_ylabel("K0 = sigma_h / sigma_v")
+    bx.legend(fontsize=7)
+    return save_figure(fig, path)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from clayflow.analysis.approach import ApproachAnalysis
 from clayflow.analysis.assembly import AssemblyAnalysis
+from clayflow.analysis.fabric import STACK_ANGLE_DEG
 from clayflow.analysis.shear import ShearAnalysis
 from clayflow.store import write_lines
 
@@ -181,16 +182,18 @@ def oedometer_report_lines(analysis, indices: dict, figures=()) -> list[str]:
              f"steps), or at most {inputs['stage_max_steps']} steps per stage; "
              f"{indices['stages_in_equilibrium']} of {indices['stages']} stages reached it, in "
              f"{sum(x['steps'] for x in analysis.stages)} steps of "
-             f"{inputs['plan']['timestep_us']:.4g} us in all.", "",
+             f"{inputs['plan']['timestep_us']:.4g} us in all. Lid rate caps: "
+             f"{inputs['plan']['reasons'].get('lid_rate_caps', 'n/a')}; I = peak |lid rate| "
+             "x d sqrt(rho_s / target) over the stage.", "",
              "| stage | branch | target kPa | lid kPa | floor kPa | e | K0 walls | K0 virial "
-             "| OCR | steps | equilibrium | I | KE ratio | Z | S_z |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| OCR | steps | equilibrium | rate cap /us | I | KE ratio | Z | S_z |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for x in analysis.stages:
         lines.append(f"| {x['stage']} | {x['branch']} | {x['target_kPa']:g} | "
                      f"{_fmt(x['lid_stress_kPa'])} | {_fmt(x['floor_stress_kPa'])} | "
                      f"{x['void_ratio']:.4f} | {_fmt(x['K0_walls'])} | {_fmt(x['K0_virial'])} | "
                      f"{x['OCR']:.3g} | {x['steps']} | {'yes' if x['equilibrium'] else 'NO'} | "
-                     f"{_fmt(x['inertial_number'])} | {_fmt(x['kinetic_ratio'])} | "
+                     f"{_fmt(x['max_rate_per_us'])} | {_fmt(x['inertial_number'])} | {_fmt(x['kinetic_ratio'])} | "
                      f"{_fmt(x['coordination'])} | {_fmt(x['S_z'])} |")
     cc, cs = indices["Cc"], indices["Cs"]
     lines += ["", "Cc (loading stages " + (", ".join(map(str, cc["stages"])) if cc else "-")
@@ -261,7 +264,10 @@ def _(analysis: AssemblyAnalysis, run_dir) -> list[str]:
              + (f", lid stress {last['lid_stress_kPa']:.4g} kPa" if "lid_stress_kPa" in last else ""),
              f"contacts {c['n_contacts']} (FF {f['FF']:.3f}, EF {f['EF']:.3f}, EE {f['EE']:.3f}), "
              f"coordination {c['coordination']:.3f}; orientation S_z {q['S_z']:.3f}, eigenvalues "
-             + ", ".join(f"{v:.3f}" for v in q["eigenvalues"])]
+             + ", ".join(f"{v:.3f}" for v in q["eigenvalues"]),
+             f"stacks (FF contacts, normals within {STACK_ANGLE_DEG:g} deg): mean size "
+             f"{c['stack_mean_size']:.2f} platelets, largest {c['stack_max_size']}, "
+             f"{c['stacked_fraction']:.1%} of platelets stacked"]
     costs = s.get("costs") or {}
     if costs:
         lines.append(f"cost {costs['ms_per_step']:.3g} ms/step on {costs['procs']} rank(s): "
@@ -405,4 +411,30 @@ def side_by_side_lines(cases: dict, calibrations: dict, backends, equal_rows, sp
         lines.append(f"| Coulomb mu_s = {row['mu_s']:g} (both) | "
                      + " | ".join(f"{row[f'{b}_mu_p']:.4f} | {row[f'{b}_intercept_nN']:.4g}"
                                   for b in backends) + " |")
+    return lines
+
+
+def rate_check_report_lines(summary: dict, figure, out_dir) -> list[str]:
+    """report.md of an oedometer rate check: per stage the void ratio at the planned rate and
+    at half of it, their difference as a volumetric strain, K0 at both, and the verdict."""
+    verdict = ("every stage passed" if summary["passed"] else
+               "stages " + ", ".join(map(str, summary["failing_stages"])) + " FAILED")
+    lines = ["# clayflow oedometer rate check", "",
+             f"The same stages from the same start, at the planned rates (`rate-1/`) and at "
+             f"{summary['half_rate']:g} x every lid rate cap and the servo gain (`rate-0.5/`). "
+             f"A stage passes when both runs reached equilibrium and their void ratios differ "
+             f"by at most {summary['tolerance']:g} as a volumetric strain |e - e_half| / (1 + e): "
+             f"{verdict}.", "",
+             "| stage | branch | target kPa | e | e half rate | strain difference | K0 walls "
+             "| half rate | K0 virial | half rate | steps | half rate | I | half rate | passed |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in summary["rows"]:
+        lines.append(
+            f"| {r['stage']} | {r['branch']} | {r['target_kPa']:g} | {r['void_ratio']:.4f} | "
+            f"{r['void_ratio_half_rate']:.4f} | {r['volumetric_strain_difference']:.2e} | "
+            f"{_fmt(r['K0_walls'])} | {_fmt(r['K0_walls_half_rate'])} | {_fmt(r['K0_virial'])} | "
+            f"{_fmt(r['K0_virial_half_rate'])} | {r['steps']} | {r['steps_half_rate']} | "
+            f"{_fmt(r['inertial_number'])} | {_fmt(r['inertial_number_half_rate'])} | "
+            f"{'yes' if r['passed'] else 'NO'} |")
+    lines += ["", f"![rate check]({Path(figure).relative_to(out_dir)})", ""]
     return lines

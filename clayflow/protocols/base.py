@@ -65,6 +65,8 @@ class Protocol(TypingProtocol):
 
     def blowup(self) -> tuple[str, str]: ...
 
+    def interpenetration_fix(self) -> str | None: ...
+
 
 class ProtocolBase:
     """Defaults of the contract: one deck per case ``deck/<tag>.lmp`` writing to
@@ -112,6 +114,11 @@ class ProtocolBase:
     def blowup(self) -> tuple[str, str]:
         """(what became NaN, the fix) for the runner's NaN watch."""
         return "a watched quantity", "reduce timestep_us (or let clayflow choose it)"
+
+    def interpenetration_fix(self) -> str | None:
+        """The fix for spheres pushed inside their table, when this protocol knows a better
+        one than the engine's generic one (None: keep the generic one)."""
+        return None
 
 
 def _plain(value):

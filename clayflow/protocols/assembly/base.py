@@ -392,6 +392,13 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         return ("the sample stress or solids fraction",
                 "lower timestep_us (or let clayflow choose it), the strain rate or the body force")
 
+    def interpenetration_fix(self) -> str | None:
+        return ("the loading pushed platelets through each other, faster than their contacts "
+                "could push back: load more slowly (a lower strain rate, body force or "
+                "max rate), or in stress-controlled stages held to equilibrium (assembly run "
+                "oedometer, whose lid rate is capped by an inertial number); tabulating the "
+                "law from a smaller r_min_um only hides it")
+
 
 def contact_distance(law: SphereLaw, r_min_um: float) -> float:
     """Where a law's repulsive core ends (um): its contact spring's distance, or the first r

@@ -6,10 +6,22 @@ remapped). The lid is servoed on the **lid stress** (the lid wall's force over t
 area), not on the virial P_zz, which misses most of the walls' forces: it moves at the
 engineering rate of its stage-start height
 
-    rate = gain x (lid stress - target) / target,   capped at +- max_rate_per_us,
+    rate = gain x (lid stress - target) / target,   capped at +- the stage's cap,
 
 its position the integral of that rate (``fix ave/time ... ave running``; fix deform's variable
-style on the box's top face let the box stall in LAMMPS 22Jul2025), so a stage relaxes at the same relative pace whatever its target. The targets
+style on the box's top face let the box stall in LAMMPS 22Jul2025), so a stage relaxes at the
+same relative pace whatever its target.
+
+**Quasi-static by construction**: each stage's cap is planned from a bound on the inertial
+number I = rate x d sqrt(rho_s / sigma) (d the mean platelet diameter, rho_s the platelets'
+mass over their solid volume, sigma the stage's target):
+
+    max_rate_k = inertial_max x sqrt(sigma_k / rho_s) / d,
+
+so a stage at 16 kPa may move 5.7x faster than one at 0.5 kPa, and no stage's loading exceeds
+the bound (``max_rate_per_us`` given instead: one cap for every stage, the user's choice, each
+stage's I at that cap reported). ``rate_scale`` multiplies every cap and the gain: the rate
+check (:mod:`clayflow.campaigns.rate_check`) runs the same stages at 0.5. The targets
 ``stresses_kPa`` are loading, unloading and reloading stages in any order. Each stage is one
 ``run`` of at most ``stage_max_steps`` steps, ended early by ``fix halt`` once the
 **equilibrium criterion** has held at ``checks`` consecutive checks, one every
@@ -54,6 +66,14 @@ OEDOMETER_STRESSES_KPA = (1.0, 2.0, 4.0, 8.0, 16.0, 8.0, 4.0, 2.0, 4.0, 8.0, 16.
 WALL_LOAD_FRACTION = 0.04
 #: room above the lid's start for it to rise on unloading, a fraction of its start height
 LID_RISE = 0.5
+#: the inertial number a stage's loading may reach (rate x d sqrt(rho_s / sigma_target)): the
+#: quasi-static regime of dense granular flow is I below about 1e-3 with the grain size for d
+#: (GDR MiDi 2004); with the platelet diameter for d, 5x the thickness, I = 1e-3 is stricter
+#: still
+INERTIAL_NUMBER_MAX = 1e-3
+#: the rate check (clayflow.campaigns.rate_check): a stage passes when its void ratios at the
+#: planned rates and at half of them differ by at most this volumetric strain, |de| / (1 + e)
+RATE_CHECK_TOLERANCE = 0.005
 #: snapshots over the longest run the stages can take (when dump_every is not given)
 SNAPSHOTS_PER_RUN = 20
 #: what a stage after the first removes of the one before (the last stage's servo is removed
@@ -96,7 +116,9 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
     stress_tolerance: float = 0.02
     kinetic_ratio_max: float = 1e-4
     gain_per_us: float = 2.0
-    max_rate_per_us: float = 0.05
+    max_rate_per_us: float | None = None  # None: planned per stage from inertial_max
+    inertial_max: float = INERTIAL_NUMBER_MAX
+    rate_scale: float = 1.0  # multiplies every rate cap and the gain (the rate check: 0.5)
     lid_gap_um: float = 0.005
     wall_epsilon_fJ_per_um2: float = WALL_EPSILON_FJ_PER_UM2
     n_steps: int = 0  # set from the stages: len(stresses_kPa) x stage_max_steps, the most they take
@@ -173,9 +195,43 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                                  "0 or None: oedometer stages write no checkpoints")
         if not 0.0 < self.stress_tolerance < 1.0:
             raise ParameterError("stress_tolerance", self.stress_tolerance, "a fraction in (0, 1)")
-        for name in ("kinetic_ratio_max", "gain_per_us", "max_rate_per_us", "lid_gap_um",
-                     "wall_epsilon_fJ_per_um2"):
+        for name in ("kinetic_ratio_max", "gain_per_us", "inertial_max", "rate_scale",
+                     "lid_gap_um", "wall_epsilon_fJ_per_um2"):
             require_positive(name, getattr(self, name))
+        if self.max_rate_per_us is not None:
+            require_positive("max_rate_per_us", self.max_rate_per_us)
+
+    def platelet_density_pg_per_um3(self) -> float:
+        """rho_s: the platelets' mass over their solid volume (the union of their spheres)."""
+        return self.start.summary["total_mass_pg"] / self.start.summary["solid_volume_um3"]
+
+    def stage_inertial_number(self, rate_per_us: float, stress_kPa: float) -> float:
+        """I = rate x d sqrt(rho_s / sigma) of a lid rate at a stress (kPa = nN/um^2, so
+        sqrt(sigma / rho_s) is in um/us)."""
+        d_mean = self.start.summary["diameter_um_min_mean_max"][1]
+        return rate_per_us * d_mean * math.sqrt(self.platelet_density_pg_per_um3() / stress_kPa)
+
+    def stage_rate_caps(self) -> list[float]:
+        """Each stage's lid rate cap (1/us): ``max_rate_per_us`` for every stage when given,
+        else the rate at which the stage's inertial number is ``inertial_max``; times
+        ``rate_scale``."""
+        if self.max_rate_per_us is not None:
+            return [self.max_rate_per_us * self.rate_scale for _ in self.stresses_kPa]
+        return [self.rate_scale * self.inertial_max / self.stage_inertial_number(1.0, s)
+                for s in self.stresses_kPa]
+
+    def rate_cap_reason(self) -> str:
+        caps = self.stage_rate_caps()
+        if self.max_rate_per_us is not None:
+            worst = max(self.stage_inertial_number(c, s) for c, s in zip(caps, self.stresses_kPa))
+            why = (f"{self.max_rate_per_us:g} /us for every stage (given), so the stages' "
+                   f"loading reaches I up to {worst:.3g}")
+        else:
+            why = (f"planned per stage for an inertial number of at most {self.inertial_max:g} "
+                   f"(rate x d sqrt(rho_s / target)): {min(caps):.3g} to {max(caps):.3g} /us")
+        if self.rate_scale != 1.0:
+            why += f", then scaled by {self.rate_scale:g} with the gain (the rate check)"
+        return why
 
     @functools.cached_property
     def plan(self) -> AssemblyPlan:
@@ -186,6 +242,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         dump = (self.dump_every if self.dump_every is not None
                 else max(2, 2 * round(self.max_steps / SNAPSHOTS_PER_RUN / 2)))
         reasons = {**plan.reasons, "checkpoints": "none (oedometer stages: one run per stage)",
+                   "lid_rate_caps": self.rate_cap_reason(),
                    "record": f"a row at every equilibrium check ({self.check_every} steps)"}
         return replace(plan, record_every=self.check_every, dump_every=dump, checkpoint_every=0,
                        checkpoint_first=1, thermo_every=self.thermo_every or 10 * self.check_every,
@@ -197,8 +254,10 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
 
     def stage_blocks(self) -> str:
         """The stages' deck lines, one rendered block per stage."""
+        caps = self.stage_rate_caps()
         return "\n".join(render("assembly/blocks/oedometer_stage.lmp", {
-            "stage": k, "target_kPa": float(s), "stage_max_steps": self.stage_max_steps,
+            "stage": k, "target_kPa": float(s), "max_rate_per_us": float(caps[k]),
+            "stage_max_steps": self.stage_max_steps,
             "check_every": self.check_every, "checks": self.checks,
             "min_steps": self.checks * self.check_every,
             "unfix_previous": "" if k == 0 else UNFIX_PREVIOUS,
@@ -210,7 +269,8 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                 "box_bottom_um": self.start.summary["floor_z_um"] - self.lid_height_um,
                 "box_top_um": self.lid_start_um + LID_RISE * self.lid_height_um,
                 "lid_position": f"{self.lid_start_um:.12g}",
-                "gain": float(self.gain_per_us), "max_rate_per_us": float(self.max_rate_per_us),
+                "gain": float(self.gain_per_us * self.rate_scale),
+                "first_max_rate_per_us": float(self.stage_rate_caps()[0]),
                 "stress_tolerance": float(self.stress_tolerance),
                 "kinetic_ratio_max": float(self.kinetic_ratio_max),
                 "first_target_kPa": float(self.stresses_kPa[0]),
