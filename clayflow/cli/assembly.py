@@ -76,7 +76,8 @@ def _add_build_args(p) -> None:
                    help="platelet thickness = sphere diameter, um")
     p.add_argument("--spacing", type=float, default=platelet.spacing_um, help="sphere spacing l, um")
     p.add_argument("--arrangement", choices=ARRANGEMENTS, default=platelet.arrangement,
-                   help="spheres of each platelet: the jittered lattice or Poisson disks")
+                   help="spheres of each platelet: the jittered lattice or a rim-row arrangement "
+                        "(docs/geometry.md)")
     p.add_argument("--jitter", type=float, default=platelet.jitter,
                    help="jitter as a fraction of the spacing (assembly default 0.8: no residual "
                         "lattice order)")

@@ -71,10 +71,15 @@ def add_geometry_args(p):
     p.add_argument("--jitter", type=float, default=default(PlateletSpec, "jitter"),
                    help="jitter as a fraction of the spacing, in [0, 1] (paper 0.4)")
     p.add_argument("--lattice", action="store_true", help="regular lattice (same as --jitter 0)")
-    p.add_argument("--arrangement", choices=("jitter", "poisson-disk"),
+    from clayflow.geometry.platelet import ARRANGEMENTS
+
+    p.add_argument("--arrangement", choices=ARRANGEMENTS,
                    default=default(PlateletSpec, "arrangement"),
-                   help="jitter: the lattice with uniform jitter (paper); poisson-disk: face "
-                        "spheres placed at random (no lattice order, same density), straight rims")
+                   help="jitter: the lattice with uniform jitter (paper); the others keep the rim "
+                        "row (jittered along the rim only) and the lattice's face count: "
+                        "poisson-disk (random, >= 0.6 l apart), blue-noise (uniform density, "
+                        ">= 0.8 l apart), lloyd (uniform density, Lloyd-relaxed), spiral "
+                        "(golden-angle spiral); docs/geometry.md")
 
 
 def add_law_args(p, pairs: bool = True):

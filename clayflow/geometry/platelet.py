@@ -17,8 +17,10 @@ generator: the same spec gives the same platelet. ``poisson-disk`` keeps the rim
 lattice, jittered along the rim only (a straight edge: jitter across it would smear every edge
 interaction over j l), and places the face spheres, as many as the lattice has, by random
 sequential addition with no two closer than 0.6 l: the same density with no residual lattice
-order (``clayflow.geometry.order``). All lengths are in um, masses in pg, densities
-in pg/um^3.
+order (``clayflow.geometry.order``). ``blue-noise``, ``lloyd`` and ``spiral`` keep the same rim
+row and face count: the Poisson disks made uniform in density by an equal-area transport, then
+pushed at least 0.8 l apart or Lloyd-relaxed; or a golden-angle spiral (``docs/geometry.md``
+has what each measures). All lengths are in um, masses in pg, densities in pg/um^3.
 """
 
 from __future__ import annotations
@@ -30,9 +32,12 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 
 from clayflow.errors import ParameterError, require_positive
-from clayflow.geometry.arrangements import POISSON_MIN_DISTANCE_FRACTION, jitter_offsets, lattice_sites, poisson_disk
+from clayflow.geometry.arrangements import (BLUE_NOISE_MIN_DISTANCE_FRACTION, POISSON_MIN_DISTANCE_FRACTION,
+                                           equal_area_transport,
+                                           golden_spiral, jitter_offsets, lattice_sites,
+                                           lloyd_relaxed, poisson_disk, relaxed_apart)
 
-ARRANGEMENTS = ("jitter", "poisson-disk")
+ARRANGEMENTS = ("jitter", "poisson-disk", "blue-noise", "lloyd", "spiral")
 
 KAOLINITE_DENSITY_PG_PER_UM3 = 2.6
 PAPER_SPHERE_COUNTS = {2.0: 5219, 1.0: 1409}
@@ -201,21 +206,42 @@ def _layout(spec: PlateletSpec):
     rim_band = spec.spacing_um * math.sqrt(3.0) / 4.0
     is_edge = depth < rim_band
     offsets = jitter_offsets(sites.shape[0], spec.jitter * spec.spacing_um, spec.seed)
-    if spec.arrangement == "poisson-disk":
-        offsets = _along_rim(sites, offsets)
-    uv = sites + offsets
-    if spec.arrangement == "poisson-disk":
-        sites = sites.copy()
-        half = circumradius
-        face = poisson_disk(
-            int((~is_edge).sum()),
-            lambda p: hexagon_distance_inside(p, circumradius, 0.0) >= rim_band,
-            (-half, half, -half, half), POISSON_MIN_DISTANCE_FRACTION * spec.spacing_um,
-            spec.seed, fixed=uv[is_edge])
-        uv = uv.copy()
-        uv[~is_edge] = face
-        sites[~is_edge] = face  # no lattice sites on the face: the spheres are where they are
+    if spec.arrangement == "jitter":
+        return _frozen(sites + offsets), _frozen(sites), _frozen(is_edge)
+    uv = sites + _along_rim(sites, offsets)
+    face = _face_spheres(spec, int((~is_edge).sum()), uv[is_edge], circumradius, rim_band)
+    uv[~is_edge] = face
+    sites = sites.copy()
+    sites[~is_edge] = face  # no lattice sites on the face: the spheres are where they are
     return _frozen(uv), _frozen(sites), _frozen(is_edge)
+
+
+def _face_spheres(spec: PlateletSpec, n: int, rim: np.ndarray, circumradius: float,
+                  rim_band: float) -> np.ndarray:
+    """The n face spheres (um) of a rim-row arrangement around the fixed ``rim`` spheres.
+
+    Face spheres lie at least ``rim_band`` (um) inside the outline hexagon, as the lattice's
+    do; the domain of the equal-area transport and of Lloyd's cells reaches ``rim_band``
+    beyond the rim row, so the rim spheres' cells hold the strip of width l sqrt(3)/2 their
+    lattice row holds and the face keeps the lattice's area.
+    """
+    def depth(p):
+        return hexagon_distance_inside(p, circumradius, 0.0)
+
+    if spec.arrangement == "spiral":
+        return golden_spiral(n, lambda p: depth(p) - rim_band, spec.face_density_per_um2,
+                             circumradius, spec.seed)
+    start = poisson_disk(n, lambda p: depth(p) >= rim_band,
+                         (-circumradius, circumradius, -circumradius, circumradius),
+                         POISSON_MIN_DISTANCE_FRACTION * spec.spacing_um, spec.seed, fixed=rim)
+    if spec.arrangement == "poisson-disk":
+        return start
+    reach = circumradius + spec.spacing_um
+    uniform = equal_area_transport(start, depth, -rim_band, spec.spacing_um, reach, rim)
+    if spec.arrangement == "blue-noise":
+        return relaxed_apart(uniform, depth, rim_band,
+                             BLUE_NOISE_MIN_DISTANCE_FRACTION * spec.spacing_um, rim)
+    return lloyd_relaxed(uniform, depth, -rim_band, spec.spacing_um, reach, rim)
 
 
 def _along_rim(sites: np.ndarray, offsets: np.ndarray) -> np.ndarray:
