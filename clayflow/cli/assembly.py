@@ -83,7 +83,17 @@ def _add_build_args(p) -> None:
     p.add_argument("--seed", type=int, default=options.default(spec, "seed"),
                    help="seed of the sizes, orientations, positions and every platelet's jitter")
     options.add_law_args(p)
+    _add_table_args(p)
     options.add_tangential_args(p)
+
+
+def _add_table_args(p) -> None:
+    from clayflow.protocols.assembly.base import AssemblyProtocol
+
+    p.add_argument("--table-points", type=int,
+                   default=options.default(AssemblyProtocol, "table_points"),
+                   help="points of each pair table (laws calibrated on coarse platelets may "
+                        "need the approach's 4000)")
 
 
 def _add_run_args(p, cls) -> None:
@@ -103,6 +113,7 @@ def _add_run_args(p, cls) -> None:
                    help=f"in-process chunk length, steps (progress and Ctrl-C act between chunks; "
                         f"default {CHUNK_STEPS})")
     options.add_law_args(p)
+    _add_table_args(p)
     options.add_tangential_args(p)
 
 
@@ -203,7 +214,7 @@ def _add_common_args(p, default_name: str) -> None:
 
 def _laws(args) -> dict:
     return {"law": options.law(args), **options.pair_laws(args), "tangential": options.tangential(args),
-            "tangential_backend": args.tangential_backend}
+            "tangential_backend": args.tangential_backend, "table_points": args.table_points}
 
 
 def _spec(args):
