@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 
+import math
+
 from clayflow.cli import options
 
 #: the default arrangement of ``calibrate normal`` (the approach's is jitter 0.4, the paper's):
@@ -66,6 +68,65 @@ def cmd_calibrate_normal(args):
           + "; a tangential law on it needs the plugin backend)")
 
 
+def cmd_calibrate_coarse(args):
+    from clayflow.campaigns.calibrate.coarse import calibrate_coarse, friction_scene
+    from clayflow.errors import CalibrationError
+
+    fine = options.approach(args)
+    out = options.run_dir(args)
+    cost = _cost_assembly(args, fine)
+    shear = (friction_scene(fine, args.factor, args.mu_s, args.kt, args.shear_margin)
+             if args.friction or args.recalibrate_mu_s else None)
+    try:
+        calibrate_coarse(fine, args.factor, out, interactions=args.interactions,
+                         tolerances=dict(args.tolerance), max_iterations=args.max_iterations,
+                         cost_assembly=cost, shear=shear, recalibrate_mu_s=args.recalibrate_mu_s,
+                         progress=print, overwrite=args.overwrite)
+    except CalibrationError:
+        _print_coarse(out)  # the laws and their errors, also when a tolerance was missed
+        raise
+    _print_coarse(out)
+
+
+def _cost_assembly(args, fine):
+    """The assembly whose cost per platelet-step is measured: fine platelets with diameters
+    uniform between the small and the big one's (None with --cost-platelets 0)."""
+    from dataclasses import replace
+
+    from clayflow.scenes.assembly import AssemblySpec
+
+    if args.cost_platelets == 0:
+        return None
+    return AssemblySpec(n_platelets=args.cost_platelets, platelet=replace(fine.small, seed=1),
+                        diameters_um=(fine.small.diameter_um, fine.big.diameter_um),
+                        solids_fraction=args.cost_solids_fraction)
+
+
+def _print_coarse(out):
+    import json
+
+    saved = out / "calibration.json"
+    if not saved.is_file():
+        return
+    result = json.loads(saved.read_text())
+    for name, e in result["interactions"].items():
+        if "held_out" in e:
+            print(f"{name}: held-out error {e['held_out']:.3g} of max |F| (fitted "
+                  f"{e['fitted']:.3g}; the fine platelets' own held-out cases {e['fine_floor']:.3g}; "
+                  f"tolerance {e['tolerance']:g}): {result['laws'][name]}")
+    if result.get("cost"):
+        r = result["cost"]["ratio"]
+        print(f"fine / coarse per platelet-step: spheres {r['spheres_per_platelet']:.2f}x, pairs "
+              f"within the cutoff {r.get('pairs_per_platelet', math.nan):.2f}x, LAMMPS time "
+              f"{r['us_per_platelet_step']:.2f}x")
+    friction = result.get("friction") or {}
+    for name, f in friction.items():
+        print(f"friction ({name}): " + (f"mu_s {f['mu_s']:.4g}, mu_p {f['mu_p']:.4f}, strength at "
+                                        f"zero load {f['strength_nN']:.4g} nN" if "mu_p" in f
+                                        else f.get("message", "")))
+    print(f"report: {out / 'report.md'}")
+
+
 def _target(args, base):
     """The target platelet law of ``calibrate normal``: a shape, DLVO or a CSV file."""
     from clayflow.laws.targets import target_from_option
@@ -126,3 +187,43 @@ def add_commands(sub) -> None:
                    help="refinements after the continuum first guess (default 6)")
     options.add_run_folder_args(q, "calibrate-normal")
     q.set_defaults(func=cmd_calibrate_normal)
+
+    from clayflow.campaigns.calibrate.coarse import DEFAULT_TOLERANCES, INTERACTIONS
+    from clayflow.laws import DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM
+    from clayflow.laws.tangential import PAPER_MU_S
+
+    q = cal_sub.add_parser("coarse", help="coarse platelets (factor x the spacing) whose sphere "
+                                          "laws reproduce the fine platelets' own platelet laws")
+    options.add_approach_args(q)  # the fine scene: platelets, laws, face-face rotations
+    q.set_defaults(arrangement=NORMAL_CALIBRATION_ARRANGEMENT)
+    q.add_argument("--factor", type=float, required=True,
+                   help="coarsening factor: coarse spacing / fine spacing, > 1 and below "
+                        "thickness / spacing (the sphere diameter stays the thickness; required)")
+    q.add_argument("--interactions", type=lambda text: tuple(text.split(",")),
+                   default=INTERACTIONS, metavar="LIST",
+                   help="face-face first, then edge-face and/or edge-edge")
+    q.add_argument("--tolerance", type=options.param, action="append", default=[],
+                   metavar="INTERACTION=FRACTION",
+                   help="accepted held-out error of the coarse laws together, of max |F| "
+                        "(repeatable; default " + ", ".join(f"{k}={v:g}" for k, v in
+                                                            DEFAULT_TOLERANCES.items()) + ")")
+    q.add_argument("--max-iterations", type=int, default=6,
+                   help="refinements of each coarse law after its continuum first guess")
+    q.add_argument("--cost-platelets", type=int, default=30,
+                   help="platelets of the assembly whose cost per platelet-step is compared "
+                        "(0: not measured)")
+    q.add_argument("--cost-solids-fraction", type=float, default=0.05,
+                   help="solids fraction the cost assembly is built at, before its compression")
+    q.add_argument("--friction", action="store_true",
+                   help="also shear fine and coarse platelets with the same Coulomb mu_s: mu_p "
+                        "and strength at zero load, fine against coarse")
+    q.add_argument("--recalibrate-mu-s", action="store_true",
+                   help="also calibrate the coarse mu_s to the fine mu_p (implies --friction)")
+    q.add_argument("--mu-s", type=float, default=PAPER_MU_S,
+                   help="sphere friction coefficient mu_s of the fine platelets")
+    q.add_argument("--kt", type=float, default=DEFAULT_TANGENTIAL_STIFFNESS_NN_PER_UM,
+                   help="tangential stiffness, nN/um")
+    q.add_argument("--shear-margin", type=float, default=0.5,
+                   help="the shear's fixed platelet is this much wider than the driven one, um")
+    options.add_run_folder_args(q, "calibrate-coarse")
+    q.set_defaults(func=cmd_calibrate_coarse)

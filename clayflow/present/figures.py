@@ -242,3 +242,28 @@ def repeatability_figure(rows: list[dict], path) -> Path:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     return save_figure(fig, path)
+
+
+def coarse_curves_figure(panels: dict, path) -> Path:
+    """Fine against coarse platelets, one panel per interaction: the target (the fine
+    platelets' mean over the fitted cases) and the means over the held-out cases of the fine
+    and of the coarse platelets. ``panels``: {interaction: {label: (h um, force nN)}}; the
+    force axis is clipped to the attraction and barrier (the contact rises far above)."""
+    path = Path(path)
+    fig = Figure(figsize=(4.6 * len(panels), 3.9))
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    styles = {0: dict(color="k", lw=2.2, alpha=0.35), 1: dict(color="C0", lw=1.2),
+              2: dict(color="C3", lw=1.2, ls="--")}
+    for ax, (title, curves) in zip(axes, panels.items()):
+        low = 0.0
+        for k, (label, (h, f)) in enumerate(curves.items()):
+            ax.plot(h, f, label=label, **styles.get(k, {}))
+            low = min(low, float(np.min(f)))
+        ax.set_ylim(1.4 * low if low < 0 else -1.0, -1.5 * low if low < 0 else 1.0)
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        ax.set_title(title)
+        ax.set_xlabel(axis_label("separation_um"))
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel(axis_label("normal_force_nN") + ", + repulsive")
+    return save_figure(fig, path)

@@ -406,3 +406,58 @@ def side_by_side_lines(cases: dict, calibrations: dict, backends, equal_rows, sp
                      + " | ".join(f"{row[f'{b}_mu_p']:.4f} | {row[f'{b}_intercept_nN']:.4g}"
                                   for b in backends) + " |")
     return lines
+
+
+def coarse_report_lines(out_dir: Path, result: dict, figures=()) -> list[str]:
+    """The report of ``calibrate coarse``: spheres, errors per interaction, laws, costs."""
+    s = result["spheres"]
+    lines = [f"# Coarse platelets, factor {result['factor']:g}", "",
+             f"Spacing {s['fine']['spacing_um']:g} -> {s['coarse']['spacing_um']:.4g} um; spheres "
+             f"(small / big platelet, rim of the small one): fine {s['fine']['small']} / "
+             f"{s['fine']['big']} ({s['fine']['small_edge']}), coarse {s['coarse']['small']} / "
+             f"{s['coarse']['big']} ({s['coarse']['small_edge']}).", "",
+             "Errors: max |mean - target| / max |target| outside the contact branch; target = the "
+             "fine platelets' mean over the fitted cases; fine floor = the fine platelets' own "
+             "mean over the held-out cases against it; held out = the coarse laws together on "
+             "the held-out cases (the one judged); spread = the largest difference between cases.",
+             "Pairs at contact: sphere pairs in the neighbour list (cutoff + skin) between the "
+             "two platelets at the closest separation of the scans (h = 0), mean over the "
+             "held-out cases.",
+             "", "| interaction | fine floor | coarse fitted | coarse held out (own calibration) "
+             "| coarse held out, laws together | tolerance | spread fine / coarse | within "
+             "| pairs at contact fine / coarse |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for name, e in result["interactions"].items():
+        lines.append(f"| {name} | {e['fine_floor']:.3g} | {e['fitted']:.3g} | "
+                     f"{e['held_out_calibration']:.3g} | {e['held_out']:.3g} | {e['tolerance']:g} | "
+                     f"{e['spread_fine']:.3g} / {e['spread_coarse']:.3g} | "
+                     f"{'yes' if e['within'] else 'no'} | {e['contact_pairs_fine']:.0f} / "
+                     f"{e['contact_pairs_coarse']:.0f} |")
+    lines += ["", "Coarse laws (r_um, force_nN; `--law`, `--edge-face-law`, `--edge-edge-law`): "
+              + ", ".join(f"`{Path(p).name}`" for p in result["laws"].values()), ""]
+    cost = result.get("cost") or {}
+    if cost:
+        lines += ["Cost per platelet-step: the same assembly of fine and of coarse platelets, "
+                  "compressed isotropically for the same simulated time (LAMMPS loop time, one "
+                  "rank; pairs: sphere pairs within the cutoff between platelets at the end).", "",
+                  "| platelets | spheres / platelet | pairs / platelet | timestep (us) | "
+                  "us per platelet-step | us per platelet per simulated us | CPU use (%) |",
+                  "|---|---|---|---|---|---|---|"]
+        for name in ("fine", "coarse"):
+            c = cost[name]
+            lines.append(f"| {name} | {c['spheres_per_platelet']:.1f} | {c['pairs_per_platelet']:.1f} | "
+                         f"{c['timestep_us']:.3g} | {c['us_per_platelet_step']:.3g} | "
+                         f"{c['us_per_platelet_per_us']:.4g} | {_fmt(c.get('cpu_percent'))} |")
+        r = cost["ratio"]
+        lines += ["", "Fine / coarse: " + ", ".join(f"{k.replace('_', ' ')} {v:.2f}x" for k, v in r.items()), ""]
+    friction = result.get("friction") or {}
+    if friction:
+        lines += ["Friction: the same shear (loads, travel, Coulomb law) of fine and of coarse "
+                  "platelets with the coarse laws; recalibrated: the coarse mu_s for the fine mu_p.",
+                  "", "| platelets | mu_s | mu_p | strength at zero load (nN) |", "|---|---|---|---|"]
+        for name, f in friction.items():
+            lines.append(f"| {name} | {f['mu_s']:.4g} | {f['mu_p']:.4f} +- {f['mu_p_std_error']:.4f} | "
+                         f"{f['strength_nN']:.4g} |" if "mu_p" in f else f"| {name} | {f['message']} | | |")
+        lines.append("")
+    lines += [f"Result: {result['message']}", ""] + figure_links(out_dir, figures)
+    return lines
