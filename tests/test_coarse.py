@@ -19,7 +19,7 @@ TINY = ["--big-diameter", "0.3", "--small-diameter", "0.2", "--big-seed", "11", 
 @pytest.mark.lammps
 def test_the_coarse_platelets_reproduce_the_fine_ones_on_held_out_cases(tmp_path, capsys):
     runs = tmp_path / "runs"
-    # measured: face-face 0.029 held out (fitted 0.006), edge-face 0.22 (fitted 0.17)
+    # measured: face-face 0.032 held out (fitted 0.016), edge-face 0.092 (fitted 0.016)
     code = main(["calibrate", "coarse", "--factor", "1.25", *TINY, "--interactions",
                  "face-face,edge-face", "--tolerance", "face-face=0.05",
                  "--tolerance", "edge-face=0.3", "--runs-dir", str(runs), "--name", "x1.25"])

@@ -108,8 +108,11 @@ def _print_coarse(out):
     saved = out / "calibration.json"
     if not saved.is_file():
         return
+    from clayflow.campaigns.calibrate.coarse import INTERACTIONS
+
     result = json.loads(saved.read_text())
-    for name, e in result["interactions"].items():
+    for name in (i for i in INTERACTIONS if i in result["interactions"]):  # JSON sorts keys
+        e = result["interactions"][name]
         if "held_out" in e:
             print(f"{name}: held-out error {e['held_out']:.3g} of max |F| (fitted "
                   f"{e['fitted']:.3g}; the fine platelets' own held-out cases {e['fine_floor']:.3g}; "
@@ -120,7 +123,8 @@ def _print_coarse(out):
               f"within the cutoff {r.get('pairs_per_platelet', math.nan):.2f}x, LAMMPS time "
               f"{r['us_per_platelet_step']:.2f}x")
     friction = result.get("friction") or {}
-    for name, f in friction.items():
+    for name, f in sorted(friction.items(), key=lambda item: ("fine", "coarse").index(item[0])
+                          if item[0] in ("fine", "coarse") else 2):
         print(f"friction ({name}): " + (f"mu_s {f['mu_s']:.4g}, mu_p {f['mu_p']:.4f}, strength at "
                                         f"zero load {f['strength_nN']:.4g} nN" if "mu_p" in f
                                         else f.get("message", "")))

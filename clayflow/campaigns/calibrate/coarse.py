@@ -17,7 +17,8 @@ still overlap into a closed platelet, with no holes for another platelet's spher
    platelets are scanned on the held-out cases too: how far that mean lies from the target is
    the fine platelet's own floor, the best a coarse one could be judged to do;
 2. the coarse sphere laws, each by :func:`~clayflow.campaigns.calibrate.normal.calibrate_normal`
-   (continuum first guess, refinement, held-out cases) in ``<interaction>/``: face-face first,
+   (continuum first guess, refinement to :func:`fit_tolerance`, held-out cases) in
+   ``<interaction>/``: face-face first,
    one law for every pair as the fine default has; then edge-face with that face-face law
    known; then edge-edge with both;
 3. validation (``validation/``): the coarse laws together on every interaction's held-out
@@ -27,7 +28,10 @@ still overlap into a closed platelet, with no holes for another platelet's spher
 4. cost per platelet-step (``cost/``, when an assembly is given): the same assembly built of
    fine and of coarse platelets and compressed isotropically for the same simulated time:
    spheres, sphere pairs within the cutoff between platelets at the end, LAMMPS seconds per
-   step and the timestep each plan chose.
+   step and the timestep each plan chose;
+5. friction (``friction/``, when a shear is given, :func:`friction_scene`): mu_p and the
+   strength at zero load of the fine platelets and of the coarse ones with the same mu_s,
+   and optionally the coarse mu_s recalibrated to the fine mu_p.
 
 The coarse laws are ``<interaction>-law.csv`` (r_um, force_nN), for ``--law``,
 ``--edge-face-law`` and ``--edge-edge-law`` of every command; ``calibration.json`` holds every
@@ -68,8 +72,11 @@ EDGE_FACE_OFFSETS = (0.0, 1.0 / 3.0, 2.0 / 3.0)
 #: edge-edge: coplanar rims at offsets along the rim over one coarse spacing
 EDGE_EDGE_OFFSETS = (0.0, 0.25, 0.5, 0.75)
 #: accepted held-out error of the coarse laws together (max |coarse - target| / max |target|
-#: outside contact); edges are known to a few tenths of max |F| at best (docs/calibration.md)
+#: outside contact): face-face twice the fine floor of the assembly-size platelets (2.4 % at 12
+#: rotations); edges are known to a few tenths of max |F| at best (docs/calibration.md)
 DEFAULT_TOLERANCES = {"face-face": 0.05, "edge-face": 0.25, "edge-edge": 0.25}
+#: the closest a coarse law is fitted (calibrate normal's default tolerance)
+DEFAULT_FIT_TOLERANCE = 0.005
 #: the cost assembly: isotropic compression at this true strain rate (1/us) for this time (us)
 COST_STRAIN_RATE_PER_US = -0.3
 COST_TIME_US = 1.0
@@ -241,7 +248,9 @@ def _calibrate(fine, factor, out_dir: Path, interactions, tolerances, max_iterat
                        law=laws.get("law", coarse.law), edge_face_law=laws.get("edge_face_law"),
                        edge_edge_law=laws.get("edge_edge_law"))
         record = _coarse_law(base, curves[interaction]["target"], out_dir / folder,
-                             tolerances[interaction], max_iterations, say, overwrite)
+                             fit_tolerance(tolerances[interaction],
+                                           result.interactions[interaction]["fine_floor"]),
+                             max_iterations, say, overwrite)
         law_csv = out_dir / f"{interaction}-law.csv"
         write_text(law_csv, Path(record.pop("law_source")).read_text())
         laws[LAW_FIELD[interaction]] = TabulatedLaw.from_csv(law_csv)
@@ -277,6 +286,17 @@ def _calibrate(fine, factor, out_dir: Path, interactions, tolerances, max_iterat
     if missed:
         raise CalibrationError(f"{result.message}; laws, errors and report in {out_dir}")
     return result
+
+
+def fit_tolerance(tolerance: float, fine_floor: float) -> float:
+    """What each coarse law is refined to on its fitted cases: the fine floor (no closer than
+    calibrate normal's default 0.5 %: closer than the fine platelets' own noise fits that
+    noise) or the tolerance, whichever is smaller.
+
+    >>> fit_tolerance(0.05, 0.0038), fit_tolerance(0.05, 0.024), fit_tolerance(0.25, 0.5)
+    (0.005, 0.024, 0.25)
+    """
+    return min(tolerance, max(fine_floor, DEFAULT_FIT_TOLERANCE))
 
 
 def _save(iterates, result: CoarseCalibration) -> None:
@@ -355,13 +375,17 @@ def _coarse_law(base, target, folder: Path, tolerance, max_iterations, say, over
 
 
 def _miss(interaction: str, entry: dict, spheres: dict) -> str:
-    """Why an interaction missed: its coarse spread against the fine one's, or the fit."""
-    cause = (f"the coarse cases differ by {entry['spread_coarse']:.3g} of max |F| against "
-             f"{entry['spread_fine']:.3g} for the fine ones: with {spheres['coarse']['small_edge']} "
-             f"rim spheres instead of {spheres['fine']['small_edge']} no single law makes the cases "
-             "between look like the fitted ones (coarsen less)"
-             if entry["spread_coarse"] > 2 * entry["spread_fine"] and entry["fitted"] < entry["tolerance"]
-             else f"the fit itself reached {entry['fitted']:.3g} ({entry['calibration_message']})")
+    """Why an interaction missed: cases that do not stand for the ones between (its fit was
+    within the tolerance), or the fit itself."""
+    if entry["fitted"] <= entry["tolerance"]:
+        cause = (f"fitted to {entry['fitted']:.3g}, so the fitted cases do not stand for the cases "
+                 f"between them: the coarse cases differ by {entry['spread_coarse']:.3g} of max |F| "
+                 f"against {entry['spread_fine']:.3g} for the fine ones, with "
+                 f"{spheres['coarse']['small']} spheres ({spheres['coarse']['small_edge']} on the "
+                 f"rim) instead of {spheres['fine']['small']} ({spheres['fine']['small_edge']}); "
+                 "coarsen less, or fit more cases (--rotations)")
+    else:
+        cause = f"the fit itself reached {entry['fitted']:.3g} ({entry['calibration_message']})"
     return (f"{interaction}: held-out error {entry['held_out']:.3g} of max |F| > tolerance "
             f"{entry['tolerance']:g} (fine floor {entry['fine_floor']:.3g}): {cause}")
 
