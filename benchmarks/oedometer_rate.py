@@ -47,8 +47,8 @@ def _run(argv, runs_dir) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("/tmp/oedometer-rate"))
-    ap.add_argument("--bounds", default="0.02,0.01", help="inertial-number bounds to check")
-    ap.add_argument("--stage-max-steps", default="100000")
+    ap.add_argument("--bounds", default="0.02:100000,0.01:100000,0.005:200000",
+                    help="inertial-number bounds to check, each with its stages' step limit")
     args = ap.parse_args()
     command = "python benchmarks/oedometer_rate.py " + " ".join(sys.argv[1:])
     header = machine_lines(command)
@@ -57,19 +57,21 @@ def main() -> None:
     lines = ["# The oedometer's rate check at several inertial-number bounds", "", *header, "",
              "Bed: 30 platelets, D = 0.2 um, 2730 spheres, `walls` box, settled 3000 steps, "
              "pre-compressed at -0.2 /us to a lid stress of 2 kPa. Stages " + STRESSES
-             + f" kPa, at most {args.stage_max_steps} steps each; defaults otherwise "
+             + " kPa, at most the steps given per bound; defaults otherwise "
              "(tolerance 0.02, kinetic ratio 1e-4, 5 checks of 100 steps). Each bound: the "
              "planned caps against half of them (caps and gain). Pass: both in equilibrium and "
              "|e - e_half| / (1 + e) <= 0.005.", ""]
-    for bound in args.bounds.split(","):
+    for item in args.bounds.split(","):
+        bound, stage_max_steps = item.split(":")
         name = f"ob-rcl-{bound}"  # rate check, long stages
         started = time.perf_counter()
         _run(["assembly", "run", "oedometer", "--from", "ob-pre", "--stresses", STRESSES,
               "--rate-check", "--inertial-max", bound, "--stage-max-steps",
-              args.stage_max_steps, "--name", name], args.out)
+              stage_max_steps, "--name", name], args.out)
         summary = json.loads((args.out / name / "rate_check.json").read_text())
-        lines += [f"## I <= {bound} against {float(bound) / 2:g} "
-                  f"({time.perf_counter() - started:.0f} s wall, both rates at once)", "",
+        lines += [f"## I <= {bound} against {float(bound) / 2:g}, at most {stage_max_steps} "
+                  f"steps a stage ({time.perf_counter() - started:.0f} s wall here; 0 s: the "
+                  "runs were kept from an earlier run of this script's commands)", "",
                   "| stage | branch | kPa | e | e half | strain diff | K0 walls | half | steps "
                   "| half | passed |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in summary["rows"]:

@@ -66,11 +66,13 @@ OEDOMETER_STRESSES_KPA = (1.0, 2.0, 4.0, 8.0, 16.0, 8.0, 4.0, 2.0, 4.0, 8.0, 16.
 WALL_LOAD_FRACTION = 0.04
 #: room above the lid's start for it to rise on unloading, a fraction of its start height
 LID_RISE = 0.5
-#: the inertial number a stage's loading may reach (rate x d sqrt(rho_s / sigma_target)): the
-#: quasi-static regime of dense granular flow is I below about 1e-3 with the grain size for d
-#: (GDR MiDi 2004); with the platelet diameter for d, 5x the thickness, I = 1e-3 is stricter
-#: still
-INERTIAL_NUMBER_MAX = 1e-3
+#: the inertial number a stage's loading may reach (rate x d sqrt(rho_s / sigma_target)).
+#: Measured with the rate check on a 30-platelet bed (benchmarks/results/oedometer_rate.md):
+#: halving the rate from 0.02 changed K0 by up to 0.6, from 0.01 by at most 0.08 on the
+#: unloading and reloading stages, and from 0.005 no less than from 0.01 (the bed's own path
+#: then dominates), so 0.01; dense granular flow is quasi-static below about 1e-3 with the
+#: grain size for d (GDR MiDi 2004), and d here is the platelet diameter, 5x its thickness
+INERTIAL_NUMBER_MAX = 0.01
 #: the rate check (clayflow.campaigns.rate_check): a stage passes when its void ratios at the
 #: planned rates and at half of them differ by at most this volumetric strain, |de| / (1 + e)
 RATE_CHECK_TOLERANCE = 0.005
@@ -110,7 +112,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
     """
 
     stresses_kPa: tuple = OEDOMETER_STRESSES_KPA
-    stage_max_steps: int = 20000
+    stage_max_steps: int = 100000
     check_every: int = 100
     checks: int = 5
     stress_tolerance: float = 0.02
