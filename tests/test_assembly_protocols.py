@@ -403,3 +403,25 @@ def test_the_setup_row_is_flagged_and_left_out_of_stress_results(dense, tmp_path
     shear = protocol_results("assembly-shear", curves, result.analysis.inputs, {})["shear"]
     assert shear["peak_shear_stress_kPa"] < 1e3
     assert compression_curve(curves, "pressure_kPa", {})["stress_max_kPa"] < 1e3
+
+
+def test_the_planned_skin_lasts_its_planned_steps_and_can_be_given(built, dense, tmp_path):
+    """The plan sizes the skin for a list rebuilt about every 15 steps (protocols/assembly/skin.py):
+    a compression from rest (the box corners' speed) and nve from a compressed state (the kinetic
+    bound) rebuild it no more often than every 10 steps and no less often than every 40, against
+    every 2-3 steps at main's 0.005 um in nve; a given skin is what the deck uses."""
+    runs = {"compress": IsotropicCompression(source=str(built), n_steps=600, strain_rate_per_us=-1.0,
+                                             dump_every=0),
+            "nve": FreeDynamics(source=str(dense), n_steps=600, dump_every=0)}
+    for name, protocol in runs.items():
+        skin = protocol.plan.skin
+        assert protocol.plan.reasons["skin"] == skin["reason"] and skin["list_speed_um_per_us"] > 0
+        run_protocol(protocol, tmp_path / name, **QUIET)
+        summary = json.loads((tmp_path / name / "summary.json").read_text())
+        every = summary["costs"]["breakdown"]["steps_per_list_build"]
+        assert 10 <= every <= 40, (name, protocol.plan.skin_um, every, skin)
+    given = FreeDynamics(source=str(dense), n_steps=10, skin_um=0.004)
+    given.write_deck(tmp_path / "given")
+    assert "neighbor        0.004 bin" in (tmp_path / "given" / "in.assembly-nve.lmp").read_text()
+    assert given.plan.skin_um == 0.004 and given.plan.skin["planned_um"] == runs["nve"].plan.skin_um
+    assert given.to_dict()["plan"]["skin"]["reason"].startswith("given")

@@ -104,8 +104,9 @@ def data_fabric(data_file: Path, periodic, contact_um: float, cutoff_um: float) 
 def run_costs(raw: Path, n_platelets: int, n_spheres: int) -> dict:
     """Costs of the main run(s) in ``raw/log*.lammps`` (the finishing ``run 1`` and ``run 0``
     evaluations left out): wall per step, per platelet-step and per sphere-step, and the timing
-    breakdown per step (average and slowest rank) of the last run that printed one, with the
-    atoms per rank at its end (``atoms_per_rank``: max, min, ave; the load balance)."""
+    breakdown per step (average and slowest rank) of the last run that printed one, with its
+    steps per neighbour-list build (``steps_per_list_build``: what the planned skin aims at) and
+    the atoms per rank at its end (``atoms_per_rank``: max, min, ave; the load balance)."""
     runs = [r for log in sorted(Path(raw).glob("log*.lammps")) for r in read_runs(log)
             if r["steps"] > 1]
     if not runs:
@@ -125,7 +126,9 @@ def run_costs(raw: Path, n_platelets: int, n_spheres: int) -> dict:
             "ms_per_step_avg": {k: v["avg"] * per for k, v in last["sections"].items()},
             "ms_per_step_max": {k: (v["max"] * per if v["max"] is not None else None)
                                 for k, v in last["sections"].items()},
-            "per_rank": last["per_rank"]}
+            "per_rank": last["per_rank"],
+            "steps_per_list_build": (last["steps"] / last["neighbor_builds"]
+                                     if last.get("neighbor_builds") else None)}
         local = last["per_rank"].get("Nlocal")
         if local:  # LAMMPS prints the spread of atoms over ranks at the end of the run
             out["atoms_per_rank"] = {"max": int(local["max"]), "min": int(local["min"]),

@@ -14,6 +14,7 @@ from pathlib import Path
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 _LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _NEIGH = re.compile(r"^Total # of neighbors = (\d+)")
+_BUILDS = re.compile(r"^Neighbor list builds = (\d+)")
 _ROW = re.compile(r"^(\w+)\s+\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)")
 _OTHER = re.compile(r"^Other\s+\|\s*\|\s*(\S+)")
 
@@ -39,7 +40,7 @@ _PER_RANK = re.compile(r"^(Nlocal|Nghost|Neighs):\s+(\S+) ave\s+(\S+) max\s+(\S+
 def read_runs(path) -> list[dict]:
     """Every run of a log with its loop time (s), procs, steps, atoms and, where LAMMPS printed
     its breakdown, ``sections`` {name: {min, avg, max}} (s), ``per_rank`` {Nlocal, Nghost,
-    Neighs: {ave, max, min}}, ``cpu_percent`` and ``neighbor_pairs``."""
+    Neighs: {ave, max, min}}, ``cpu_percent``, ``neighbor_pairs`` and ``neighbor_builds``."""
     runs, current = [], None
     try:
         lines = Path(path).read_text().splitlines()
@@ -49,7 +50,8 @@ def read_runs(path) -> list[dict]:
         if m := _LOOP.match(line):
             current = {"loop_s": float(m.group(1)), "procs": int(m.group(2)),
                        "steps": int(m.group(3)), "atoms": int(m.group(4)), "sections": {},
-                       "per_rank": {}, "cpu_percent": None, "neighbor_pairs": None}
+                       "per_rank": {}, "cpu_percent": None, "neighbor_pairs": None,
+                       "neighbor_builds": None}
             runs.append(current)
         elif current is None:
             continue
@@ -57,6 +59,8 @@ def read_runs(path) -> list[dict]:
             current["cpu_percent"] = float(m.group(1))
         elif m := _NEIGH.match(line):
             current["neighbor_pairs"] = int(m.group(1))
+        elif m := _BUILDS.match(line):
+            current["neighbor_builds"] = int(m.group(1))
         elif (m := _ROW.match(line)) and m.group(1) in SECTIONS:
             current["sections"][m.group(1)] = {"min": float(m.group(2)), "avg": float(m.group(3)),
                                                "max": float(m.group(4))}

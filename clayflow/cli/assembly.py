@@ -91,6 +91,9 @@ def _add_run_args(p, cls) -> None:
     p.add_argument("--steps", type=int, default=options.default(cls, "n_steps"), help="run length")
     p.add_argument("--timestep", type=float, default=None,
                    help="us (default: 0.4 x the critical step of the stiffest mode)")
+    p.add_argument("--skin", type=float, default=None,
+                   help="neighbour skin, um (default: planned for a list rebuilt every ~15 steps "
+                        "at the stage's expected motion, at most 0.26 x the pair cutoff)")
     p.add_argument("--damping-time", type=float, default=options.default(cls, "damping_time_us"),
                    help="drag time of fix viscous, us")
     p.add_argument("--checkpoint-every", type=int, default=None,
@@ -231,7 +234,7 @@ def _source(args) -> str:
 
 
 def _run_options(args, cls) -> dict:
-    names = {"steps": "n_steps", "timestep": "timestep_us", "damping_time": "damping_time_us",
+    names = {"steps": "n_steps", "timestep": "timestep_us", "skin": "skin_um", "damping_time": "damping_time_us",
              "checkpoint_every": "checkpoint_every", "dump_every": "dump_every",
              "record_every": "record_every", "control": "control",
              "strain_rate": "strain_rate_per_us", "stress_start": "stress_start_kPa",

@@ -127,6 +127,24 @@ def read_data_state(path: Path) -> dict:
             "types": atoms[:, 1].astype(np.int64), "diameter_um": atoms[:, 5]}
 
 
+def read_speeds(path: Path) -> np.ndarray:
+    """Sphere speeds (um/us) from the ``Velocities`` section of a ``write_data`` file (columns
+    id vx vy vz ...); an empty array when the file has none (a built assembly at rest)."""
+    rows = []
+    with open(path) as handle:
+        for line in handle:
+            if line.startswith("Velocities"):
+                break
+        for line in handle:
+            parts = line.split()
+            if not parts:
+                if rows:
+                    break
+                continue
+            rows.append(parts[1:4])
+    return np.linalg.norm(np.array(rows, float), axis=1) if rows else np.zeros(0)
+
+
 def file_sha256(path: Path) -> str:
     digest = hashlib.sha256()
     with open(path, "rb") as handle:

@@ -13,6 +13,9 @@ The plan (recorded in the statepoint with its reasons) resolves:
 
 - the timestep: 0.4 x the critical step 2/omega of the stiffest mode, a platelet pressed face
   on between two others (twice the sheet stiffness of :mod:`.timestep`), for the lightest sphere;
+- the neighbour skin: for a list rebuilt every ~15 steps at the stage's expected displacement
+  per step (its drive, the start state's fastest sphere, a kinetic bound without drag), kept
+  below twice the pairs within the cutoff (:mod:`.skin`); ``skin_um`` overrides it;
 - the ghost cutoff for rigid/small: largest body extent + longest pair cutoff + skin, rounded up
   to 0.01 um (the extent alone is what LAMMPS checks, and it proved unsafe on 2 ranks);
 - the drag: ``fix viscous`` with gamma = mean sphere mass / damping time;
@@ -40,10 +43,11 @@ from clayflow.laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_t
 from clayflow.store import RunFolder, write_text
 from clayflow.geometry.platelet import lattice_face_density
 from clayflow.scenes.assembly import BOUNDARIES, AssemblySpec, build_assembly, owner_extent
-from clayflow.scenes.datafile import file_sha256, read_data_state
+from clayflow.scenes.datafile import file_sha256, read_data_state, read_speeds
 from clayflow.protocols.assembly.records import SAMPLE_RECORD
 from clayflow.protocols.backend import TangentialPairs, check_backend_name, plugin_file
 from clayflow.protocols.assembly.checkpoints import CheckpointPruner, read_tail
+from clayflow.protocols.assembly.skin import kinetic_bound, plan_skin
 from clayflow.protocols.base import PairLaws, ProtocolBase
 from clayflow.deck import record_values
 from clayflow.protocols.timestep import (TIMESTEP_REFUSED_ABOVE, choose_timestep, stiffest_mode,
@@ -71,6 +75,11 @@ CHECKPOINT_MIN_STEPS = 20000
 TWO_SIDED = 2.0
 
 
+#: the motion of a built assembly: at rest, no stored energy (no initial overlap)
+AT_REST = {"max_speed_um_per_us": 0.0, "rms_speed_um_per_us": 0.0, "kinetic_fJ": 0.0,
+           "pair_energy_fJ": 0.0}
+
+
 @dataclass(frozen=True)
 class StartState:
     """The state an assembly protocol starts from (what its deck and plan need)."""
@@ -82,6 +91,7 @@ class StartState:
     reference: dict  # JSON-ready: the spec, or the source run folder with ids and hashes
     assembly: object = None  # a built Assembly (spec source)
     data_file: Path | None = None  # the source folder's final.data
+    motion: dict = field(default_factory=lambda: dict(AT_REST))  # speeds um/us, energies fJ
 
 
 @dataclass(frozen=True)
@@ -90,6 +100,8 @@ class AssemblyPlan:
 
     timestep_us: float
     timestep: dict
+    skin_um: float
+    skin: dict
     ghost_cutoff_um: float
     pair_cutoff_um: float
     body_extent_um: float
@@ -137,7 +149,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
     n_steps: int = 10000
     timestep_us: float | None = None
     damping_time_us: float = 0.005
-    skin_um: float = 0.005
+    skin_um: float | None = None  # None: planned from the stage's motion (module docstring)
     table_points: int = 2000
     table_r_min_um: float | None = None  # None: half the sphere diameter
     record_every: int | None = None
@@ -180,10 +192,10 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                 raise ParameterError(name, getattr(self, name),
                                      "an even number of steps (snapshots and checkpoints go on "
                                      "odd steps, the box changes on even ones)")
-        for name in ("damping_time_us", "skin_um"):
-            require_positive(name, getattr(self, name))
-        if self.timestep_us is not None:
-            require_positive("timestep_us", self.timestep_us)
+        require_positive("damping_time_us", self.damping_time_us)
+        for name in ("timestep_us", "skin_um"):
+            if getattr(self, name) is not None:
+                require_positive(name, getattr(self, name))
         if not (isinstance(self.table_points, int) and self.table_points >= 100):
             raise ParameterError("table_points", self.table_points, "an integer >= 100")
         if not (isinstance(self.seed, int) and 0 < self.seed < 900_000_000):
@@ -225,7 +237,8 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                 "set_by": f"{mode['set_by']}, a platelet squeezed between two (x{TWO_SIDED:g})"}
         dt, dt_record = choose_timestep(mode, mass_min, self.timestep_us, TIMESTEP_REFUSED_ABOVE)
         extent = summary["max_body_extent_um"]
-        ghost = ghost_cutoff(extent, self.max_cutoff_um, self.skin_um)
+        skin, skin_record = self.planned_skin(dt)
+        ghost = ghost_cutoff(extent, self.max_cutoff_um, skin)
         n = max(self.n_steps, 1)
         record = self.record_every or _even(n / RECORD_ROWS)
         dump = self.dump_every if self.dump_every is not None else _even(n / SNAPSHOTS)
@@ -235,8 +248,9 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             every = _even(n / CHECKPOINTS) if self.n_steps >= CHECKPOINT_MIN_STEPS else 0
         reasons = {
             "timestep": dt_record["reason"],
+            "skin": skin_record["reason"],
             "ghost_cutoff": f"body extent {extent:.4g} + pair cutoff {self.max_cutoff_um:.4g} + "
-                            f"skin {self.skin_um:g} um, rounded up to 0.01 um",
+                            f"skin {skin:g} um, rounded up to 0.01 um",
             "drag": f"fix viscous, gamma = mean sphere mass {mass_mean:.4g} pg / damping time "
                     f"{self.damping_time_us:g} us",
             "checkpoints": (f"every {every} steps from step {every + 1} (odd steps; the box "
@@ -244,13 +258,39 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         }
         reasons["contact_distance"] = ("where the face-face law's repulsive core ends: platelet "
                                        "contacts are counted within it")
-        return AssemblyPlan(timestep_us=dt, timestep=dt_record, ghost_cutoff_um=ghost,
+        return AssemblyPlan(timestep_us=dt, timestep=dt_record, skin_um=skin, skin=skin_record,
+                            ghost_cutoff_um=ghost,
                             pair_cutoff_um=self.max_cutoff_um, body_extent_um=extent,
                             contact_distance_um=contact_distance(self.law, r_min),
                             viscous_gamma_pg_per_us=mass_mean / self.damping_time_us,
                             record_every=record, thermo_every=self.thermo_every or _even(n / 10),
                             dump_every=dump, checkpoint_every=every, checkpoint_first=every + 1,
                             reasons=reasons)
+
+    def planned_skin(self, timestep_us: float) -> tuple[float, dict]:
+        """The neighbour skin (um) and its record: ``skin_um`` if given, else planned from the
+        stage's list speed (:func:`.skin.plan_skin`)."""
+        summary, motion = self.start.summary, self.start.motion
+        speeds = {**self.drive_speeds(), "start state's fastest sphere": motion["max_speed_um_per_us"]}
+        if self.drag == "none":
+            mass = summary["sphere_mass_pg_min_mean"][1] * summary["n_spheres"]
+            speeds["kinetic bound (no drag)"] = kinetic_bound(
+                motion, mass, self.kick_temperature_K, summary["sphere_mass_pg_min_mean"][0])
+        skin, record = plan_skin(speeds, timestep_us, self.max_cutoff_um)
+        if self.skin_um is not None:
+            interval = record["expected_rebuild_steps"]
+            interval = interval and interval * self.skin_um / skin
+            skin, record = self.skin_um, {**record, "expected_rebuild_steps": interval,
+                                          "planned_um": skin,
+                                          "reason": f"given (skin_um); the plan's: {skin:g} um"}
+        return skin, record
+
+    def drive_speeds(self) -> dict:
+        """What the stage's drive adds to the list speed (name -> um/us; :mod:`.skin`)."""
+        return {}
+
+    #: the temperature of a velocity kick at the start (K; nve)
+    kick_temperature_K = 0.0
 
     @property
     def table_r_min(self) -> float:
@@ -316,7 +356,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             **record_values(self.record()),
             "kind": self.kind, "title": self.title, "boundary": LAMMPS_BOUNDARY[self.boundary],
             **PROCESSOR_GRIDS[self.boundary],
-            "prepare": self.prepare, "skin_um": self.skin_um,
+            "prepare": self.prepare, "skin_um": plan.skin_um,
             "body_extent_um": round(plan.body_extent_um, 6), "pair_cutoff_um": plan.pair_cutoff_um,
             "ghost_cutoff_um": plan.ghost_cutoff_um, "body_force": self.body_force,
             "walls": self.walls, "wall_cutoff_um": 0.5 * summary["thickness_um"],
@@ -434,4 +474,22 @@ def _run_source(path: Path) -> StartState:
     reference = {"run_folder": str(path.resolve()), "statepoint_id": statepoint.get("id"),
                  "kind": kind, "final_data_sha256": file_sha256(final)}
     return StartState(summary=summary, box_lo=lo, box_hi=hi, top_z_um=top, reference=reference,
-                      data_file=final)
+                      data_file=final, motion=_start_motion(final, folder.raw / "record.dat"))
+
+
+def _start_motion(final: Path, record: Path) -> dict:
+    """How a source run ended (:data:`AT_REST` keys): its spheres' fastest and rms speeds
+    (``final.data``), its kinetic and pair energies (the last row of ``record.dat``)."""
+    speeds = read_speeds(final)
+    motion = dict(AT_REST)
+    if speeds.size:
+        motion.update(max_speed_um_per_us=float(speeds.max()),
+                      rms_speed_um_per_us=float(np.sqrt(np.mean(speeds ** 2))))
+    if record.is_file():
+        lines = [line for line in record.read_text().splitlines() if line.strip()]
+        names = lines[0].lstrip("# ").split()
+        last = dict(zip(names, lines[-1].split()))
+        if len(last) == len(names):
+            motion.update(kinetic_fJ=float(last["ke_trans_fJ"]) + float(last["ke_rot_fJ"]),
+                          pair_energy_fJ=float(last["pe_fJ"]))
+    return motion

@@ -29,6 +29,7 @@ Rates 1/us (negative compresses), stresses kPa, gain 1/(kPa us), lengths um.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from clayflow.errors import ParameterError, require_positive
@@ -103,6 +104,12 @@ class IsotropicCompression(AssemblyProtocol):
                                      "a negative true strain rate (1/us): compression")
         else:
             _check_stress_stages(self)
+
+    def drive_speeds(self) -> dict:
+        """A corner of the box, and the spheres there, at sqrt(3)/2 |rate| L each (um/us)."""
+        rate = abs(self.strain_rate_per_us) if self.control == "strain" else self.max_rate_per_us
+        edge = max(h - lo for lo, h in zip(self.start.box_lo, self.start.box_hi))
+        return {"box corners": math.sqrt(3.0) * rate * edge}
 
     def record(self):
         return super().record() + (TARGET_RECORD if self.control == "stress" else [])
@@ -187,6 +194,11 @@ class OedometricCompression(LidOnBed, AssemblyProtocol):
                 require_positive("stop_stress_kPa", self.stop_stress_kPa)
         else:
             _check_stress_stages(self)
+
+    def drive_speeds(self) -> dict:
+        """The z faces of the 2H box at |rate| H each, the spheres at the lid as fast (um/us)."""
+        rate = abs(self.strain_rate_per_us) if self.control == "strain" else self.max_rate_per_us
+        return {"box faces and lid": 2.0 * rate * self.lid_height_um}
 
     def record(self):
         lateral = LATERAL_WALL_RECORD if self.walls == "all" else []

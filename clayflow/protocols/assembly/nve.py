@@ -39,6 +39,10 @@ class FreeDynamics(AssemblyProtocol):
     def check_parameters(self) -> None:
         require_non_negative("temperature_K", self.temperature_K)
 
+    @property
+    def kick_temperature_K(self) -> float:
+        return float(self.temperature_K)
+
     def record(self):
         return super().record() + MOMENTUM_RECORD
 

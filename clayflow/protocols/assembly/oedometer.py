@@ -191,6 +191,10 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                        checkpoint_first=1, thermo_every=self.thermo_every or 10 * self.check_every,
                        reasons=reasons)
 
+    def drive_speeds(self) -> dict:
+        """The lid wall at its rate cap, max_rate x H (um/us); the box does not change."""
+        return {"lid at its rate cap": self.max_rate_per_us * self.lid_height_um}
+
     def record(self):
         lateral = LATERAL_WALL_RECORD if self.walls == "all" else []
         return super().record() + WALL_RECORD + lateral + TARGET_RECORD + OEDOMETER_RECORD

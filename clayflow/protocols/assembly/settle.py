@@ -49,6 +49,10 @@ class SettleProtocol(AssemblyProtocol):
         require_positive("body_accel_um_per_us2", self.body_accel_um_per_us2)
         require_positive("wall_epsilon_fJ_per_um2", self.wall_epsilon_fJ_per_um2)
 
+    def drive_speeds(self) -> dict:
+        """A sphere falls at most at its terminal speed under its drag, g tau (um/us)."""
+        return {"terminal speed g tau": self.body_accel_um_per_us2 * self.damping_time_us}
+
     def record(self):
         lateral = LATERAL_WALL_RECORD if self.walls == "all" else []
         return super().record() + WALL_RECORD + lateral + SETTLE_RECORD

@@ -70,6 +70,15 @@ class SampleShear(AssemblyProtocol):
                                  f"a run whose final shear strain ({self.final_shear_strain:.3g}) "
                                  f"keeps the tilt below half the x edge (gamma < {0.5 * lx / lz:.3g})")
 
+    def drive_speeds(self) -> dict:
+        """The top box corners at rate x lz, the spheres there as fast, and with the normal
+        stress servo the z faces at its rate cap (um/us)."""
+        lz = self.start.summary["box_um"][2]
+        speeds = {"tilting corners": 2.0 * self.shear_rate_per_us * lz}
+        if self.control == "normal-stress":
+            speeds["z faces at the servo's cap"] = self.max_rate_per_us * lz
+        return speeds
+
     def record(self):
         extra = TARGET_RECORD if self.control == "normal-stress" else []
         return super().record() + SAMPLE_SHEAR_RECORD + extra
