@@ -160,6 +160,13 @@ def assembly_report_lines(analysis, inputs: dict, figures=()) -> list[str]:
             b = c["breakdown"]["ms_per_step_avg"]
             lines.append("Breakdown (ms per step, average rank): "
                          + ", ".join(f"{k} {v:.3g}" for k, v in b.items()) + ".")
+            every = c["breakdown"].get("steps_per_list_build")
+            skin = inputs["plan"].get("skin", {})
+            if every:
+                planned = skin.get("expected_rebuild_steps")
+                lines.append(f"Neighbour list rebuilt every {every:.3g} steps"
+                             + (f" (the plan's skin {inputs['plan']['skin_um']:g} um expected "
+                                f"{planned:.3g})." if planned else "."))
         if "atoms_per_rank" in c:
             n = c["atoms_per_rank"]
             lines.append(f"Spheres per rank at the end: most {n['max']}, fewest {n['min']} "

@@ -9,7 +9,8 @@ at speed v and the two corners at c1, c2 (um/us) the list lasts
     n = skin / (2 w dt) steps,   w = v + (c1 + c2) / 2   (the stage's "list speed", um/us)
 
 and the plan takes ``skin = 2 n_target w dt`` for a rebuild every ``REBUILD_STEPS`` steps,
-rounded up to 0.001 um and kept between ``SKIN_MIN_UM`` and the skin at which the list would
+rounded up to 0.001 um and kept between ``SKIN_MIN_UM`` (slower stages keep a longer-lived
+list) and the skin at which the list would
 hold twice the pairs within the pair cutoff alone ((r_c + skin)^3 = 2 r_c^3 at uniform density:
 0.26 r_c, 0.016 um for r_c = 0.064 um), beyond which the pair loop costs more than the rebuilds
 it saves (benchmarks/results/step_cost.md).
@@ -31,8 +32,11 @@ import math
 
 #: the list is planned to last this many steps (the issue's 10-20)
 REBUILD_STEPS = 15
-#: the smallest planned skin (um): an eighth of the sphere radius of the default platelet
-SKIN_MIN_UM = 0.0025
+#: the smallest planned skin (um): the deck's former fixed skin; on the dense 200-platelet
+#: states half of it cost more in rebuilds than the shorter list saved (nve 1.4x, slow
+#: compression 1.04x), and so did a slow 1-D compression planned at 0.0025 (17 steps per build
+#: against 33, benchmarks/results/step_cost.md)
+SKIN_MIN_UM = 0.005
 #: the list may hold at most this many times the pairs within the pair cutoff
 LIST_PAIRS_MAX = 2.0
 #: Boltzmann constant in units micro (fJ/K)
