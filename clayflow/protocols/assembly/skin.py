@@ -11,9 +11,11 @@ at speed v and the two corners at c1, c2 (um/us) the list lasts
 and the plan takes ``skin = 2 n_target w dt`` for a rebuild every ``REBUILD_STEPS`` steps,
 rounded up to 0.001 um and kept between ``SKIN_MIN_UM`` (slower stages keep a longer-lived
 list) and the skin at which the list would
-hold twice the pairs within the pair cutoff alone ((r_c + skin)^3 = 2 r_c^3 at uniform density:
-0.26 r_c, 0.016 um for r_c = 0.064 um), beyond which the pair loop costs more than the rebuilds
-it saves (benchmarks/results/step_cost.md).
+hold twice the pairs within the pair cutoff alone at uniform density ((r_c + skin)^3 = 2 r_c^3:
+0.26 r_c, 0.016 um for r_c = 0.064 um). Platelets stacked face to face hold many pairs just
+beyond the cutoff, so on the dense 200-platelet state the list at 0.016 um holds 2.8x the pairs
+within the cutoff and 1.94x those of the former 0.005 um list: the ceiling keeps it from
+doubling that list (benchmarks/results/step_cost.md, where 0.02 um had 2.05x).
 
 w is the sum of what the stage knows before it starts (lengths um, time us):
 
