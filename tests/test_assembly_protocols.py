@@ -425,3 +425,29 @@ def test_the_planned_skin_lasts_its_planned_steps_and_can_be_given(built, dense,
     assert "neighbor        0.004 bin" in (tmp_path / "given" / "in.assembly-nve.lmp").read_text()
     assert given.plan.skin_um == 0.004 and given.plan.skin["planned_um"] == runs["nve"].plan.skin_um
     assert given.to_dict()["plan"]["skin"]["reason"].startswith("given")
+
+
+def test_the_batch_script_beside_the_deck_runs_it_unchanged_on_two_ranks(dense, tmp_path):
+    """deck/batch.sh as sbatch runs it (a copy of the script in a spool folder, SLURM_SUBMIT_DIR
+    and SLURM_NTASKS = 2 set): mpirun -np 2 lmp -in the deck in its folder, outputs in the run
+    folder's raw/, which then analyses like a run of clayflow's own (docs/assembly.md)."""
+    from clayflow.protocols.runner import analyse, write_deck_only
+
+    protocol = FreeDynamics(source=str(dense), n_steps=200, dump_every=0)
+    folder = write_deck_only(protocol, tmp_path / "nve")
+    spool = tmp_path / "spool"
+    spool.mkdir()
+    script = spool / "batch.sh"
+    script.write_text((folder.deck / "batch.sh").read_text())
+    bin_dir = os.path.dirname(sys.executable)
+    env = {**os.environ, "SLURM_SUBMIT_DIR": str(folder.deck), "SLURM_NTASKS": "2",
+           "LMP": os.path.join(bin_dir, "lmp"), "MPIRUN": os.path.join(bin_dir, "mpirun")}
+    done = subprocess.run(["bash", str(script)], cwd=tmp_path, env=env, capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    logs = list((folder.raw).glob("log*.lammps"))
+    assert len(logs) == 1 and "on 2 procs for 200 steps" in logs[0].read_text()
+    assert protocol.case_finished(folder.raw)
+    summary = analyse(tmp_path / "nve").summary()
+    assert summary["costs"]["procs"] == 2
+    assert summary["costs"]["atoms_per_rank"]["min"] > 0.25 * summary["costs"]["atoms_per_rank"]["max"]

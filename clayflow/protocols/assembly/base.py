@@ -375,7 +375,8 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
 
     def write_deck(self, deck_dir: Path) -> list[Path]:
         """Write the standalone deck: start data, tables, ``assembly.json``, the deck (and its
-        resume deck when checkpoints are on)."""
+        resume deck when checkpoints are on), and ``batch.sh``, which runs it unchanged under a
+        batch scheduler (``sbatch batch.sh``) or ``NP=N bash batch.sh`` (docs/assembly.md)."""
         deck_dir = Path(deck_dir)
         (deck_dir / "data").mkdir(parents=True, exist_ok=True)
         start = self.start
@@ -398,6 +399,11 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                 "dump": "none" if not self.plan.dump_every else mode,
                 "run_options": self.resume_run_options if resume else ""}))
             paths.append(path)
+        batch = deck_dir / "batch.sh"
+        write_text(batch, render("assembly/batch.sh", {
+            "kind": self.kind, "deck_name": f"in.{self.kind}.lmp",
+            "resume_deck": f"in.{self.kind}.resume.lmp"}))
+        batch.chmod(0o755)
         return paths
 
     # ---------------------------------------------------------------- run
