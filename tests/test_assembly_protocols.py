@@ -403,3 +403,51 @@ def test_the_setup_row_is_flagged_and_left_out_of_stress_results(dense, tmp_path
     shear = protocol_results("assembly-shear", curves, result.analysis.inputs, {})["shear"]
     assert shear["peak_shear_stress_kPa"] < 1e3
     assert compression_curve(curves, "pressure_kPa", {})["stress_max_kPa"] < 1e3
+
+
+def test_the_planned_skin_lasts_its_planned_steps_and_can_be_given(built, dense, tmp_path):
+    """The plan sizes the skin for a list rebuilt about every 15 steps (protocols/assembly/skin.py):
+    a compression from rest (the box corners' speed) and nve from a compressed state (the kinetic
+    bound) rebuild it no more often than every 10 steps and no less often than every 40, against
+    every 2-3 steps at main's 0.005 um in nve; a given skin is what the deck uses."""
+    runs = {"compress": IsotropicCompression(source=str(built), n_steps=600, strain_rate_per_us=-1.0,
+                                             dump_every=0),
+            "nve": FreeDynamics(source=str(dense), n_steps=600, dump_every=0)}
+    for name, protocol in runs.items():
+        skin = protocol.plan.skin
+        assert protocol.plan.reasons["skin"] == skin["reason"] and skin["list_speed_um_per_us"] > 0
+        run_protocol(protocol, tmp_path / name, **QUIET)
+        summary = json.loads((tmp_path / name / "summary.json").read_text())
+        every = summary["costs"]["breakdown"]["steps_per_list_build"]
+        assert 10 <= every <= 40, (name, protocol.plan.skin_um, every, skin)
+    given = FreeDynamics(source=str(dense), n_steps=10, skin_um=0.004)
+    given.write_deck(tmp_path / "given")
+    assert "neighbor        0.004 bin" in (tmp_path / "given" / "in.assembly-nve.lmp").read_text()
+    assert given.plan.skin_um == 0.004 and given.plan.skin["planned_um"] == runs["nve"].plan.skin_um
+    assert given.to_dict()["plan"]["skin"]["reason"].startswith("given")
+
+
+def test_the_batch_script_beside_the_deck_runs_it_unchanged_on_two_ranks(dense, tmp_path):
+    """deck/batch.sh as sbatch runs it (a copy of the script in a spool folder, SLURM_SUBMIT_DIR
+    and SLURM_NTASKS = 2 set): mpirun -np 2 lmp -in the deck in its folder, outputs in the run
+    folder's raw/, which then analyses like a run of clayflow's own (docs/assembly.md)."""
+    from clayflow.protocols.runner import analyse, write_deck_only
+
+    protocol = FreeDynamics(source=str(dense), n_steps=200, dump_every=0)
+    folder = write_deck_only(protocol, tmp_path / "nve")
+    spool = tmp_path / "spool"
+    spool.mkdir()
+    script = spool / "batch.sh"
+    script.write_text((folder.deck / "batch.sh").read_text())
+    bin_dir = os.path.dirname(sys.executable)
+    env = {**os.environ, "SLURM_SUBMIT_DIR": str(folder.deck), "SLURM_NTASKS": "2",
+           "LMP": os.path.join(bin_dir, "lmp"), "MPIRUN": os.path.join(bin_dir, "mpirun")}
+    done = subprocess.run(["bash", str(script)], cwd=tmp_path, env=env, capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    logs = list((folder.raw).glob("log*.lammps"))
+    assert len(logs) == 1 and "on 2 procs for 200 steps" in logs[0].read_text()
+    assert protocol.case_finished(folder.raw)
+    summary = analyse(tmp_path / "nve").summary()
+    assert summary["costs"]["procs"] == 2
+    assert summary["costs"]["atoms_per_rank"]["min"] > 0.25 * summary["costs"]["atoms_per_rank"]["max"]
