@@ -251,8 +251,9 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                        reasons=reasons)
 
     def drive_speeds(self) -> dict:
-        """The lid wall at its rate cap, max_rate x H (um/us); the box does not change."""
-        return {"lid at its rate cap": self.max_rate_per_us * self.lid_height_um}
+        """The lid wall at the largest stage rate cap, max_rate x H (um/us); the box does not
+        change."""
+        return {"lid at its rate cap": max(self.stage_rate_caps()) * self.lid_height_um}
 
     def record(self):
         lateral = LATERAL_WALL_RECORD if self.walls == "all" else []
