@@ -18,7 +18,11 @@ What carries the spread is measured with a direct sum over the sphere pairs of e
 force split by which driven spheres carry it (the facing rim's two corner spheres, the rest of
 the facing rim, everything else), and the lateral footprint of the law there (the radius
 around a rim sphere within which the fixed platelet's spheres carry half its force, against
-the spacing). Writes ``benchmarks/results/edge_repeatability.md`` and ``.png``.
+the spacing). Designs (``clayflow.geometry.rim``): the default rim, the rim's corner spheres
+kept on their sites, and rims 2, 4 and 8 times denser; the cheapest design per tolerance is
+the one whose N cases cost the fewest LAMMPS seconds (within 10 % of that, the one with the
+fewest spheres). Writes
+``benchmarks/results/edge_repeatability.md`` and ``.png``.
 """
 
 from __future__ import annotations
@@ -59,6 +63,10 @@ class Design:
     changes: tuple = ()
 
     @property
+    def folder(self) -> str:
+        return self.name.replace(", ", "-").replace(" ", "")
+
+    @property
     def rim_per_spacing(self) -> int:
         return dict(self.changes).get("rim_spheres_per_spacing", 1)
 
@@ -67,7 +75,10 @@ class Design:
                             **dict(self.changes))
 
 
-DESIGNS = (Design("default"),)
+DESIGNS = (Design("default"),
+           Design("corners", (("fixed_rim_corners", True),)),
+           *(Design(f"corners, rim x{k}", (("fixed_rim_corners", True), ("rim_spheres_per_spacing", k)))
+             for k in (2, 4, 8)))
 
 
 def laws(design: Design) -> dict:
@@ -115,7 +126,7 @@ def measure(interaction: str, design: Design, quick: bool, out: Path) -> dict:
     for r in range(plan["realisations"]):
         p = protocol(interaction, design, r, plan, scan)
         started = time.perf_counter()
-        result = run_protocol(p, out / interaction / design.name / f"r{r}", overwrite=True,
+        result = run_protocol(p, out / interaction / design.folder / f"r{r}", overwrite=True,
                               progress=lambda line: None, figures=False)
         walls.append((time.perf_counter() - started) / len(p.case_tags()))
         for rows in result.analysis.curves.values():
@@ -232,7 +243,12 @@ def footprint(m: dict) -> dict:
     rho = float(s[np.argmax(np.abs(density) >= 0.5 * abs(density[-1]))])
     count = (spec.face_density_per_um2 * math.pi * rho ** 2 if interaction == "edge-face"
              else 2 * rho * design.rim_per_spacing / spec.spacing_um)
-    return {"rho50_um": rho, "spheres_within": count, "spacing_um": spec.spacing_um}
+    # what a continuous rim samples: the fixed spheres in a strip 2 rho50 wide along the facing
+    # rim (the driven platelet's side, D/2 + l long)
+    rim_length = design.spec(1.0, 2).diameter_um / 2 + spec.spacing_um
+    strip = (spec.face_density_per_um2 * 2 * rho * rim_length if interaction == "edge-face"
+             else 2 * rho * rim_length * design.rim_per_spacing ** 2 / spec.spacing_um ** 2)
+    return {"rho50_um": rho, "spheres_within": count, "strip": strip, "spacing_um": spec.spacing_um}
 
 
 def main() -> None:
@@ -298,27 +314,44 @@ def write(results, header, wall) -> None:
              "the mean over one realisation's cases moves with the seeds.", "",
              "| interaction | design | spheres small / big | pairs at worst h | s per case | cases "
              "| worst h (um) | max - min | sd | SEM | split-half | between | sd of realisation "
-             "means | N for tolerance |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "means | N for tolerance | N cases (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for m in results:
         lines.append(f"| {m['interaction']} | {m['design'].name} | {m['spheres'][0]} / "
                      f"{m['spheres'][1]} | {m['pairs']} | {m['seconds_per_case']:.2f} | "
                      f"{m['n_cases']} | {m['h_worst']:.5f} | {m['spread_max']:.4f} | "
                      f"{m['sd_max']:.4f} | {m['sem_max']:.4f} | {m['split_half']:.4f} | "
-                     f"{m['split_between']:.4f} | {m['realisation_sd']:.4f} | {m['n_needed']} |")
+                     f"{m['split_between']:.4f} | {m['realisation_sd']:.4f} | {m['n_needed']} | "
+                     f"{m['n_needed'] * m['seconds_per_case']:.0f} |")
+    lines.append("")
+    for interaction, tol in TOLERANCE.items():
+        # the fewest LAMMPS seconds for N cases; within 10 % of that (timing noise on shared
+        # cores), the fewest spheres
+        ms = [m for m in results if m["interaction"] == interaction]
+        cheapest = min(m["n_needed"] * m["seconds_per_case"] for m in ms)
+        best = min((m for m in ms if m["n_needed"] * m["seconds_per_case"] <= 1.1 * cheapest),
+                   key=lambda m: m["spheres"][0])
+        lines.append(f"- cheapest {interaction} model for a mean within {tol:.0%}: "
+                     f"**{best['design'].name}**, {best['n_needed']} cases at "
+                     f"{best['seconds_per_case']:.2f} s ({best['n_needed'] * best['seconds_per_case']:.0f} "
+                     f"LAMMPS seconds; {best['spheres'][0]} spheres in the driven platelet)")
     lines += ["", "## What carries the spread (direct sum at the worst h)", "",
               "sd across cases of each part of the force, of max |target| (mean part in "
               "brackets); footprint: the lateral radius around one facing sphere within which "
-              "the fixed spheres carry half its force, and how many fixed spheres lie there.", "",
+              "the fixed spheres carry half its force, how many fixed spheres lie there, and "
+              "what the whole facing rim samples: fixed face spheres in the strip 2 rho50 wide "
+              "along it (edge-face), or sphere pairs of the two rims within rho50 of each other "
+              "(edge-edge).", "",
               "| interaction | design | facing corners | rest of facing rim | all other spheres | "
-              "direct sum - LAMMPS | footprint rho50 (um) | spheres within | spacing (um) |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "direct sum - LAMMPS | footprint rho50 (um) | spheres within | along the rim | "
+              "spacing (um) |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for m in results:
         c, f = m["carriers"], m["footprint"]
         lines.append(f"| {m['interaction']} | {m['design'].name} | "
                      + " | ".join(f"{s:.4f} ({x:+.3f})" for s, x in zip(c["sd"], c["mean"]))
                      + f" | {c['lammps_gap']:.1e} | {f['rho50_um']:.4f} | "
-                       f"{f['spheres_within']:.2f} | {f['spacing_um']:g} |")
+                       f"{f['spheres_within']:.2f} | {f['strip']:.0f} | {f['spacing_um']:g} |")
     lines += ["", "![edge repeatability](edge_repeatability.png)", ""]
     (RESULTS / "edge_repeatability.md").write_text("\n".join(lines))
     print(f"wrote {RESULTS / 'edge_repeatability.md'}")

@@ -71,10 +71,48 @@ def test_rotation_by_60_degrees_maps_the_lattice_onto_itself():
     assert set(map(tuple, key(a.uv))) != set(map(tuple, key(c.uv)))
 
 
+@pytest.mark.parametrize("k", [2, 4])
+def test_a_denser_rim_puts_k_spheres_per_spacing_on_the_same_hexagon(k):
+    spec = PlateletSpec(diameter_um=1.0, jitter=0.4, arrangement="poisson-disk", seed=3,
+                        rim_spheres_per_spacing=k)
+    p = build_platelet(spec)
+    plain = build_platelet(replace(spec, rim_spheres_per_spacing=1))
+    assert p.n_edge == 6 * 21 * k and p.n_spheres - p.n_edge == plain.n_spheres - plain.n_edge
+    rim = p.site_uv[p.is_edge]
+    assert np.abs(hexagon_distance_inside(rim, 0.5 + spec.spacing_um, 0.0)).max() < 1e-12
+    d = np.linalg.norm(rim[:, None] - rim[None], axis=-1)
+    d[d == 0] = np.inf
+    np.testing.assert_allclose(d.min(axis=1), spec.spacing_um / k, rtol=1e-9)
+    # jittered along the rim by j l / (2k) at most: the spheres keep their order and their row
+    offset = p.uv[p.is_edge] - rim
+    assert np.linalg.norm(offset, axis=1).max() <= 0.5 * 0.4 * spec.spacing_um / k * math.sqrt(2)
+    assert np.abs(hexagon_distance_inside(p.uv[p.is_edge & ~_corners(p)], 0.5 + spec.spacing_um,
+                                          0.0)).max() < 1e-12
+
+
+def _corners(p):
+    rim = np.linalg.norm(p.site_uv, axis=1)
+    return p.is_edge & np.isclose(rim, rim[p.is_edge].max())
+
+
+def test_fixed_rim_corners_keep_the_corner_spheres_on_their_sites_and_only_them():
+    spec = PlateletSpec(diameter_um=1.0, jitter=0.4, arrangement="poisson-disk", seed=3)
+    jittered, fixed = build_platelet(spec), build_platelet(replace(spec, fixed_rim_corners=True))
+    corners = _corners(jittered)
+    assert corners.sum() == 6
+    # jittered along one of its two sides, a corner leaves the other side's row
+    assert np.abs(hexagon_distance_inside(jittered.uv[corners], 0.5 + spec.spacing_um, 0.0)).max() > 1e-4
+    np.testing.assert_array_equal(fixed.uv[corners], fixed.site_uv[corners])
+    np.testing.assert_array_equal(fixed.uv[~corners & fixed.is_edge], jittered.uv[~corners & jittered.is_edge])
+
+
 @pytest.mark.parametrize("field,value", [("diameter_um", -1.0), ("diameter_um", 0.0),
                                          ("thickness_um", 0.0), ("spacing_um", -0.01),
                                          ("jitter", 1.5), ("jitter", -0.1),
-                                         ("spacing_um", 3.0), ("seed", -1)])
+                                         ("spacing_um", 3.0), ("seed", -1),
+                                         ("rim_spheres_per_spacing", 0),
+                                         ("rim_spheres_per_spacing", 1.5),
+                                         ("fixed_rim_corners", "yes")])
 def test_bad_geometry_names_the_parameter(field, value):
     with pytest.raises(ParameterError, match=field):
         PlateletSpec(**{field: value})

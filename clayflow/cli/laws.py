@@ -15,7 +15,8 @@ def cmd_platelet(args):
 
     spec = PlateletSpec(diameter_um=args.diameter, thickness_um=args.thickness,
                         spacing_um=args.spacing, jitter=0.0 if args.lattice else args.jitter,
-                        arrangement=args.arrangement, seed=args.seed, rotation_deg=args.rotation)
+                        arrangement=args.arrangement, seed=args.seed, rotation_deg=args.rotation,
+                        **options.rim(args))
     platelet = build_platelet(spec)
     path = write_single_platelet(platelet, args.out)
     print(f"{path}: {platelet.n_spheres} spheres ({platelet.n_edge} edge, type 2), "

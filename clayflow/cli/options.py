@@ -75,6 +75,13 @@ def add_geometry_args(p):
                    default=default(PlateletSpec, "arrangement"),
                    help="jitter: the lattice with uniform jitter (paper); poisson-disk: face "
                         "spheres placed at random (no lattice order, same density), straight rims")
+    p.add_argument("--rim-spheres-per-spacing", type=int,
+                   default=default(PlateletSpec, "rim_spheres_per_spacing"), metavar="K",
+                   help="rim spheres per lattice spacing along the rim, 1 to 8 (K > 1: a denser "
+                        "rim; edge laws scale as 1/K edge-face, 1/K^2 edge-edge)")
+    p.add_argument("--fixed-rim-corners", action="store_true",
+                   help="keep the rim's corner spheres on their sites (not jittered): corners "
+                        "jittered along their other side leave the facing row (docs/geometry.md)")
 
 
 def add_law_args(p, pairs: bool = True):
@@ -114,11 +121,18 @@ def add_scene_args(p, protocol_cls):
     add_law_args(p)
 
 
+def rim(args) -> dict:
+    """The rim design's PlateletSpec keywords from :func:`add_geometry_args`'s options."""
+    return {"rim_spheres_per_spacing": args.rim_spheres_per_spacing,
+            "fixed_rim_corners": args.fixed_rim_corners}
+
+
 def platelets(args):
     from clayflow.geometry import PlateletSpec
 
     common = dict(thickness_um=args.thickness, spacing_um=args.spacing,
-                  jitter=0.0 if args.lattice else args.jitter, arrangement=args.arrangement)
+                  jitter=0.0 if args.lattice else args.jitter, arrangement=args.arrangement,
+                  **rim(args))
     return (PlateletSpec(diameter_um=args.big_diameter, seed=args.big_seed, **common),
             PlateletSpec(diameter_um=args.small_diameter, seed=args.small_seed, **common))
 

@@ -23,7 +23,7 @@ def cmd_platelet(args) -> None:
     for title, arrangement, jitter in ARRANGEMENTS:
         spec = PlateletSpec(diameter_um=args.diameter, thickness_um=args.thickness,
                             spacing_um=args.spacing, jitter=jitter, arrangement=arrangement,
-                            seed=args.seed)
+                            seed=args.seed, **options.rim(args))
         platelet = build_platelet(spec)
         panels[title] = (platelet.uv, platelet.types, spec.thickness_um)
     _said(platelet_picture(panels, args.out, zoom_um=args.zoom))

@@ -31,6 +31,7 @@ import numpy as np
 
 from clayflow.errors import ParameterError, require_positive
 from clayflow.geometry.arrangements import POISSON_MIN_DISTANCE_FRACTION, jitter_offsets, lattice_sites, poisson_disk
+from clayflow.geometry.rim import at_corner, denser_rim
 
 ARRANGEMENTS = ("jitter", "poisson-disk")
 
@@ -69,6 +70,8 @@ class PlateletSpec:
     rotation_deg: float = 0.0
     rim_offset_um: float | None = None  # None: one lattice spacing
     density_pg_per_um3: float = KAOLINITE_DENSITY_PG_PER_UM3
+    rim_spheres_per_spacing: int = 1  # rim spheres per lattice spacing along the rim row
+    fixed_rim_corners: bool = False  # the rim's corner spheres stay on their sites (no jitter)
 
     def __post_init__(self):
         require_positive("diameter_um", self.diameter_um)
@@ -86,6 +89,11 @@ class PlateletSpec:
             raise ParameterError("seed", self.seed, "an integer >= 0")
         if not math.isfinite(self.rotation_deg):
             raise ParameterError("rotation_deg", self.rotation_deg, "a finite angle in degrees")
+        if not (isinstance(self.rim_spheres_per_spacing, int) and 1 <= self.rim_spheres_per_spacing <= 8):
+            raise ParameterError("rim_spheres_per_spacing", self.rim_spheres_per_spacing,
+                                 "an integer from 1 to 8")
+        if not isinstance(self.fixed_rim_corners, bool):
+            raise ParameterError("fixed_rim_corners", self.fixed_rim_corners, "True or False")
         if self.rim_offset_um is not None and not (0.0 <= self.rim_offset_um < self.diameter_um / 2):
             raise ParameterError("rim_offset_um", self.rim_offset_um,
                                  f"0 <= rim_offset_um < diameter_um/2 ({self.diameter_um / 2})")
@@ -197,12 +205,22 @@ def _layout(spec: PlateletSpec):
     depth = hexagon_distance_inside(sites, circumradius, 0.0)
     keep = depth >= -tol
     sites, depth = sites[keep], depth[keep]
-    # rim spheres: the outermost row, within half a row spacing of the boundary
+    # rim spheres: the outermost row, within half a row spacing of the boundary;
+    # rim_spheres_per_spacing k puts k - 1 more spheres between neighbours along it (and
+    # jitters them by 1/k as much, so they keep their order)
     rim_band = spec.spacing_um * math.sqrt(3.0) / 4.0
     is_edge = depth < rim_band
+    k = spec.rim_spheres_per_spacing
+    if k > 1:
+        rim = denser_rim(sites[is_edge], k)
+        sites = np.vstack([rim, sites[~is_edge]])
+        is_edge = np.arange(sites.shape[0]) < rim.shape[0]
     offsets = jitter_offsets(sites.shape[0], spec.jitter * spec.spacing_um, spec.seed)
+    offsets[is_edge] /= k
     if spec.arrangement == "poisson-disk":
         offsets = _along_rim(sites, offsets)
+    if spec.fixed_rim_corners:
+        offsets[is_edge & at_corner(sites, spec.spacing_um)] = 0.0
     uv = sites + offsets
     if spec.arrangement == "poisson-disk":
         sites = sites.copy()
