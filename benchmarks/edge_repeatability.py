@@ -41,6 +41,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from machine import machine_lines  # noqa: E402
+from clayflow.campaigns.calibrate.seeds import SEED_STRIDE  # noqa: E402
 from clayflow.geometry import PlateletSpec, build_platelet  # noqa: E402
 from clayflow.laws.curves import scan_separations  # noqa: E402
 from clayflow.laws.library import load  # noqa: E402
@@ -50,7 +51,6 @@ from clayflow.protocols.runner import run as run_protocol  # noqa: E402
 from clayflow.resources import potentials_dir  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
-SEED_STRIDE = 1000
 ZERO_BAND = 0.02  # as the calibration: the error starts this fraction of the range above zero force
 TOLERANCE = {"edge-face": 0.01, "edge-edge": 0.03}
 

@@ -294,3 +294,70 @@ def test_a_jittered_edge_face_calibration_runs_and_names_the_rough_rim(small_pro
     saved = (tmp_path / "ef" / "iterations.csv").read_text().splitlines()
     assert len(saved) == 4  # the first guess ran, one refinement, the held-out cases
     assert "held out" in text  # beside the fitted error
+
+
+def _edge_face_poisson(small_protocol, rotations=(0.0, 45.0)):
+    from clayflow.laws.targets import dlvo_target
+
+    disks = dict(arrangement="poisson-disk", fixed_rim_corners=True)
+    base = small_protocol(interaction="edge-face", rotations=rotations,
+                          big=PlateletSpec(0.4, seed=11, **disks),
+                          small=PlateletSpec(0.2, seed=12, **disks))
+    return base, dlvo_target("edge-face", 0.5 * base.small.diameter_um * base.thickness_um)
+
+
+def _case_forces(run_dir):
+    """(h, forces [case, h]) read back from a static-scan run's curves.csv."""
+    rows = list(csv.DictReader((run_dir / "curves.csv").open()))
+    by_case = {}
+    for row in rows:
+        by_case.setdefault((row["rotation_deg"], row["offset_um"]), []).append(
+            (float(row["separation_um"]), float(row["normal_force_nN"])))
+    cases = [sorted(v) for v in by_case.values()]
+    return np.array([h for h, _ in cases[0]]), np.array([[f for _, f in c] for c in cases])
+
+
+@pytest.mark.lammps
+def test_realisations_fit_several_platelet_pairs_and_hold_out_unseen_ones(small_protocol, tmp_path):
+    base, target = _edge_face_poisson(small_protocol)
+    with pytest.raises(CalibrationError) as caught:
+        calibrate_normal(base, target, tmp_path / "cal", tolerance=0.002, max_iterations=0,
+                         realisations=2)
+    saved = json.loads((tmp_path / "cal" / "calibration.json").read_text())
+    fitted, held = saved["iterations"][0], saved["held_out"]
+    assert saved["realisations"] == 2 and fitted["n_cases"] == held["n_cases"] == 4
+    assert held["realisations"] == [2, 3] and held["rotations_deg"] == [22.5, 67.5]
+    seeds = {}
+    for folder in ("iterations/iter_00/r0", "iterations/iter_00/r1", "held-out/r2", "held-out/r3"):
+        statepoint = json.loads((tmp_path / "cal" / folder / "statepoint.json").read_text())
+        seeds[folder] = (statepoint["inputs"]["big"]["seed"], statepoint["inputs"]["small"]["seed"])
+    assert seeds == {"iterations/iter_00/r0": (11, 12), "iterations/iter_00/r1": (1011, 1012),
+                     "held-out/r2": (2011, 2012), "held-out/r3": (3011, 3012)}
+    # the standard error of the mean, recomputed from the curves the runs wrote
+    h, forces = map(np.concatenate, zip(*[_case_forces(tmp_path / "cal" / "iterations" / "iter_00" / r)
+                                          for r in ("r0", "r1")]))
+    h = h[:forces.shape[1]]
+    beyond = h >= target.smoothed(saved["target_smoothing_um"]).zero_force_um() + 0.02 * np.ptp(h)
+    scale = np.abs(target.smoothed(saved["target_smoothing_um"]).force(h[beyond])).max()
+    sd = forces.std(axis=0, ddof=1)[beyond].max() / scale
+    assert fitted["sem"] == pytest.approx(sd / 2, rel=1e-6)
+    assert fitted["cases_needed"] == math.ceil((2 * sd / 0.002) ** 2) > 4
+    # the message says the four cases' mean is not known to the tolerance, and what would be
+    text = str(caught.value)
+    assert f"needs about {fitted['cases_needed']} cases" in text
+    assert f"--realisations {math.ceil(fitted['cases_needed'] / 2)}" in text
+
+
+@pytest.mark.lammps
+def test_one_realisation_keeps_the_fitted_platelets_for_its_held_out_cases(small_protocol, tmp_path):
+    base, target = _edge_face_poisson(small_protocol, rotations=(0.0, 45.0, 90.0))
+    result = calibrate_normal(base, target, tmp_path / "one", tolerance=0.5, max_iterations=0)
+    held, best = result.held_out, result.best
+    assert result.realisations == 1 and held["realisations"] == [0]
+    assert (tmp_path / "one" / "iterations" / "iter_00" / "curves.csv").is_file()
+    statepoint = json.loads((tmp_path / "one" / "held-out" / "statepoint.json").read_text())
+    assert statepoint["inputs"]["small"]["seed"] == 12
+    # three cases of a 0.2 um platelet (5 rim spheres) differ a lot: within the tolerance held
+    # out, but their mean is not known to it, and the result says how many cases would make it so
+    assert best["n_cases"] == 3 and 2 * best["sem"] > 0.5 >= held["error_max"]
+    assert f"--realisations {math.ceil(best['cases_needed'] / 3)}" in result.message

@@ -56,12 +56,13 @@ def cmd_calibrate_normal(args):
     out = options.run_dir(args)
     result = calibrate_normal(base, target, out, tolerance=args.tolerance,
                               max_iterations=args.max_iterations, progress=print,
-                              overwrite=args.overwrite)
+                              overwrite=args.overwrite, realisations=args.realisations)
     best, held = result.best, result.held_out
     print(f"{result.message}: error {held['error_max']:.3g} of max |F| on {held['n_cases']} "
-          f"held-out cases, {best['error_max']:.3g} on the {best['n_cases']} fitted ones (first "
-          f"guess {result.iterations[0]['error_max']:.3g}), spread across fitted cases "
-          f"{best['spread']:.3g}")
+          f"held-out cases (standard error of their mean {held['sem']:.3g}), "
+          f"{best['error_max']:.3g} on the {best['n_cases']} fitted ones (standard error "
+          f"{best['sem']:.3g}; first guess {result.iterations[0]['error_max']:.3g}), spread "
+          f"across fitted cases {best['spread']:.3g}")
     print(f"sphere law ({', '.join(result.pairs)}): {result.law_csv}  (use --law {result.law_csv}"
           + "; a tangential law on it needs the plugin backend)")
 
@@ -124,5 +125,9 @@ def add_commands(sub) -> None:
                         "(default 0.005)")
     q.add_argument("--max-iterations", type=int, default=6,
                    help="refinements after the continuum first guess (default 6)")
+    q.add_argument("--realisations", type=int, default=1, metavar="N",
+                   help="run every case on N platelet pairs (seeds + k x 1000) and hold out "
+                        "the cases between them on N others the fit never saw (default 1: the "
+                        "held-out cases on the fitted platelets)")
     options.add_run_folder_args(q, "calibrate-normal")
     q.set_defaults(func=cmd_calibrate_normal)

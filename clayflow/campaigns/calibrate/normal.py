@@ -19,8 +19,14 @@ and arrangement, reproduce a target platelet law F(h) (:mod:`clayflow.laws.targe
 Errors are over the scanned range outside the target's contact branch (h more than 2 % of the
 range above the target's zero-force separation, where the curve is near vertical; the
 zero-force separation itself is compared on its own), relative to the target's largest |F|
-there: max and RMS of |mean - target|, and the spread across cases (max - min). A result
-limited by that spread is reported as unreachable with this sphere density and arrangement.
+there: max and RMS of |mean - target|, the spread across cases (max - min), and the standard
+error of the mean (SEM: the standard deviation across cases over sqrt(cases), at its largest
+h) with the cases a mean known to the tolerance needs (two SEM within it). A result limited by
+that spread is reported as unreachable with this sphere density and arrangement.
+
+Cases are rotations x offsets x realisations: ``realisations`` N > 1 runs every case on N
+platelet pairs (seeds + k x 1000, :mod:`.seeds`) and holds out the cases between them on N
+pairs the fit never saw (seeds + N x 1000 on).
 
 The calibrated law is a tabulated law (r_um, force_nN) without a linear contact branch: with a
 tangential law it needs the exact-law pair style (the plugin backend), not the granular mapping.
@@ -41,6 +47,7 @@ from clayflow.laws.inverse import Group, invert, tabulated
 from clayflow.laws.tables import tabulate, write_table
 from clayflow.laws.targets import PlateletTarget
 from clayflow.campaigns.calibrate.iterates import Iterates
+from clayflow.campaigns.calibrate.seeds import realisation
 from clayflow.campaigns.folder import campaign_folder
 from clayflow.store import write_csv, write_text
 from clayflow.protocols.pair.approach import FLAT_EDGE_TURN_DEG
@@ -63,11 +70,14 @@ CORRECTION_SMOOTHING = (1e-6, 1e-4, 1e-3, 1e-2)
 
 #: held-out cases of a single fitted rotation: this much beyond it (deg; half the paper's step)
 HELD_OUT_ROTATION_STEP_DEG = 7.5
+#: the mean of the cases counts as known to the tolerance when this many standard errors of
+#: the mean fit inside it at every h (about 95 %)
+STANDARD_ERRORS = 2.0
 
 #: the columns of iterations.csv: one row per iterate (its law on the fitted cases), then one
 #: row for the best law on the held-out cases
 ITERATE_COLUMNS = ["iteration", "cases", "n_cases", "wall_s", "error_max", "error_rms", "spread",
-                   "zero_force_um",
+                   "sem", "cases_needed", "zero_force_um",
                    "target_zero_force_um", "attraction_nN", "target_attraction_nN",
                    "barrier_nN", "target_barrier_nN"]
 
@@ -87,6 +97,7 @@ class NormalCalibration:
     target_smoothing_change: float = 0.0  # max |smoothed - given| / max |given| outside contact
     held_out: dict | None = None  # the best law on cases it was not fitted to (_measure's keys)
     rim_as_row: bool = False  # edge-face: the inverse took the facing rim as its row
+    realisations: int = 1  # platelet pairs every fitted case runs on (seeds + k x 1000)
 
     @property
     def best(self) -> dict:
@@ -98,7 +109,8 @@ class NormalCalibration:
                 "converged": self.converged, "message": self.message,
                 "target_smoothing_um": self.target_smoothing_um,
                 "target_smoothing_change": self.target_smoothing_change,
-                "held_out": self.held_out, "rim_as_row": self.rim_as_row}
+                "held_out": self.held_out, "rim_as_row": self.rim_as_row,
+                "realisations": self.realisations}
 
     def rows(self) -> list[dict]:
         """The rows of iterations.csv: every iterate, then the held-out row."""
@@ -146,16 +158,19 @@ def continuum_groups(base, rim_as_row: bool = False) -> list[Group]:
     spacing = base.big.spacing_um
     cross = math.sin(math.radians(base.rotations_deg[0]))
     groups = []
+    coplanar = {}  # (height, pair): driven spheres x fixed line density; the row kernel is
+    # linear in both, so the row pairs at one distance and of one law are one group
     for (zf, edge_f), count_f in fixed_rows.items():
         density = count_f / (side + 2 * zf / math.sqrt(3))
         for (zd, edge_d), count_d in driven_rows.items():
             pair = {(True, True): "edge-edge", (False, False): "face-face"}.get(
                 (edge_d, edge_f), "edge-face")
             if abs(cross) < 1e-12:
-                groups.append(Group(float(count_d), zd + zf, pair, "row", density))
+                key = (round(zd + zf, 12), pair)
+                coplanar[key] = coplanar.get(key, 0.0) + count_d * density
             elif zd == 0 and zf == 0:
                 groups.append(Group(1.0, 0.0, pair, "cross", density / (spacing * abs(cross))))
-    return groups
+    return groups + [Group(1.0, z, pair, "row", weight) for (z, pair), weight in coplanar.items()]
 
 
 def _rows(heights: np.ndarray, is_edge: np.ndarray, reach_um: float, resolution_um: float = 2e-3):
@@ -170,11 +185,12 @@ def _rows(heights: np.ndarray, is_edge: np.ndarray, reach_um: float, resolution_
 
 def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0.005,
                      max_iterations: int = 6, progress=None,
-                     overwrite: bool = False) -> NormalCalibration:
+                     overwrite: bool = False, realisations: int = 1) -> NormalCalibration:
     """Calibrate the sphere law of ``base``'s interaction to ``target`` (module docstring).
 
     ``base`` is an :class:`~clayflow.protocols.pair.approach.ApproachProtocol`: platelets,
-    arrangement, interaction, rotations and offsets, and the known laws of the other pairs.
+    arrangement, interaction, rotations and offsets, and the known laws of the other pairs;
+    ``realisations`` the platelet pairs each case runs on (held out on as many others).
     Returns the calibration (``law_csv`` loads with ``--law``); raises
     :class:`CalibrationError` when the target is out of reach, keeping every iterate.
     """
@@ -182,20 +198,23 @@ def calibrate_normal(base, target: PlateletTarget, out_dir, tolerance: float = 0
         raise ParameterError("tolerance", tolerance, "a fraction of max |F| in (0, 1)")
     if not (isinstance(max_iterations, int) and max_iterations >= 0):
         raise ParameterError("max_iterations", max_iterations, "an integer >= 0")
+    if not (isinstance(realisations, int) and realisations >= 1):
+        raise ParameterError("realisations", realisations, "an integer >= 1")
     if target.interaction != base.interaction:
         raise ParameterError("target interaction", target.interaction,
                              f"the protocol's interaction ({base.interaction})")
 
-    with campaign_folder(out_dir, "calibrate-normal",
-                         {"base": base.to_dict(), "target": target.to_dict(),
-                          "tolerance": tolerance, "max_iterations": max_iterations},
-                         overwrite=overwrite):
+    inputs = {"base": base.to_dict(), "target": target.to_dict(), "tolerance": tolerance,
+              "max_iterations": max_iterations}
+    if realisations > 1:  # a single realisation keeps the inputs (and folders) it always had
+        inputs["realisations"] = realisations
+    with campaign_folder(out_dir, "calibrate-normal", inputs, overwrite=overwrite):
         return _calibrate(base, target, Path(out_dir), tolerance, max_iterations,
-                          progress or (lambda text: None), overwrite)
+                          progress or (lambda text: None), overwrite, realisations)
 
 
 def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: int, say,
-               overwrite: bool) -> NormalCalibration:
+               overwrite: bool, realisations: int) -> NormalCalibration:
     iterates = Iterates(out_dir, "iterations.csv", ITERATE_COLUMNS, overwrite)
     thickness = base.thickness_um
     given = target
@@ -204,7 +223,7 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
     rc = thickness + target.range_um
     grid = np.linspace(0.5 * thickness, rc, LAW_POINTS)
     h_grid = grid[:-1] - thickness  # the platelet curve at the grid points (laws.inverse)
-    result = NormalCalibration(base.interaction, pairs, given.to_dict())
+    result = NormalCalibration(base.interaction, pairs, given.to_dict(), realisations=realisations)
     # the spheres where they are; for edge-face, if that cannot be tabulated, the facing rim as
     # its row. A jittered rim lies up to j l / 2 off its row, and the inverse of rows a few nm
     # apart is a recurrence that amplifies a 2 nm oscillation into the law (jitter 0.4: table
@@ -233,14 +252,15 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
     scan = _scan_separations(target, base.end_separation_um)
     force, step, previous = first, 1.0, math.inf
     given.write_csv(out_dir / "target.csv")
-    fitted_cases = len(base.case_tags())
+    fitted = range(realisations)
     laws_tried = {}
     for k in range(max_iterations + 1):
         law = tabulated(grid, force, source=f"calibrated to {target.source} (iteration {k})")
         laws_tried[k] = law
         started = time.perf_counter()
         try:
-            run = iterates.run(_trial(base, pairs, law, scan), f"iterations/iter_{k:02d}")
+            h, forces, run_dir = _run_cases(iterates, _trial(base, pairs, law, scan),
+                                            f"iterations/iter_{k:02d}", fitted)
         except LawError as exc:
             if not result.iterations:
                 result.message = f"the first run refused its law: {exc}"
@@ -249,9 +269,8 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
             result.message = (f"the corrected law of iteration {k} cannot be tabulated ({exc}): "
                               "the target needs sharper features than a sphere law can carry")
             break
-        h, mean, spread = _mean_curve(run.analysis.curves)
-        record = _measure(k, h, mean, spread, target, run.folder.path)
-        record.update(cases="fitted", n_cases=fitted_cases, wall_s=time.perf_counter() - started)
+        record = _measure(k, h, forces, target, run_dir, tolerance)
+        record.update(cases="fitted", wall_s=time.perf_counter() - started)
         law_csv = out_dir / "iterations" / f"iter_{k:02d}" / "law.csv"
         _write_law_csv(law, law_csv)
         record["law_csv"] = str(law_csv)
@@ -259,7 +278,8 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
         say(f"iteration {k}: error max {record['error_max']:.3g} rms {record['error_rms']:.3g} "
             f"of max |F|; zero force {record['zero_force_um']:.5f} um (target "
             f"{record['target_zero_force_um']:.5f}); attraction {record['attraction_nN']:.4g} nN "
-            f"(target {record['target_attraction_nN']:.4g}); spread {record['spread']:.3g}")
+            f"(target {record['target_attraction_nN']:.4g}); spread {record['spread']:.3g}; "
+            f"standard error of the mean {record['sem']:.3g} ({record['n_cases']} cases)")
         iterates.save(result, result.rows())
         if record["error_max"] <= tolerance:
             result.converged, result.message = True, f"within {tolerance:g} after {k} refinements"
@@ -274,17 +294,23 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
             result.message = "the error stopped improving"
             break
         previous = record["error_max"]
-        residual = _smooth_residual(h, target.force(h) - mean, h_grid, target.zero_force_um())
+        residual = _smooth_residual(h, target.force(h) - forces.mean(axis=0), h_grid,
+                                    target.zero_force_um())
         force = _corrected(force, step, groups, residual, h_grid, thickness, grid, base.table_points)
     best = result.best
     held = _held_out(base, pairs, laws_tried[best["iteration"]], scan, target, iterates,
-                     best["iteration"])
+                     best["iteration"], realisations, tolerance)
     result.held_out = held
+    seeds = (f", {realisations} realisations the fit never saw" if realisations > 1 else "")
     say(f"held out ({held['n_cases']} cases: rotations {_listed(held['rotations_deg'])} deg, "
-        f"offsets {_listed(held['offsets_um'])} um): error max {held['error_max']:.3g} rms "
+        f"offsets {_listed(held['offsets_um'])} um{seeds}): error max {held['error_max']:.3g} rms "
         f"{held['error_rms']:.3g} of max |F|, against {best['error_max']:.3g} rms "
         f"{best['error_rms']:.3g} on the {best['n_cases']} fitted cases (iteration "
-        f"{best['iteration']}); spread {held['spread']:.3g}; {held['wall_s']:.1f} s")
+        f"{best['iteration']}); spread {held['spread']:.3g}; standard error of the held-out "
+        f"mean {held['sem']:.3g}; {held['wall_s']:.1f} s")
+    sampling = sampling_note(best, tolerance, len(base.case_tags()))
+    if sampling:
+        say(sampling)
     result.law_csv = str(out_dir / "law.csv")
     write_text(result.law_csv, Path(best["law_csv"]).read_text())
     write_table(tabulate(_read_law(result.law_csv), 0.5 * thickness, base.table_points), out_dir / "law.table",
@@ -297,7 +323,8 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
             f"{tolerance:g} (fitted {best['error_max']:.3g} on {best['n_cases']} cases, held out "
             f"on {held['n_cases']} between them): the fitted cases do not stand for the cases "
             f"between them (spread across held-out cases {held['spread']:.3g}); fit more cases "
-            f"(--rotations, --offsets) or make the cases repeat: {_remedy(base)}")
+            f"(--rotations, --offsets, --realisations) or make the cases repeat: {_remedy(base)}"
+            + (f"; {sampling}" if sampling else ""))
         iterates.save(result, result.rows())
         raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
     if not result.converged:
@@ -311,9 +338,34 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
         if limit.startswith(("the spread", "what", "the jittered")):
             result.message += ("; the target is out of reach with this sphere density and "
                                f"arrangement: {_remedy(base)}")
+        if sampling:
+            result.message += f"; {sampling}"
         iterates.save(result, result.rows())
         raise CalibrationError(f"{result.message}; iterates and the best law in {out_dir}")
+    if sampling:
+        result.message += f"; {sampling}"
+        iterates.save(result, result.rows())
     return result
+
+
+def sampling_note(record: dict, tolerance: float, cases_per_realisation: int) -> str:
+    """What the fitted cases' spread says about their mean, when it is not known to the
+    tolerance (:data:`STANDARD_ERRORS` standard errors of the mean do not fit inside it):
+    how many cases and realisations would make it so; empty otherwise or for a single case.
+
+    >>> sampling_note({"n_cases": 12, "sem": 0.01, "cases_needed": 192}, 0.005, 12)
+    'the mean of the 12 fitted cases is known to 0.02 of max |F| (2 standard errors of the mean) against the tolerance 0.005: a mean known to the tolerance needs about 192 cases (16 realisations of these 12 rotations x offsets, --realisations 16)'
+    """
+    sem = record["sem"]
+    if not math.isfinite(sem) or STANDARD_ERRORS * sem <= tolerance:
+        return ""
+    needed = record["cases_needed"]
+    per = math.ceil(needed / cases_per_realisation)
+    return (f"the mean of the {record['n_cases']} fitted cases is known to "
+            f"{STANDARD_ERRORS * sem:.2g} of max |F| ({STANDARD_ERRORS:g} standard errors of the "
+            f"mean) against the tolerance {tolerance:g}: a mean known to the tolerance needs "
+            f"about {needed} cases ({per} realisations of these {cases_per_realisation} rotations "
+            f"x offsets, --realisations {per})")
 
 
 def held_out_cases(base) -> tuple[tuple, tuple]:
@@ -361,19 +413,33 @@ def _trial(base, pairs, law, scan, **cases):
                    start_separation_um=None, **cases)
 
 
-def _held_out(base, pairs, law, scan, target, iterates, iteration: int) -> dict:
-    """The law of ``iteration`` on the held-out cases (:func:`held_out_cases`), one static-scan
-    run."""
+def _held_out(base, pairs, law, scan, target, iterates, iteration: int, realisations: int,
+              tolerance: float) -> dict:
+    """The law of ``iteration`` on the held-out cases (:func:`held_out_cases`): one static-scan
+    run on the fitted platelets, or with several realisations one on each of as many others."""
     rotations, offsets = held_out_cases(base)
     protocol = _trial(base, pairs, law, scan, rotations_deg=rotations, offsets_um=offsets)
+    indices = range(realisations, 2 * realisations) if realisations > 1 else range(1)
     started = time.perf_counter()
-    run = iterates.run(protocol, "held-out")
-    h, mean, spread = _mean_curve(run.analysis.curves)
-    record = _measure(iteration, h, mean, spread, target, run.folder.path)
-    record.update(cases="held-out", n_cases=len(protocol.case_tags()),
-                  wall_s=time.perf_counter() - started, rotations_deg=list(rotations),
-                  offsets_um=list(offsets))
+    h, forces, run_dir = _run_cases(iterates, protocol, "held-out", indices)
+    record = _measure(iteration, h, forces, target, run_dir, tolerance)
+    record.update(cases="held-out", wall_s=time.perf_counter() - started,
+                  rotations_deg=list(rotations), offsets_um=list(offsets),
+                  realisations=list(indices))
     return record
+
+
+def _run_cases(iterates, protocol, name: str, indices):
+    """(h um, forces nN [case, h], folder) of ``protocol`` on the realisations ``indices``
+    (:func:`.seeds.realisation`): one static-scan run each, into ``name`` for realisation 0
+    alone, ``name/r<k>`` otherwise."""
+    alone = list(indices) == [0]
+    forces = []
+    for k in indices:
+        run = iterates.run(realisation(protocol, k), name if alone else f"{name}/r{k}")
+        h, case_forces = _case_forces(run.analysis.curves)
+        forces.append(case_forces)
+    return h, np.vstack(forces), run.folder.path if alone else Path(iterates.out_dir) / name
 
 
 def _rough_rim(base) -> bool:
@@ -392,7 +458,15 @@ def _remedy(base) -> str:
         return (f"use --arrangement poisson-disk (straight rims): jitter {small.jitter:g} moves "
                 f"rim spheres up to {0.5 * small.jitter * small.spacing_um:.2g} um off their row, "
                 "so the few that stick out touch first, differently in every case")
-    return "use a finer spacing (more rim spheres)"
+    if base.interaction == "edge-face" and not small.fixed_rim_corners:
+        return ("keep the rim's corners on their sites (--fixed-rim-corners: jittered corners "
+                "leave the facing row and carry most of the edge-face spread, sd 17 % of max |F| "
+                "across cases against 7.7 % on the default scene) and fit more realisations "
+                "(--realisations)")
+    if base.interaction == "edge-edge" and small.rim_spheres_per_spacing < 8:
+        return ("use denser rims (--rim-spheres-per-spacing 8 --fixed-rim-corners: coplanar "
+                "edge-edge sd 0.35 % of max |F| across cases against 39 % on the default scene)")
+    return "fit more realisations (--realisations) or use a finer spacing"
 
 
 def _first_guess(given: PlateletTarget, groups, known, grid, thickness_um: float,
@@ -480,16 +554,21 @@ def _smooth_residual(h: np.ndarray, residual: np.ndarray, h_grid: np.ndarray,
     return np.convolve(on_grid, kernel / kernel.sum(), mode="same")
 
 
-def _mean_curve(curves: dict):
-    """(h, mean force, max - min across cases) of static scans at the same separations."""
+def _case_forces(curves: dict):
+    """(h um, forces nN [case, h]) of static scans at the same separations."""
     rows = list(curves.values())
     h = np.array([r["separation_um"] for r in rows[0]])
-    forces = np.array([[r["normal_force_nN"] for r in case] for case in rows])
-    return h, forces.mean(axis=0), forces.max(axis=0) - forces.min(axis=0)
+    return h, np.array([[r["normal_force_nN"] for r in case] for case in rows])
 
 
-def _measure(k: int, h, mean, spread, target: PlateletTarget, run_dir) -> dict:
+def _measure(k: int, h, forces, target: PlateletTarget, run_dir, tolerance: float) -> dict:
+    """An iterate's record: the mean over cases against the target (module docstring), the
+    spread and standard error of the mean, and the cases a mean within ``tolerance`` needs."""
     from clayflow.laws.curves import curve_metrics
+
+    mean, n = forces.mean(axis=0), forces.shape[0]
+    spread = forces.max(axis=0) - forces.min(axis=0)
+    sd = forces.std(axis=0, ddof=1) if n > 1 else np.full(h.shape, math.nan)
 
     zero_target = target.zero_force_um()
     beyond = h >= ((zero_target + ZERO_BAND * float(np.ptp(h))) if math.isfinite(zero_target)
@@ -498,8 +577,12 @@ def _measure(k: int, h, mean, spread, target: PlateletTarget, run_dir) -> dict:
     scale = max(float(np.abs(wanted[beyond]).max()), 1e-300)
     err = np.abs(mean - wanted)[beyond] / scale
     got, want = curve_metrics(h, mean), curve_metrics(h, wanted)  # both at the scan points
-    return {"iteration": k, "error_max": float(err.max()), "error_rms": float(np.sqrt((err ** 2).mean())),
-            "spread": float(spread[beyond].max() / scale),
+    sd_max = float(sd[beyond].max() / scale)
+    return {"iteration": k, "n_cases": n, "error_max": float(err.max()),
+            "error_rms": float(np.sqrt((err ** 2).mean())),
+            "spread": float(spread[beyond].max() / scale), "sem": sd_max / math.sqrt(n),
+            "cases_needed": (math.ceil((STANDARD_ERRORS * sd_max / tolerance) ** 2)
+                             if math.isfinite(sd_max) else None),
             "zero_force_um": got["zero_force_separation_um"],
             "target_zero_force_um": want["zero_force_separation_um"],
             "attraction_nN": got["peak_attraction_nN"], "target_attraction_nN": want["peak_attraction_nN"],

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from clayflow.campaigns.calibrate.friction import calibrate_friction
+from clayflow.campaigns.calibrate.seeds import SEED_STRIDE, realisation  # noqa: F401 (SEED_STRIDE re-exported for this module's callers)
 from clayflow.campaigns.folder import campaign_folder
 from clayflow.campaigns.progress import run_in_workers
 from clayflow.errors import CalibrationError, ParameterError
@@ -26,18 +27,9 @@ from clayflow.protocols.pair.shear import ShearProtocol
 from clayflow.protocols.runner import run as run_protocol
 from clayflow.store import write_csv, write_json
 
-#: realisation k has the seeds of ``base`` plus k * SEED_STRIDE (both platelets)
-SEED_STRIDE = 1000
 #: the columns of realisations.csv
 COLUMNS = ["role", "index", "big_seed", "small_seed", "mu_s", "offset_nN", "mu_p",
            "mu_p_std_error", "strength_nN", "converged", "folder"]
-
-
-def realisation(base: ShearProtocol, index: int) -> ShearProtocol:
-    """``base`` with both platelets' seeds moved on by ``index`` x SEED_STRIDE."""
-    step = index * SEED_STRIDE
-    return replace(base, big=replace(base.big, seed=base.big.seed + step),
-                   small=replace(base.small, seed=base.small.seed + step))
 
 
 @dataclass
