@@ -39,6 +39,7 @@ RUNS = (
     ("edge-face, default rim", EF, {}, 8, 0.01),
     ("edge-face, fixed corners", EF, {"fixed_rim_corners": True}, 8, 0.01),
     ("edge-face, fixed corners, 20 realisations", EF, {"fixed_rim_corners": True}, 20, 0.01),
+    ("edge-face, fixed corners, 28 realisations", EF, {"fixed_rim_corners": True}, 28, 0.01),
     ("coplanar edge-edge, default rim", EE, {}, 2, 0.03),
     ("coplanar edge-edge, fixed corners, rim x8", EE,
      {"fixed_rim_corners": True, "rim_spheres_per_spacing": 8}, 2, 0.03),
