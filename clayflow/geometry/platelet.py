@@ -17,8 +17,10 @@ generator: the same spec gives the same platelet. ``poisson-disk`` keeps the rim
 lattice, jittered along the rim only (a straight edge: jitter across it would smear every edge
 interaction over j l), and places the face spheres, as many as the lattice has, by random
 sequential addition with no two closer than 0.6 l: the same density with no residual lattice
-order (``clayflow.geometry.order``). All lengths are in um, masses in pg, densities
-in pg/um^3.
+order (``clayflow.geometry.order``). Rim designs (:mod:`clayflow.geometry.rim`):
+``fixed_rim_corners`` keeps the six corner spheres on their sites, ``rim_spheres_per_spacing``
+K puts K rim spheres per lattice spacing along the rim; the defaults keep the rim above. All
+lengths are in um, masses in pg, densities in pg/um^3.
 """
 
 from __future__ import annotations
