@@ -54,6 +54,23 @@ def test_edge_spheres_are_the_outer_ring():
     assert set(np.unique(p.types)) == {FACE_TYPE, EDGE_TYPE}
 
 
+@pytest.mark.parametrize("arrangement", ["jitter", "poisson-disk"])
+def test_every_diameter_has_a_rim_row_of_six_sides(arrangement):
+    # D/2 + l that is not a whole number of rows (D = 0.23, 0.28, 0.34, 0.39 um) puts the
+    # outermost row inside the boundary: it is still the rim, a whole ring of 6 m sites
+    for d in np.round(np.arange(0.20, 0.405, 0.01), 3):
+        spec = PlateletSpec(diameter_um=float(d), jitter=0.0, arrangement=arrangement)
+        p = build_platelet(spec)
+        rings = round((math.sqrt(12 * p.n_spheres - 3) - 3) / 6)  # N = 3 m (m + 1) + 1
+        assert p.n_edge == 6 * rings, d
+        depth = hexagon_distance_inside(p.site_uv, d / 2 + spec.spacing_um, 0.0)
+        row = spec.spacing_um * math.sqrt(3) / 2
+        # the rim row at one depth, the face half a row or more inside it (Poisson disks'
+        # face spheres keep half a row off the rim, the lattice's a whole row)
+        assert np.ptp(depth[p.is_edge]) < 1e-9
+        assert depth[~p.is_edge].min() >= depth[p.is_edge].max() + 0.5 * row - 1e-9
+
+
 def test_mass_is_density_area_thickness_shared_equally():
     spec = PlateletSpec(diameter_um=2.0)
     p = build_platelet(spec)
@@ -71,10 +88,48 @@ def test_rotation_by_60_degrees_maps_the_lattice_onto_itself():
     assert set(map(tuple, key(a.uv))) != set(map(tuple, key(c.uv)))
 
 
+@pytest.mark.parametrize("k", [2, 4])
+def test_a_denser_rim_puts_k_spheres_per_spacing_on_the_same_hexagon(k):
+    spec = PlateletSpec(diameter_um=1.0, jitter=0.4, arrangement="poisson-disk", seed=3,
+                        rim_spheres_per_spacing=k)
+    p = build_platelet(spec)
+    plain = build_platelet(replace(spec, rim_spheres_per_spacing=1))
+    assert p.n_edge == 6 * 21 * k and p.n_spheres - p.n_edge == plain.n_spheres - plain.n_edge
+    rim = p.site_uv[p.is_edge]
+    assert np.abs(hexagon_distance_inside(rim, 0.5 + spec.spacing_um, 0.0)).max() < 1e-12
+    d = np.linalg.norm(rim[:, None] - rim[None], axis=-1)
+    d[d == 0] = np.inf
+    np.testing.assert_allclose(d.min(axis=1), spec.spacing_um / k, rtol=1e-9)
+    # jittered along the rim by j l / (2k) at most: the spheres keep their order and their row
+    offset = p.uv[p.is_edge] - rim
+    assert np.linalg.norm(offset, axis=1).max() <= 0.5 * 0.4 * spec.spacing_um / k * math.sqrt(2)
+    assert np.abs(hexagon_distance_inside(p.uv[p.is_edge & ~_corners(p)], 0.5 + spec.spacing_um,
+                                          0.0)).max() < 1e-12
+
+
+def _corners(p):
+    rim = np.linalg.norm(p.site_uv, axis=1)
+    return p.is_edge & np.isclose(rim, rim[p.is_edge].max())
+
+
+def test_fixed_rim_corners_keep_the_corner_spheres_on_their_sites_and_only_them():
+    spec = PlateletSpec(diameter_um=1.0, jitter=0.4, arrangement="poisson-disk", seed=3)
+    jittered, fixed = build_platelet(spec), build_platelet(replace(spec, fixed_rim_corners=True))
+    corners = _corners(jittered)
+    assert corners.sum() == 6
+    # jittered along one of its two sides, a corner leaves the other side's row
+    assert np.abs(hexagon_distance_inside(jittered.uv[corners], 0.5 + spec.spacing_um, 0.0)).max() > 1e-4
+    np.testing.assert_array_equal(fixed.uv[corners], fixed.site_uv[corners])
+    np.testing.assert_array_equal(fixed.uv[~corners & fixed.is_edge], jittered.uv[~corners & jittered.is_edge])
+
+
 @pytest.mark.parametrize("field,value", [("diameter_um", -1.0), ("diameter_um", 0.0),
                                          ("thickness_um", 0.0), ("spacing_um", -0.01),
                                          ("jitter", 1.5), ("jitter", -0.1),
-                                         ("spacing_um", 3.0), ("seed", -1)])
+                                         ("spacing_um", 3.0), ("seed", -1),
+                                         ("rim_spheres_per_spacing", 0),
+                                         ("rim_spheres_per_spacing", 1.5),
+                                         ("fixed_rim_corners", "yes")])
 def test_bad_geometry_names_the_parameter(field, value):
     with pytest.raises(ParameterError, match=field):
         PlateletSpec(**{field: value})

@@ -20,7 +20,11 @@ sequential addition with no two closer than 0.6 l: the same density with no resi
 order (``clayflow.geometry.order``). ``blue-noise``, ``lloyd`` and ``spiral`` keep the same rim
 row and face count: the Poisson disks made uniform in density by an equal-area transport, then
 pushed at least 0.8 l apart or Lloyd-relaxed; or a golden-angle spiral (``docs/geometry.md``
-has what each measures). All lengths are in um, masses in pg, densities in pg/um^3.
+has what each measures). Rim designs (:mod:`clayflow.geometry.rim`): ``fixed_rim_corners``
+keeps the six corner spheres on their sites, ``rim_spheres_per_spacing`` K puts K rim spheres
+per lattice spacing along the rim; the defaults keep the rim above. The rim is the outermost
+row of sites, also where D/2 + rim_offset is not a whole number of rows. All lengths are in
+um, masses in pg, densities in pg/um^3.
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ from clayflow.geometry.arrangements import (BLUE_NOISE_MIN_DISTANCE_FRACTION, PO
                                            equal_area_transport,
                                            golden_spiral, jitter_offsets, lattice_sites,
                                            lloyd_relaxed, poisson_disk, relaxed_apart)
+from clayflow.geometry.rim import at_corner, denser_rim
 
 ARRANGEMENTS = ("jitter", "poisson-disk", "blue-noise", "lloyd", "spiral")
 
@@ -74,6 +79,8 @@ class PlateletSpec:
     rotation_deg: float = 0.0
     rim_offset_um: float | None = None  # None: one lattice spacing
     density_pg_per_um3: float = KAOLINITE_DENSITY_PG_PER_UM3
+    rim_spheres_per_spacing: int = 1  # rim spheres per lattice spacing along the rim row
+    fixed_rim_corners: bool = False  # the rim's corner spheres stay on their sites (no jitter)
 
     def __post_init__(self):
         require_positive("diameter_um", self.diameter_um)
@@ -91,6 +98,11 @@ class PlateletSpec:
             raise ParameterError("seed", self.seed, "an integer >= 0")
         if not math.isfinite(self.rotation_deg):
             raise ParameterError("rotation_deg", self.rotation_deg, "a finite angle in degrees")
+        if not (isinstance(self.rim_spheres_per_spacing, int) and 1 <= self.rim_spheres_per_spacing <= 8):
+            raise ParameterError("rim_spheres_per_spacing", self.rim_spheres_per_spacing,
+                                 "an integer from 1 to 8")
+        if not isinstance(self.fixed_rim_corners, bool):
+            raise ParameterError("fixed_rim_corners", self.fixed_rim_corners, "True or False")
         if self.rim_offset_um is not None and not (0.0 <= self.rim_offset_um < self.diameter_um / 2):
             raise ParameterError("rim_offset_um", self.rim_offset_um,
                                  f"0 <= rim_offset_um < diameter_um/2 ({self.diameter_um / 2})")
@@ -202,13 +214,29 @@ def _layout(spec: PlateletSpec):
     depth = hexagon_distance_inside(sites, circumradius, 0.0)
     keep = depth >= -tol
     sites, depth = sites[keep], depth[keep]
-    # rim spheres: the outermost row, within half a row spacing of the boundary
+    # rim spheres: the outermost row of sites, within half a row spacing of it (the boundary
+    # itself when D/2 + rim_offset is a whole number of rows; otherwise the row lies deeper,
+    # and a band from the boundary would leave the platelet without a rim);
+    # rim_spheres_per_spacing k puts k - 1 more spheres between neighbours along it (and
+    # jitters them by 1/k as much, so they keep their order)
     rim_band = spec.spacing_um * math.sqrt(3.0) / 4.0
-    is_edge = depth < rim_band
+    outer = float(depth.min()) if depth.min() > tol else 0.0
+    is_edge = depth < outer + rim_band
+    circumradius -= 2.0 * outer / math.sqrt(3.0)  # the hexagon through the rim row
+    k = spec.rim_spheres_per_spacing
+    if k > 1:
+        rim = denser_rim(sites[is_edge], k)
+        sites = np.vstack([rim, sites[~is_edge]])
+        is_edge = np.arange(sites.shape[0]) < rim.shape[0]
     offsets = jitter_offsets(sites.shape[0], spec.jitter * spec.spacing_um, spec.seed)
+    offsets[is_edge] /= k
+    if spec.arrangement != "jitter":
+        offsets = _along_rim(sites, offsets)
+    if spec.fixed_rim_corners:
+        offsets[is_edge & at_corner(sites, spec.spacing_um)] = 0.0
+    uv = sites + offsets
     if spec.arrangement == "jitter":
-        return _frozen(sites + offsets), _frozen(sites), _frozen(is_edge)
-    uv = sites + _along_rim(sites, offsets)
+        return _frozen(uv), _frozen(sites), _frozen(is_edge)
     face = _face_spheres(spec, int((~is_edge).sum()), uv[is_edge], circumradius, rim_band)
     uv[~is_edge] = face
     sites = sites.copy()
