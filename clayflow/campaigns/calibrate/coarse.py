@@ -53,7 +53,7 @@ from clayflow.geometry import build_platelet
 from clayflow.laws import TabulatedLaw, TangentialLaw
 from clayflow.laws.targets import PlateletTarget
 from clayflow.campaigns.calibrate.iterates import Iterates
-from clayflow.campaigns.calibrate.normal import (_mean_curve, _measure, calibrate_normal,
+from clayflow.campaigns.calibrate.normal import (calibrate_normal, case_forces, measure_iterate,
                                                  held_out_cases)
 from clayflow.campaigns.folder import campaign_folder
 from clayflow.protocols.assembly.build import BuildAssembly
@@ -229,7 +229,8 @@ def _calibrate(fine, factor, out_dir: Path, interactions, tolerances, max_iterat
     curves = {}
     for interaction in interactions:
         scene = replace(fine, interaction=interaction, method="static", **cases[interaction])
-        target, fine_fit, fine_held = _fine_target(scene, iterates, out_dir, interaction)
+        target, fine_fit, fine_held = _fine_target(scene, iterates, out_dir, interaction,
+                                                   tolerances[interaction])
         say(f"{interaction}: fine target from {len(scene.case_tags())} cases "
             f"(spread {fine_fit['spread']:.3g} of max |F|); fine held out {fine_held['error_max']:.3g}")
         curves[interaction] = {"target": target, "fine held out": fine_held}
@@ -263,7 +264,8 @@ def _calibrate(fine, factor, out_dir: Path, interactions, tolerances, max_iterat
                         **dict(zip(("rotations_deg", "offsets_um"),
                                    held_out_cases(replace(coarse, interaction=interaction,
                                                           **cases[interaction])))))
-        measured = _scan(scene, iterates, f"validation/{interaction}", curves[interaction]["target"])
+        measured = _scan(scene, iterates, f"validation/{interaction}", curves[interaction]["target"],
+                         tolerances[interaction])
         entry.update(held_out=measured["error_max"], spread_coarse=measured["spread"],
                      contact_pairs_coarse=measured["contact_pairs"],
                      within=measured["error_max"] <= entry["tolerance"])
@@ -323,34 +325,36 @@ def _counts(protocol) -> dict:
             "spacing_um": protocol.small.spacing_um}
 
 
-def _fine_target(scene, iterates, out_dir: Path, interaction: str):
+def _fine_target(scene, iterates, out_dir: Path, interaction: str, tolerance: float):
     """(target, fitted-case measure, held-out measure) of the fine platelets: the mean of the
     fitted cases' static scans is the target (written as h_um, force_nN)."""
     run = iterates.run(scene, f"fine/{interaction}")
-    h, mean, spread = _mean_curve(run.analysis.curves)
+    h, forces = case_forces(run.analysis.curves)
     order = h.argsort()
-    h, mean = h[order], mean[order]
+    h, forces = h[order], forces[:, order]
+    mean = forces.mean(axis=0)
     last = int(max(i for i, f in enumerate(mean) if f != 0.0)) + 1  # keep one zero beyond
     target = PlateletTarget(interaction, tuple(h[:last + 1]), tuple(mean[:last + 1]),
                             source=f"fine platelets ({interaction}, mean of "
                                    f"{len(scene.case_tags())} cases)")
     target.write_csv(out_dir / "targets" / f"{interaction}.csv")
-    fitted = _measure(0, h, mean, spread[order], target, run.folder.path)
+    fitted = measure_iterate(0, h, forces, target, run.folder.path, tolerance)
     rotations, offsets = held_out_cases(scene)
     held = _scan(replace(scene, rotations_deg=rotations, offsets_um=offsets), iterates,
-                 f"fine/{interaction}-held-out", target)
+                 f"fine/{interaction}-held-out", target, tolerance)
     return target, fitted, held
 
 
-def _scan(protocol, iterates, name: str, target) -> dict:
-    """One static-scan run: its mean curve measured against ``target`` (normal._measure's keys,
+def _scan(protocol, iterates, name: str, target, tolerance: float) -> dict:
+    """One static-scan run: its mean curve measured against ``target`` (measure_iterate's keys,
     with the curve: h, mean; ``contact_pairs``: sphere pairs in the neighbour list, cutoff +
     skin, between the platelets at the closest separation, mean over cases)."""
     run = iterates.run(protocol, name)
-    h, mean, spread = _mean_curve(run.analysis.curves)
+    h, forces = case_forces(run.analysis.curves)
+    mean = forces.mean(axis=0)
     # each case's log ends with the neighbour list at its closest point (h = the scan's end)
     pairs = [read_log(log)["neighbor_pairs"] for log in sorted(run.folder.raw.glob("*/log.lammps"))]
-    return {**_measure(0, h, mean, spread, target, run.folder.path), "h": h.tolist(),
+    return {**measure_iterate(0, h, forces, target, run.folder.path, tolerance), "h": h.tolist(),
             "mean": mean.tolist(), "n_cases": len(protocol.case_tags()),
             "contact_pairs": float(np.mean([p for p in pairs if p is not None] or [math.nan]))}
 

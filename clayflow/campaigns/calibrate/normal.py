@@ -95,7 +95,7 @@ class NormalCalibration:
     message: str = ""
     target_smoothing_um: float = 0.0  # the target as calibrated: smoothed over this (um)
     target_smoothing_change: float = 0.0  # max |smoothed - given| / max |given| outside contact
-    held_out: dict | None = None  # the best law on cases it was not fitted to (_measure's keys)
+    held_out: dict | None = None  # the best law on cases it was not fitted to (measure_iterate's keys)
     rim_as_row: bool = False  # edge-face: the inverse took the facing rim as its row
     realisations: int = 1  # platelet pairs every fitted case runs on (seeds + k x 1000)
 
@@ -269,7 +269,7 @@ def _calibrate(base, target, out_dir: Path, tolerance: float, max_iterations: in
             result.message = (f"the corrected law of iteration {k} cannot be tabulated ({exc}): "
                               "the target needs sharper features than a sphere law can carry")
             break
-        record = _measure(k, h, forces, target, run_dir, tolerance)
+        record = measure_iterate(k, h, forces, target, run_dir, tolerance)
         record.update(cases="fitted", wall_s=time.perf_counter() - started)
         law_csv = out_dir / "iterations" / f"iter_{k:02d}" / "law.csv"
         _write_law_csv(law, law_csv)
@@ -422,7 +422,7 @@ def _held_out(base, pairs, law, scan, target, iterates, iteration: int, realisat
     indices = range(realisations, 2 * realisations) if realisations > 1 else range(1)
     started = time.perf_counter()
     h, forces, run_dir = _run_cases(iterates, protocol, "held-out", indices)
-    record = _measure(iteration, h, forces, target, run_dir, tolerance)
+    record = measure_iterate(iteration, h, forces, target, run_dir, tolerance)
     record.update(cases="held-out", wall_s=time.perf_counter() - started,
                   rotations_deg=list(rotations), offsets_um=list(offsets),
                   realisations=list(indices))
@@ -437,8 +437,8 @@ def _run_cases(iterates, protocol, name: str, indices):
     forces = []
     for k in indices:
         run = iterates.run(realisation(protocol, k), name if alone else f"{name}/r{k}")
-        h, case_forces = _case_forces(run.analysis.curves)
-        forces.append(case_forces)
+        h, run_forces = case_forces(run.analysis.curves)
+        forces.append(run_forces)
     return h, np.vstack(forces), run.folder.path if alone else Path(iterates.out_dir) / name
 
 
@@ -554,14 +554,14 @@ def _smooth_residual(h: np.ndarray, residual: np.ndarray, h_grid: np.ndarray,
     return np.convolve(on_grid, kernel / kernel.sum(), mode="same")
 
 
-def _case_forces(curves: dict):
+def case_forces(curves: dict):
     """(h um, forces nN [case, h]) of static scans at the same separations."""
     rows = list(curves.values())
     h = np.array([r["separation_um"] for r in rows[0]])
     return h, np.array([[r["normal_force_nN"] for r in case] for case in rows])
 
 
-def _measure(k: int, h, forces, target: PlateletTarget, run_dir, tolerance: float) -> dict:
+def measure_iterate(k: int, h, forces, target: PlateletTarget, run_dir, tolerance: float) -> dict:
     """An iterate's record: the mean over cases against the target (module docstring), the
     spread and standard error of the mean, and the cases a mean within ``tolerance`` needs."""
     from clayflow.laws.curves import curve_metrics
