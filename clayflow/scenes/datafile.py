@@ -109,14 +109,7 @@ def read_data_state(path: Path) -> dict:
                 tilt = [float(v) for v in parts[:3]]
             elif line.startswith("Atoms"):
                 break
-        rows = []
-        for line in handle:
-            parts = line.split()
-            if not parts:
-                if rows:
-                    break
-                continue
-            rows.append(parts[:11])
+        rows = [parts[:11] for parts in _section(handle)]
     atoms = np.array(rows, float)
     atoms = atoms[np.argsort(atoms[:, 0])]  # write_data writes atoms in memory order
     lengths = np.array(hi) - np.array(lo)
@@ -130,19 +123,25 @@ def read_data_state(path: Path) -> dict:
 def read_speeds(path: Path) -> np.ndarray:
     """Sphere speeds (um/us) from the ``Velocities`` section of a ``write_data`` file (columns
     id vx vy vz ...); an empty array when the file has none (a built assembly at rest)."""
-    rows = []
     with open(path) as handle:
         for line in handle:
             if line.startswith("Velocities"):
                 break
-        for line in handle:
-            parts = line.split()
-            if not parts:
-                if rows:
-                    break
-                continue
-            rows.append(parts[1:4])
+        rows = [parts[1:4] for parts in _section(handle)]
     return np.linalg.norm(np.array(rows, float), axis=1) if rows else np.zeros(0)
+
+
+def _section(handle):
+    """The split lines of a data-file section, its header already read: from the first
+    non-blank line to the next blank one."""
+    started = False
+    for line in handle:
+        parts = line.split()
+        if parts:
+            started = True
+            yield parts
+        elif started:
+            return
 
 
 def file_sha256(path: Path) -> str:
