@@ -2,10 +2,11 @@
 
 One bed (30 platelets of D = 0.2 um, 2730 spheres, a ``walls`` box: side walls give K0),
 settled and pre-compressed at -0.2 /us to a lid stress of 2 kPa, then oedometer stages
-2, 4, 8, 16 kPa, unloading to 2 and reloading to 16, each held to equilibrium (at most
-``--stage-max-steps``), run with ``--rate-check`` (the same stages at half every lid rate cap
-and the gain) for each ``--inertial-max`` bound: per stage the void ratios and K0 at both
-rates and whether the stage passes (|e - e_half| / (1 + e) <= 0.005, both in equilibrium).
+2, 4, 8, 16 kPa, unloading to 2 and reloading to 16, each held to equilibrium (at most the
+steps given per bound), run with ``--rate-check`` (each stage once more at half its lid rate
+cap and gain, from the state the stage before ended in) for each ``--inertial-max`` bound:
+per stage the void ratios and K0 at both rates and whether the stage passes
+(|e - e_half| / (1 + e) <= 0.005, both in equilibrium).
 
     python benchmarks/oedometer_rate.py --out /tmp/oedometer-rate
 
@@ -59,8 +60,9 @@ def main() -> None:
              "pre-compressed at -0.2 /us to a lid stress of 2 kPa. Stages " + STRESSES
              + " kPa, at most the steps given per bound; defaults otherwise "
              "(tolerance 0.02, kinetic ratio 1e-4, 5 checks of 100 steps). Each bound: the "
-             "planned caps against half of them (caps and gain). Pass: both in equilibrium and "
-             "|e - e_half| / (1 + e) <= 0.005.", ""]
+             "planned run against each stage rerun alone at half its cap and gain from the "
+             "planned run's state at the end of the stage before. Pass: both in equilibrium "
+             "and |e - e_half| / (1 + e) <= 0.005.", ""]
     for item in args.bounds.split(","):
         bound, stage_max_steps = item.split(":")
         name = f"ob-rcl-{bound}"  # rate check, long stages

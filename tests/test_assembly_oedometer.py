@@ -10,7 +10,7 @@ import pytest
 
 from clayflow.analysis.oedometer import STAGE_COLUMNS, branches, read_stages
 from clayflow.campaigns.rate_check import rate_check
-from clayflow.errors import ParameterError, SimulationError
+from clayflow.errors import ParameterError, RunFolderError, SimulationError
 from clayflow.store import RunFolder
 from clayflow.protocols.assembly.build import BuildAssembly
 from clayflow.protocols.assembly.compress import OedometricCompression
@@ -142,19 +142,26 @@ def test_planned_caps_follow_the_inertial_bound_and_a_given_cap_overrides_them(b
             OedometerStages(source=str(bed), **bad).check()
 
 
-def test_the_rate_check_runs_both_rates_and_judges_each_stage(bed, tmp_path):
+def test_the_rate_check_reruns_each_stage_at_half_the_rate_from_the_same_state(bed, tmp_path):
     protocol = OedometerStages(source=str(bed), stresses_kPa=(0.5, 1.0), stage_max_steps=8000,
                                dump_every=0, **SERVO)
-    summary = rate_check(protocol, tmp_path / "rc", tolerance=0.02)
+    summary = rate_check(protocol, tmp_path / "rc", tolerance=0.02, progress=lambda text: None)
     full = read_stages(tmp_path / "rc" / "rate-1" / "raw" / "stages.dat")
-    half = read_stages(tmp_path / "rc" / "rate-0.5" / "raw" / "stages.dat")
+    half = [read_stages(tmp_path / "rc" / "rate-0.5" / f"stage-{k}" / "raw" / "stages.dat")[0]
+            for k in range(2)]
     assert [s["max_rate_per_us"] for s in half] == pytest.approx(
         [0.5 * s["max_rate_per_us"] for s in full], rel=1e-6)
+    # stage 1 at half the rate started where stage 0 of the planned run ended
+    second = OedometerStages(source=str(tmp_path / "rc" / "rate-1"), start_stage=0,
+                             stresses_kPa=(1.0,), **SERVO)
+    assert second.lid_start_um == pytest.approx(
+        float((tmp_path / "rc" / "rate-1" / "raw" / "stage0.lid").read_text()))
     tables = []
-    for name in ("rate-1", "rate-0.5"):
+    for name in ("rate-1", "rate-0.5/stage-0", "rate-0.5/stage-1"):
         with open(tmp_path / "rc" / name / "stages.csv") as f:
             tables.append(list(csv.DictReader(f)))
-    for row, a, b in zip(summary["rows"], *tables):
+    full_rows, half_rows = tables[0], [tables[1][0], tables[2][0]]
+    for row, a, b in zip(summary["rows"], full_rows, half_rows):
         strain = abs(float(a["void_ratio"]) - float(b["void_ratio"])) / (1 + float(a["void_ratio"]))
         assert row["volumetric_strain_difference"] == pytest.approx(strain, rel=1e-9)
         assert row["passed"] == (strain <= 0.02 and a["equilibrium"] == b["equilibrium"] == "True")
@@ -163,6 +170,21 @@ def test_the_rate_check_runs_both_rates_and_judges_each_stage(bed, tmp_path):
     assert summary["passed"] == all(r["passed"] for r in summary["rows"])
     assert "| stage | branch |" in (tmp_path / "rc" / "report.md").read_text()
     assert (tmp_path / "rc" / "figures" / "rate_check.png").stat().st_size > 0
+
+
+def test_a_stage_started_from_the_stage_before_ends_where_the_whole_run_did(stages, tmp_path):
+    # the state a stage ends in (data file and lid) is enough to go on from: stage 1 rerun at
+    # the same rates from stage 0's end state ends in the same state as the whole run's
+    protocol, result = stages
+    again = OedometerStages(source=str(result.analysis.run_dir), start_stage=0,
+                            stresses_kPa=(protocol.stresses_kPa[1],), stage_max_steps=8000,
+                            dump_every=0, **SERVO)
+    replay = run_protocol(again, tmp_path / "replay", **QUIET).analysis.stages[0]
+    whole = result.analysis.stages[1]
+    assert replay["equilibrium"] and whole["equilibrium"]
+    assert abs(replay["void_ratio"] - whole["void_ratio"]) / (1 + whole["void_ratio"]) < 2e-3
+    with pytest.raises(RunFolderError, match="stage7.data"):
+        OedometerStages(source=str(result.analysis.run_dir), start_stage=7).check()
 
 
 def test_platelets_pushed_through_each_other_get_the_assembly_hint(bed, tmp_path):

@@ -1,14 +1,17 @@
-"""The rate check of an oedometer: the same stages at half the rate, side by side.
+"""The rate check of an oedometer: each stage again at half the rate, from the same state.
 
 A stage is quasi-static when the state it ends in does not depend on how fast it was loaded.
-``rate_check`` runs the oedometer's stages twice from the same start state, at the planned
-rates (``rate-1/``) and with every lid rate cap and the servo gain halved (``rate-0.5/``),
-each a run folder of its own, and compares them stage by stage
+``rate_check`` runs the oedometer's stages at the planned rates (``rate-1/``), then each stage
+k once more on its own from the state stage k - 1 ended in (``raw/stage<k-1>.data`` of
+``rate-1/``, the lid where it was; stage 0 from the oedometer's own start) with its lid rate
+cap and the servo gain halved (``rate-0.5/stage-<k>/``), and compares them stage by stage
 (:func:`clayflow.analysis.oedometer.rate_check_rows`): the difference of the void ratios as a
-volumetric strain, |e - e_half| / (1 + e), against ``tolerance``, and K0 beside it. Both runs
-go to worker processes at once (``jobs``; each is one LAMMPS rank). Writes
-``rate_check.csv``, ``rate_check.json``, ``report.md`` and ``figures/rate_check.png`` in the
-campaign folder.
+volumetric strain, |e - e_half| / (1 + e), against ``tolerance``, and K0 beside it. Starting
+every half-rate stage from the planned run's state keeps the path out of the comparison: a
+small bed that collapses one stage earlier at one rate would carry that into every later
+stage of a second whole schedule. The half-rate stages go to worker processes (``jobs``; each
+one LAMMPS rank). Writes ``rate_check.csv``, ``rate_check.json``, ``report.md`` and
+``figures/rate_check.png`` in the campaign folder.
 """
 
 from __future__ import annotations
@@ -34,32 +37,42 @@ def _stages(protocol, out_dir, overwrite, say) -> list[dict]:
     return run_protocol(protocol, out_dir, overwrite=overwrite, progress=say).analysis.stages
 
 
+def half_rate_stage(protocol: OedometerStages, planned_dir, k: int) -> OedometerStages:
+    """Stage ``k`` of ``protocol`` alone at half its rates, from the state stage k - 1 of the
+    planned run in ``planned_dir`` ended in (stage 0: from the protocol's own start)."""
+    start = (dict(source=str(planned_dir), start_stage=k - 1) if k
+             else dict(source=protocol.source, start_stage=protocol.start_stage))
+    return replace(protocol, stresses_kPa=(protocol.stresses_kPa[k],), n_steps=0,  # 0: set anew
+                   rate_scale=protocol.rate_scale * HALF_RATE, **start)
+
+
 def rate_check(protocol: OedometerStages, out_dir, tolerance: float = RATE_CHECK_TOLERANCE,
-               jobs: int = 2, overwrite: bool = False) -> dict:
-    """Run ``protocol`` and its half-rate twin into ``out_dir`` (campaign folder), compare
-    them stage by stage; returns the summary (rows, passed, stages failing)."""
+               jobs: int = 2, overwrite: bool = False, progress=print) -> dict:
+    """Run ``protocol`` and each of its stages at half the rate into ``out_dir`` (campaign
+    folder), compare them stage by stage; returns the summary (rows, passed, stages failing)."""
     if not isinstance(protocol, OedometerStages):
         raise ParameterError("protocol", type(protocol).__name__, "an OedometerStages protocol")
     if not 0.0 < tolerance < 1.0:
         raise ParameterError("tolerance", tolerance, "a volumetric strain in (0, 1)")
     if not (isinstance(jobs, int) and jobs >= 1):
         raise ParameterError("jobs", jobs, "an integer >= 1")
-    slow = replace(protocol, rate_scale=protocol.rate_scale * HALF_RATE)
-    for p in (protocol, slow):
-        p.check()
+    protocol.check()
     out = Path(out_dir)
     inputs = {"protocol": protocol.to_dict(), "half_rate": HALF_RATE, "tolerance": tolerance}
     with campaign_folder(out, "rate-check", inputs, overwrite=overwrite):
-        tasks = {"rate-1": (_stages, protocol, out / "rate-1", overwrite),
-                 "rate-0.5": (_stages, slow, out / "rate-0.5", overwrite)}
+        full = _stages(protocol, out / "rate-1", overwrite, progress)
+        tasks = {f"stage-{k}": (_stages, half_rate_stage(protocol, out / "rate-1", k),
+                                out / "rate-0.5" / f"stage-{k}", overwrite)
+                 for k in range(len(full))}
         found = run_in_workers("rate check", tasks, {t: 1 for t in tasks}, jobs)
-        rows = rate_check_rows(found["rate-1"], found["rate-0.5"], tolerance)
+        half = [{**found[f"stage-{k}"][0], "stage": k, "branch": full[k]["branch"]}
+                for k in range(len(full))]
+        rows = rate_check_rows(full, half, tolerance)
         failing = [r["stage"] for r in rows if not r["passed"]]
         summary = {"tolerance": tolerance, "half_rate": HALF_RATE, "passed": not failing,
                    "failing_stages": failing, "rows": rows}
         write_csv(out / "rate_check.csv", RATE_CHECK_COLUMNS, rows)
         write_json(out / "rate_check.json", summary)
-        figure = rate_check_figure(found["rate-1"], found["rate-0.5"],
-                                   out / "figures" / "rate_check.png")
+        figure = rate_check_figure(full, half, out / "figures" / "rate_check.png")
         write_text(out / "report.md", "\n".join(rate_check_report_lines(summary, figure, out)))
     return summary

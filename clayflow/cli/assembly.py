@@ -192,8 +192,9 @@ def _oedometer_args(p, cls) -> None:
     p.add_argument("--lid-gap", type=float, default=options.default(cls, "lid_gap_um"),
                    help="lid start above the top sphere surface, um")
     p.add_argument("--rate-check", action="store_true",
-                   help="run the stages twice, at the planned rates and at half of them (two "
-                        "worker processes), and compare them stage by stage")
+                   help="run the stages, then each stage again at half its rate cap and gain "
+                        "from the state the stage before ended in (two worker processes), and "
+                        "compare them stage by stage")
     p.add_argument("--rate-tolerance", type=float, default=RATE_CHECK_TOLERANCE,
                    help="--rate-check: the volumetric strain |e - e_half| / (1 + e) a stage may "
                         "differ by")
@@ -297,7 +298,7 @@ def _rate_check(args, protocol) -> None:
 
     if args.deck_only or args.nprocs != 1:
         raise ParameterError("--rate-check", "with --deck-only or --np",
-                             "neither: the rate check runs both decks itself, one rank each")
+                             "neither: the rate check runs its decks itself, one rank each")
     run_dir = options.run_dir(args)
     summary = rate_check(protocol, run_dir, tolerance=args.rate_tolerance,
                          overwrite=args.overwrite)

@@ -427,10 +427,11 @@ def rate_check_report_lines(summary: dict, figure, out_dir) -> list[str]:
     verdict = ("every stage passed" if summary["passed"] else
                "stages " + ", ".join(map(str, summary["failing_stages"])) + " FAILED")
     lines = ["# clayflow oedometer rate check", "",
-             f"The same stages from the same start, at the planned rates (`rate-1/`) and at "
-             f"{summary['half_rate']:g} x every lid rate cap and the servo gain (`rate-0.5/`). "
-             f"A stage passes when both runs reached equilibrium and their void ratios differ "
-             f"by at most {summary['tolerance']:g} as a volumetric strain |e - e_half| / (1 + e): "
+             f"The stages at the planned rates (`rate-1/`), then each stage once more, alone, "
+             f"from the state the stage before ended in there, at {summary['half_rate']:g} x its "
+             f"lid rate cap and the servo gain (`rate-0.5/stage-<k>/`). A stage passes when "
+             f"both reached equilibrium and their void ratios differ by at most "
+             f"{summary['tolerance']:g} as a volumetric strain |e - e_half| / (1 + e): "
              f"{verdict}.", "",
              "| stage | branch | target kPa | e | e half rate | strain difference | K0 walls "
              "| half rate | K0 virial | half rate | steps | half rate | I | half rate | passed |",

@@ -216,7 +216,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                               box_hi=tuple(float(v) for v in assembly.box_um),
                               top_z_um=float(xyz[:, 2].max()),
                               reference={"assembly": spec.to_dict()}, assembly=assembly)
-        return _run_source(Path(self.source))
+        return run_source(Path(self.source))
 
     @property
     def boundary(self) -> str:
@@ -462,17 +462,18 @@ def _even(x: float) -> int:
     return max(2, 2 * int(round(x / 2.0)))
 
 
-def _run_source(path: Path) -> StartState:
-    """The final state of a completed assembly run folder."""
+def run_source(path: Path, state_file: str = "final.data") -> StartState:
+    """The final state of a completed assembly run folder (or another state it wrote:
+    ``state_file`` in its raw/, e.g. an oedometer stage's ``stage<k>.data``)."""
     folder = RunFolder(path)
     statepoint = folder.statepoint  # RunFolderError when it is not a run folder
     kind = statepoint.get("inputs", {}).get("protocol", "?")
     if not str(kind).startswith("assembly"):
         raise RunFolderError(f"{path} holds a {kind} run, not an assembly run")
-    final = folder.raw / "final.data"
+    final = folder.raw / state_file
     summary_file = folder.deck / "assembly.json"
     if folder.status.get("state") != "complete" or not final.is_file() or not summary_file.is_file():
-        raise RunFolderError(f"{path} is not a completed assembly run (no raw/final.data): "
+        raise RunFolderError(f"{path} is not a completed assembly run with raw/{state_file}: "
                              "finish it first (rerun its command to resume)")
     summary = json.loads(summary_file.read_text())
     state = read_data_state(final)
@@ -486,6 +487,8 @@ def _run_source(path: Path) -> StartState:
                "max_body_extent_um": owner_extent(state["xyz"], state["mol"])}
     reference = {"run_folder": str(path.resolve()), "statepoint_id": statepoint.get("id"),
                  "kind": kind, "final_data_sha256": file_sha256(final)}
+    if state_file != "final.data":
+        reference["state_file"] = state_file
     return StartState(summary=summary, box_lo=lo, box_hi=hi, top_z_um=top, reference=reference,
                       data_file=final, motion=_start_motion(final, folder.raw / "record.dat"))
 

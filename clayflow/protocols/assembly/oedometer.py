@@ -21,7 +21,9 @@ mass over their solid volume, sigma the stage's target):
 so a stage at 16 kPa may move 5.7x faster than one at 0.5 kPa, and no stage's loading exceeds
 the bound (``max_rate_per_us`` given instead: one cap for every stage, the user's choice, each
 stage's I at that cap reported). ``rate_scale`` multiplies every cap and the gain: the rate
-check (:mod:`clayflow.campaigns.rate_check`) runs the same stages at 0.5. The targets
+check (:mod:`clayflow.campaigns.rate_check`) reruns each stage at 0.5, starting it
+(``start_stage``) from the state the stage before ended in: every stage writes its end state
+(``raw/stage<k>.data``) and its lid position (``raw/stage<k>.lid``). The targets
 ``stresses_kPa`` are loading, unloading and reloading stages in any order. Each stage is one
 ``run`` of at most ``stage_max_steps`` steps, ended early by ``fix halt`` once the
 **equilibrium criterion** has held at ``checks`` consecutive checks, one every
@@ -39,8 +41,10 @@ LAMMPS after the stage's run). Rejected before LAMMPS starts: an empty list, a s
 not positive, or one above what the lid wall or the face-face contact law can carry (see
 :meth:`OedometerStages.stress_capacity_kPa`).
 
-Each stage's end state goes to ``raw/stage<k>.lammpstrj`` (its fabric). No checkpoints: the
-deck is a sequence of runs, and the lid servo integrates its rate from each stage's start. Stresses kPa, rates 1/us, gain 1/us, lengths um, energies fJ.
+Each stage's end state goes to ``raw/stage<k>.lammpstrj`` (its fabric) and
+``raw/stage<k>.data``. No checkpoints: the deck is a sequence of runs, and the lid servo
+integrates its rate from each stage's start. Stresses kPa, rates 1/us, gain 1/us, lengths um,
+energies fJ.
 """
 
 from __future__ import annotations
@@ -48,11 +52,12 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 from clayflow.deck import render
-from clayflow.errors import ParameterError, require_positive
+from clayflow.errors import ParameterError, RunFolderError, require_positive
 from clayflow.geometry.platelet import lattice_face_density
-from clayflow.protocols.assembly.base import AssemblyPlan, AssemblyProtocol
+from clayflow.protocols.assembly.base import AssemblyPlan, AssemblyProtocol, StartState, run_source
 from clayflow.protocols.assembly.compress import LidOnBed
 from clayflow.protocols.assembly.records import (LATERAL_WALL_RECORD, OEDOMETER_RECORD,
                                                  TARGET_RECORD, WALL_RECORD)
@@ -121,6 +126,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
     max_rate_per_us: float | None = None  # None: planned per stage from inertial_max
     inertial_max: float = INERTIAL_NUMBER_MAX
     rate_scale: float = 1.0  # multiplies every rate cap and the gain (the rate check: 0.5)
+    start_stage: int | None = None  # start from this stage's end state of the source oedometer
     lid_gap_um: float = 0.005
     wall_epsilon_fJ_per_um2: float = WALL_EPSILON_FJ_PER_UM2
     n_steps: int = 0  # set from the stages: len(stresses_kPa) x stage_max_steps, the most they take
@@ -202,6 +208,33 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
             require_positive(name, getattr(self, name))
         if self.max_rate_per_us is not None:
             require_positive("max_rate_per_us", self.max_rate_per_us)
+
+    @functools.cached_property
+    def start(self) -> StartState:
+        """The source's final state, or with ``start_stage`` k the end state of stage k of the
+        source oedometer run (``raw/stage<k>.data``, its lid where that stage left it)."""
+        if self.start_stage is None:
+            return AssemblyProtocol.start.func(self)
+        if not (isinstance(self.start_stage, int) and self.start_stage >= 0):
+            raise ParameterError("start_stage", self.start_stage, "None or a stage index >= 0")
+        if not isinstance(self.source, (str, Path)):
+            raise ParameterError("source", type(self.source).__name__,
+                                 "an oedometer run folder, with start_stage")
+        return run_source(Path(self.source), f"stage{self.start_stage}.data")
+
+    @property
+    def lid_start_um(self) -> float:
+        """Where the lid starts (um): above the start state's top sphere (LidOnBed), or with
+        ``start_stage`` where that stage left it."""
+        if self.start_stage is None:
+            return LidOnBed.lid_start_um.fget(self)
+        path = Path(self.source) / "raw" / f"stage{self.start_stage}.lid"
+        try:
+            return float(path.read_text().split()[0])
+        except (OSError, ValueError, IndexError):
+            raise RunFolderError(f"{path} does not hold the lid position of stage "
+                                 f"{self.start_stage}: an oedometer run from before stages "
+                                 "recorded it; rerun it") from None
 
     def platelet_density_pg_per_um3(self) -> float:
         """rho_s: the platelets' mass over their solid volume (the union of their spheres)."""
