@@ -76,12 +76,14 @@ def branches(targets) -> list[str]:
 
 
 def fit_index(stages: list[dict]) -> dict | None:
-    """-de/dlog10(lid stress) through ``stages`` (None below 2 points or a stress span of
-    less than 0.1 decade), with its points and whether all were in equilibrium."""
-    if len(stages) < 2:
+    """-de/dlog10(lid stress) through ``stages`` (None below 2 points, with a lid stress that
+    is not positive, or over a stress span of less than 0.1 decade), with its points and
+    whether all were in equilibrium."""
+    sigma = np.array([s["lid_stress_kPa"] for s in stages], float)
+    if len(stages) < 2 or not np.all(np.isfinite(sigma) & (sigma > 0)):
         return None
-    x = np.log10([s["lid_stress_kPa"] for s in stages])
-    if not np.all(np.isfinite(x)) or np.ptp(x) < 0.1:
+    x = np.log10(sigma)
+    if np.ptp(x) < 0.1:
         return None
     slope, intercept = np.polyfit(x, [s["void_ratio"] for s in stages], 1)
     return {"index": float(-slope), "intercept": float(intercept),
