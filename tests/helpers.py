@@ -93,3 +93,19 @@ def rigidity_error(reference_xyz, xyz, mol) -> float:
         d1 = np.linalg.norm(b[i] - b[j], axis=1)
         worst = max(worst, float(np.max(np.abs(d1 - d0) / d0)))
     return worst
+
+
+def settled_walled_bed(root, quiet):
+    """A settled z-walls bed of 12 platelets of D = 0.15 um (floor and lid, periodic sides),
+    built at a solids fraction of 0.04 and settled 1000 steps: ``root / "settle"``."""
+    from clayflow.protocols.assembly.build import BuildAssembly
+    from clayflow.protocols.assembly.settle import SettleProtocol
+    from clayflow.protocols.runner import run as run_protocol
+    from clayflow.scenes.assembly import AssemblySpec
+
+    spec = AssemblySpec(n_platelets=12, distribution="fixed", diameters_um=(0.15,), seed=5,
+                        solids_fraction=0.04, boundary="z-walls", box_aspect=(1, 1, 2))
+    run_protocol(BuildAssembly(source=spec), root / "build", **quiet)
+    run_protocol(SettleProtocol(source=str(root / "build"), n_steps=1000, dump_every=0),
+                 root / "settle", **quiet)
+    return root / "settle"

@@ -12,16 +12,13 @@ from clayflow.analysis.oedometer import STAGE_COLUMNS, branches, read_stages
 from clayflow.campaigns.rate_check import rate_check
 from clayflow.errors import ParameterError, RunFolderError, SimulationError
 from clayflow.store import RunFolder
-from clayflow.protocols.assembly.build import BuildAssembly
 from clayflow.protocols.assembly.compress import OedometricCompression
 from clayflow.protocols.assembly.oedometer import OedometerStages
-from clayflow.protocols.assembly.settle import SettleProtocol
 from clayflow.protocols.runner import run as run_protocol
-from clayflow.scenes.assembly import AssemblySpec
+from helpers import settled_walled_bed
 
 pytestmark = pytest.mark.lammps
 QUIET = dict(progress=lambda text: None)
-SMALL = dict(n_platelets=12, distribution="fixed", diameters_um=(0.15,), seed=5)
 #: the servo settings these beds need (the defaults suit denser, larger beds): an inertial
 #: number of 0.03 caps the lid at 0.09 /us at 0.5 kPa and 0.13 /us at 1 kPa
 SERVO = dict(inertial_max=0.03, gain_per_us=2.0, stress_tolerance=0.05, kinetic_ratio_max=1e-3)
@@ -31,11 +28,8 @@ SERVO = dict(inertial_max=0.03, gain_per_us=2.0, stress_tolerance=0.05, kinetic_
 def bed(tmp_path_factory):
     """A z-walls bed settled and then compressed at -0.5 /us to e of about 2."""
     root = tmp_path_factory.mktemp("oedometer")
-    spec = AssemblySpec(solids_fraction=0.04, boundary="z-walls", box_aspect=(1, 1, 2), **SMALL)
-    run_protocol(BuildAssembly(source=spec), root / "build", **QUIET)
-    run_protocol(SettleProtocol(source=str(root / "build"), n_steps=1000, dump_every=0),
-                 root / "settle", **QUIET)
-    run_protocol(OedometricCompression(source=str(root / "settle"), n_steps=5600,
+    settled = settled_walled_bed(root, QUIET)
+    run_protocol(OedometricCompression(source=str(settled), n_steps=5600,
                                        strain_rate_per_us=-0.5, dump_every=0), root / "pre", **QUIET)
     return root / "pre"
 

@@ -8,26 +8,19 @@ import numpy as np
 import pytest
 
 from clayflow.analysis.assembly import read_record
-from clayflow.protocols.assembly.build import BuildAssembly
 from clayflow.protocols.assembly.compress import OedometricCompression
 from clayflow.protocols.assembly.settle import SettleProtocol
 from clayflow.protocols.runner import run as run_protocol
-from clayflow.scenes.assembly import AssemblySpec
+from helpers import settled_walled_bed
 
 pytestmark = pytest.mark.lammps
 QUIET = dict(progress=lambda text: None)
-SMALL = dict(n_platelets=12, distribution="fixed", diameters_um=(0.15,), seed=5)
 
 
 @pytest.fixture(scope="module")
 def bed(tmp_path_factory):
     """A settled z-walls bed (floor and lid, periodic sides)."""
-    root = tmp_path_factory.mktemp("walls")
-    spec = AssemblySpec(solids_fraction=0.04, boundary="z-walls", box_aspect=(1, 1, 2), **SMALL)
-    run_protocol(BuildAssembly(source=spec), root / "build", **QUIET)
-    run_protocol(SettleProtocol(source=str(root / "build"), n_steps=1000, dump_every=0),
-                 root / "settle", **QUIET)
-    return root / "settle"
+    return settled_walled_bed(tmp_path_factory.mktemp("walls"), QUIET)
 
 
 def test_the_floor_stays_and_floor_and_lid_stresses_differ_only_by_inertia_and_drag(bed, tmp_path):
