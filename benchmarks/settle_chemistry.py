@@ -52,8 +52,6 @@ CHEMISTRIES = {
 #: (body acceleration um/us^2, drag time us, steps of the face-face attraction beds: the
 #: simulated time of every bed, 13.1 and 9.8 us)
 FORCES = {"weak": (10.0, 0.05, 40000), "default": (100.0, 0.005, 30000)}
-#: the face-face attraction beds' planned timestep (us), what the simulated time is counted in
-REFERENCE_TIMESTEP_US = 3.2777011701181524e-4
 #: build seeds per chemistry and force
 SEEDS = {("DLVO", "weak"): (1,), ("DLVO", "default"): (1,),
          ("face-face attraction", "weak"): (1, 2, 3), ("face-face attraction", "default"): (1,)}
@@ -61,14 +59,27 @@ METRICS = ("void_ratio", "floor_force_over_weight", "fraction_FF", "fraction_EF"
            "coordination", "S_z", "stack_mean_size", "stacked_fraction")
 
 
-def settle(out: Path, chemistry: str, force: str, seed: int) -> dict:
-    laws = CHEMISTRIES[chemistry]()
-    accel, drag, reference_steps = FORCES[force]
-    time_us = reference_steps * REFERENCE_TIMESTEP_US
-    name = f"{chemistry.replace(' ', '-')}-{force}-seed{seed}"
-    spec = AssemblySpec(n_platelets=60, distribution="fixed", diameters_um=(0.2,),
+def bed_spec(seed: int) -> AssemblySpec:
+    return AssemblySpec(n_platelets=60, distribution="fixed", diameters_um=(0.2,),
                         boundary="z-walls", box_aspect=(1, 1, 2), solids_fraction=0.04,
                         seed=seed)
+
+
+def simulated_time_us(force: str) -> float:
+    """The force's steps of the face-face attraction beds, in us: their planned timestep (the
+    same for every seed: it depends on the laws and the sphere masses)."""
+    accel, drag, reference_steps = FORCES[force]
+    reference = SettleProtocol(source=bed_spec(1), body_accel_um_per_us2=accel,
+                               damping_time_us=drag, **CHEMISTRIES["face-face attraction"]())
+    return reference_steps * reference.plan.timestep_us
+
+
+def settle(out: Path, chemistry: str, force: str, seed: int) -> dict:
+    laws = CHEMISTRIES[chemistry]()
+    accel, drag, _ = FORCES[force]
+    time_us = simulated_time_us(force)
+    name = f"{chemistry.replace(' ', '-')}-{force}-seed{seed}"
+    spec = bed_spec(seed)
     run_protocol(BuildAssembly(source=spec, **laws), out / f"{name}-build", progress=print)
     started = time.perf_counter()
     protocol = SettleProtocol(source=str(out / f"{name}-build"), body_accel_um_per_us2=accel,
@@ -97,8 +108,8 @@ def main() -> None:
              "seeds where there are several.", "",
              "| chemistry | body force (um/us^2), drag time (us), time (us) | steps | seeds | "
              + " | ".join(METRICS) + " |", "|---" * (4 + len(METRICS)) + "|"]
-    for force, (accel, drag, reference_steps) in FORCES.items():
-        time_us = reference_steps * REFERENCE_TIMESTEP_US
+    for force, (accel, drag, _) in FORCES.items():
+        time_us = simulated_time_us(force)
         for chemistry in CHEMISTRIES:
             seeds = SEEDS[chemistry, force]
             rows = [settle(args.out, chemistry, force, seed) for seed in seeds]
