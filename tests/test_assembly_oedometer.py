@@ -10,7 +10,7 @@ import pytest
 
 from clayflow.analysis.oedometer import STAGE_COLUMNS, branches, read_stages
 from clayflow.campaigns.rate_check import rate_check
-from clayflow.errors import ParameterError, RunFolderError, SimulationError
+from clayflow.errors import AnalysisError, ParameterError, RunFolderError, SimulationError
 from clayflow.store import RunFolder
 from clayflow.protocols.assembly.compress import OedometricCompression
 from clayflow.protocols.assembly.oedometer import OedometerStages
@@ -205,3 +205,13 @@ def test_a_stronger_wall_carries_a_higher_stress(bed):
 def test_branches_name_loading_unloading_and_reloading():
     assert branches([1, 2, 4, 2, 1, 2, 4, 8]) == ["loading", "loading", "loading", "unloading",
                                                   "unloading", "reloading", "reloading", "loading"]
+
+
+def test_stage_lists_without_caps_are_read_and_broken_ones_refused(tmp_path):
+    listed = tmp_path / "stages.dat"
+    listed.write_text("# stage target_kPa first_step last_step equilibrium\n0 1 0 100 1\n")
+    (stage,) = read_stages(listed)  # a run from before the stages had caps of their own
+    assert math.isnan(stage["max_rate_per_us"]) and stage["equilibrium"] and stage["last_step"] == 100
+    listed.write_text("0 1 2\n")
+    with pytest.raises(AnalysisError, match="stage line"):
+        read_stages(listed)

@@ -54,7 +54,13 @@ def read_stages(path) -> list[dict]:
     for line in lines:
         if line.startswith("#") or not line.strip():
             continue
-        k, target, cap, first, last, ok = line.split()
+        fields = line.split()
+        if len(fields) == 5:  # written before the stages had caps of their own
+            fields.insert(2, "nan")
+        if len(fields) != 6:
+            raise AnalysisError(f"{path}: a stage line is not stage, target, cap, first and "
+                                f"last step, equilibrium: {line!r}")
+        k, target, cap, first, last, ok = fields
         out.append({"stage": int(k), "target_kPa": float(target), "max_rate_per_us": float(cap),
                     "first_step": int(float(first)),
                     "last_step": int(float(last)), "equilibrium": bool(int(float(ok)))})
