@@ -9,8 +9,8 @@ cap and the servo gain halved (``rate-0.5/stage-<k>/``), and compares them stage
 volumetric strain, |e - e_half| / (1 + e), against ``tolerance``, and K0 beside it. Starting
 every half-rate stage from the planned run's state keeps the path out of the comparison: a
 small bed that collapses one stage earlier at one rate would carry that into every later
-stage of a second whole schedule. The half-rate stages go to worker processes (``jobs``; each
-one LAMMPS rank). Writes ``rate_check.csv``, ``rate_check.json``, ``report.md`` and
+stage of a second whole schedule. The planned run goes on ``nprocs`` MPI ranks; the half-rate
+stages go to worker processes (``jobs``; each one LAMMPS rank). Writes ``rate_check.csv``, ``rate_check.json``, ``report.md`` and
 ``figures/rate_check.png`` in the campaign folder.
 """
 
@@ -33,8 +33,9 @@ from clayflow.store import write_csv, write_json, write_text
 HALF_RATE = 0.5
 
 
-def _stages(protocol, out_dir, overwrite, say) -> list[dict]:
-    return run_protocol(protocol, out_dir, overwrite=overwrite, progress=say).analysis.stages
+def _stages(protocol, out_dir, overwrite, say, nprocs=1) -> list[dict]:
+    return run_protocol(protocol, out_dir, overwrite=overwrite, progress=say,
+                        nprocs=nprocs).analysis.stages
 
 
 def half_rate_stage(protocol: OedometerStages, planned_dir, k: int) -> OedometerStages:
@@ -47,9 +48,10 @@ def half_rate_stage(protocol: OedometerStages, planned_dir, k: int) -> Oedometer
 
 
 def rate_check(protocol: OedometerStages, out_dir, tolerance: float = RATE_CHECK_TOLERANCE,
-               jobs: int = 2, overwrite: bool = False, progress=print) -> dict:
-    """Run ``protocol`` and each of its stages at half the rate into ``out_dir`` (campaign
-    folder), compare them stage by stage; returns the summary (rows, passed, stages failing)."""
+               jobs: int = 2, overwrite: bool = False, progress=print, nprocs: int = 1) -> dict:
+    """Run ``protocol`` (on ``nprocs`` ranks) and each of its stages at half the rate (in
+    ``jobs`` one-rank workers) into ``out_dir`` (campaign folder), compare them stage by stage;
+    returns the summary (rows, passed, stages failing)."""
     if not isinstance(protocol, OedometerStages):
         raise ParameterError("protocol", type(protocol).__name__, "an OedometerStages protocol")
     if not 0.0 < tolerance < 1.0:
@@ -60,7 +62,7 @@ def rate_check(protocol: OedometerStages, out_dir, tolerance: float = RATE_CHECK
     out = Path(out_dir)
     inputs = {"protocol": protocol.to_dict(), "half_rate": HALF_RATE, "tolerance": tolerance}
     with campaign_folder(out, "rate-check", inputs, overwrite=overwrite):
-        full = _stages(protocol, out / "rate-1", overwrite, progress)
+        full = _stages(protocol, out / "rate-1", overwrite, progress, nprocs)
         tasks = {f"stage-{k}": (_stages, half_rate_stage(protocol, out / "rate-1", k),
                                 out / "rate-0.5" / f"stage-{k}", overwrite)
                  for k in range(len(full))}

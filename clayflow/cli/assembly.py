@@ -193,8 +193,9 @@ def _oedometer_args(p, cls) -> None:
                    help="lid start above the top sphere surface, um")
     p.add_argument("--rate-check", action="store_true",
                    help="run the stages, then each stage again at half its rate cap and gain "
-                        "from the state the stage before ended in (two worker processes), and "
-                        "compare them stage by stage")
+                        "from the state the stage before ended in, and compare them stage by "
+                        "stage (the stages on --np ranks, the half-rate stages in max(2, --np) "
+                        "one-rank workers)")
     p.add_argument("--rate-tolerance", type=float, default=RATE_CHECK_TOLERANCE,
                    help="--rate-check: the volumetric strain |e - e_half| / (1 + e) a stage may "
                         "differ by")
@@ -296,12 +297,13 @@ def cmd_assembly_run(args) -> None:
 def _rate_check(args, protocol) -> None:
     from clayflow.campaigns.rate_check import rate_check
 
-    if args.deck_only or args.nprocs != 1:
-        raise ParameterError("--rate-check", "with --deck-only or --np",
-                             "neither: the rate check runs its decks itself, one rank each")
+    if args.deck_only:
+        raise ParameterError("--rate-check", "with --deck-only",
+                             "without it: the rate check runs its decks itself")
     run_dir = options.run_dir(args)
-    summary = rate_check(protocol, run_dir, tolerance=args.rate_tolerance,
-                         overwrite=args.overwrite)
+    # the planned run on --np ranks, the half-rate stages in as many one-rank workers
+    summary = rate_check(protocol, run_dir, tolerance=args.rate_tolerance, jobs=max(2, args.nprocs),
+                         overwrite=args.overwrite, nprocs=args.nprocs)
     for r in summary["rows"]:
         print(f"stage {r['stage']} ({r['target_kPa']:g} kPa, {r['branch']}): e "
               f"{r['void_ratio']:.4f} / {r['void_ratio_half_rate']:.4f} at half the rate, "

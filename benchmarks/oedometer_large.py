@@ -1,0 +1,149 @@
+"""The largest oedometer this machine runs in about an hour on 2 ranks, with its rate check.
+
+A bed of ``--platelets`` platelets (D uniform in 0.2-0.4 um, the 200-platelet demo's
+distribution), a ``walls`` box (side walls give K0), settled under gravity and seated by a
+fast 1-D compression to ``--seat`` kPa, then oedometer stages 1, 2, 5, 10, 20, 50, 100 kPa
+(loading), 50, 25, 12.5 (unloading to an eighth of the peak), 25, 50, 100 (reloading), each
+held to the equilibrium criterion, with ``--rate-check`` (each stage again at half its lid
+rate cap and gain from the state the stage before ended in). The stages run on ``--np``
+ranks; the half-rate stages in ``--np`` one-rank workers. Writes
+``benchmarks/results/oedometer_large.md``: per stage e, lid and floor stress, K0 from the
+walls and from the virial, inertial number, steps, rate check, fabric; Cc, Cs, Cc/Cs; K0
+against OCR; the cost; and the published behaviour beside it.
+
+    python benchmarks/oedometer_large.py --out /tmp/oedometer-large
+
+Finished runs in ``--out`` with the same inputs are kept (the CLI resumes and keeps them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+from clayflow.cli.main import main as clayflow
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import machine_lines  # noqa: E402
+
+RESULTS = Path(__file__).resolve().parent / "results" / "oedometer_large.md"
+STRESSES = "1,2,5,10,20,50,100,50,25,12.5,25,50,100"
+
+
+def _run(argv, runs_dir) -> float:
+    started = time.perf_counter()
+    code = clayflow(argv + ["--runs-dir", str(runs_dir)])
+    if code:
+        raise SystemExit(f"clayflow {' '.join(argv)} exited {code}")
+    return time.perf_counter() - started
+
+
+def _fmt(value, spec=".3f") -> str:
+    return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) \
+        else format(value, spec)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("/tmp/oedometer-large"))
+    ap.add_argument("--platelets", type=int, default=200)
+    ap.add_argument("--np", type=int, default=2)
+    ap.add_argument("--settle-steps", type=int, default=20000)
+    ap.add_argument("--seat", type=float, default=0.5, help="seating lid stress, kPa")
+    ap.add_argument("--stage-max-steps", type=int, default=60000)
+    ap.add_argument("--stresses", default=STRESSES)
+    args = ap.parse_args()
+    command = "python benchmarks/oedometer_large.py " + " ".join(sys.argv[1:])
+    header = machine_lines(command)
+    np_ = ["--np", str(args.np)]
+    walls = {}
+    walls["build"] = _run(["assembly", "build", "--platelets", str(args.platelets),
+                           "--box", "walls", "--aspect", "1,1,2", "--solids-fraction", "0.05",
+                           "--seed", "7", "--name", "bed"], args.out)
+    walls["settle"] = _run(["assembly", "run", "settle", "--from", "bed", "--steps",
+                            str(args.settle_steps), "--name", "bed-settled", *np_], args.out)
+    walls["seat"] = _run(["assembly", "run", "compress-1d", "--from", "bed-settled",
+                          "--strain-rate", "-0.1", "--steps", "40000", "--stop-stress",
+                          str(args.seat), "--name", "bed-seated", *np_], args.out)
+    walls["oedometer + rate check"] = _run(
+        ["assembly", "run", "oedometer", "--from", "bed-seated", "--stresses", args.stresses,
+         "--stage-max-steps", str(args.stage_max_steps), "--rate-check", "--name", "oedometer",
+         *np_], args.out)
+    folder = args.out / "oedometer"
+    summary = json.loads((folder / "rate_check.json").read_text())
+    planned = folder / "rate-1"
+    analysis = json.loads((planned / "summary.json").read_text())
+    assembly = json.loads((planned / "deck" / "assembly.json").read_text())
+    statepoint = json.loads((planned / "statepoint.json").read_text())
+    plan = statepoint["inputs"]["plan"]
+    lines = ["# The largest oedometer here in about an hour: "
+             f"{assembly['n_platelets']} platelets, {args.np} ranks", "", *header, ""]
+    lines += _bed_lines(assembly, plan, args)
+    lines += _stage_lines(analysis["stages"], summary["rows"])
+    lines += _index_lines(analysis["oedometer"])
+    lines += _cost_lines(walls, analysis, assembly, args)
+    RESULTS.write_text("\n".join(lines) + "\n")
+    print(RESULTS.read_text())
+
+
+def _bed_lines(assembly, plan, args) -> list[str]:
+    d = assembly["diameter_um_min_mean_max"]
+    return [f"Bed: {assembly['n_platelets']} platelets, {assembly['n_spheres']} spheres, D "
+            f"{d[0]:.3f}/{d[1]:.3f}/{d[2]:.3f} um (min/mean/max), `walls` box, frictionless "
+            f"default laws; settled {args.settle_steps} steps, seated at -0.1 /us to a lid "
+            f"stress of {args.seat:g} kPa; stages {args.stresses} kPa, at most "
+            f"{args.stage_max_steps} steps each; timestep {plan['timestep_us']:.4g} us; "
+            "defaults otherwise (tolerance 0.02, kinetic ratio 1e-4, 5 checks of 100 steps, "
+            "inertial number <= 0.01). Rate check: each stage rerun alone at half its cap and "
+            "gain from the planned run's state at the end of the stage before; passes when both "
+            "are in equilibrium and |e - e_half| / (1 + e) <= 0.005.", ""]
+
+
+def _stage_lines(stages, checks) -> list[str]:
+    lines = ["## Stages (the planned run)", "",
+             "| stage | branch | kPa | OCR | e | lid | floor | K0 walls | K0 virial | I | steps "
+             "| eq. | rate check (strain diff) | FF / EF / EE | Z | S_z | stacked |",
+             "|" + "---|" * 17]
+    for s, c in zip(stages, checks):
+        lines.append(
+            f"| {s['stage']} | {s['branch']} | {s['target_kPa']:g} | {s['OCR']:.2g} | "
+            f"{s['void_ratio']:.4f} | {s['lid_stress_kPa']:.3g} | {s['floor_stress_kPa']:.3g} | "
+            f"{_fmt(s['K0_walls'])} | {_fmt(s['K0_virial'])} | {s['inertial_number']:.2g} | "
+            f"{s['steps']} | {'yes' if s['equilibrium'] else 'NO'} | "
+            f"{'passed' if c['passed'] else 'FAILED'} ({c['volumetric_strain_difference']:.1e}) | "
+            f"{_fmt(s.get('fraction_FF'), '.2f')} / {_fmt(s.get('fraction_EF'), '.2f')} / "
+            f"{_fmt(s.get('fraction_EE'), '.2f')} | {_fmt(s.get('coordination'), '.2f')} | "
+            f"{_fmt(s.get('S_z'), '.3f')} | {_fmt(s.get('stacked_fraction'), '.2f')} |")
+    passed = sum(c["passed"] for c in checks)
+    return lines + ["", f"{passed} of {len(checks)} stages pass the rate check.", ""]
+
+
+def _index_lines(analysis) -> list[str]:
+    idx = {k: analysis.get(k) for k in ("Cc", "Cs", "Cc_over_Cs", "K0")}
+    cc, cs = idx["Cc"], idx["Cs"]
+    lines = ["## Indices", ""]
+    lines.append(f"- Cc {_fmt(cc and cc['index'])} (stages {cc and cc['stages']}), Cs "
+                 f"{_fmt(cs and cs['index'])} (stages {cs and cs['stages']}), Cc/Cs "
+                 f"{_fmt(idx['Cc_over_Cs'], '.2f')}")
+    lines.append(f"- K0: {json.dumps(idx['K0'])}")
+    return lines + [""]
+
+
+def _cost_lines(walls, analysis, assembly, args) -> list[str]:
+    steps = sum(s["steps"] for s in analysis["stages"])
+    lines = ["## Cost", "", "| part | wall (s) |", "|---|---|"]
+    lines += [f"| {k} | {v:.0f} |" for k, v in walls.items()]
+    oedo = walls["oedometer + rate check"]
+    lines += ["", f"- the planned stages took {steps} steps in all "
+              f"({steps * assembly['n_spheres']:.3g} sphere-steps); LAMMPS's loop: "
+              f"{json.dumps(analysis['costs'])}",
+              f"- oedometer and its rate check: {oedo / 60:.1f} min on {args.np} ranks", ""]
+    return lines
+
+
+if __name__ == "__main__":
+    main()
