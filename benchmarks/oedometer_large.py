@@ -67,7 +67,7 @@ def main() -> None:
     walls["settle"] = _run(["assembly", "run", "settle", "--from", "bed", "--steps",
                             str(args.settle_steps), "--name", "bed-settled", *np_], args.out)
     walls["seat"] = _run(["assembly", "run", "compress-1d", "--from", "bed-settled",
-                          "--strain-rate", "-0.1", "--steps", "40000", "--stop-stress",
+                          "--strain-rate", "-0.1", "--steps", "25000", "--stop-stress",
                           str(args.seat), "--name", "bed-seated", *np_], args.out)
     walls["oedometer + rate check"] = _run(
         ["assembly", "run", "oedometer", "--from", "bed-seated", "--stresses", args.stresses,

@@ -4,6 +4,7 @@ inertial-number bound, the per-stage table, the equilibrium flag, the rate check
 refusals before LAMMPS starts."""
 
 import csv
+import json
 import math
 
 import pytest
@@ -139,7 +140,12 @@ def test_planned_caps_follow_the_inertial_bound_and_a_given_cap_overrides_them(b
 def test_the_rate_check_reruns_each_stage_at_half_the_rate_from_the_same_state(bed, tmp_path):
     protocol = OedometerStages(source=str(bed), stresses_kPa=(0.5, 1.0), stage_max_steps=8000,
                                dump_every=0, **SERVO)
-    summary = rate_check(protocol, tmp_path / "rc", tolerance=0.02, progress=lambda text: None)
+    # the planned stages on 2 MPI ranks (mpirun), the half-rate stages in one-rank workers
+    summary = rate_check(protocol, tmp_path / "rc", tolerance=0.02, progress=lambda text: None,
+                         nprocs=2)
+    costs = [json.loads((tmp_path / "rc" / name / "summary.json").read_text())["costs"]["procs"]
+             for name in ("rate-1", "rate-0.5/stage-0")]
+    assert costs == [2, 1]
     full = read_stages(tmp_path / "rc" / "rate-1" / "raw" / "stages.dat")
     half = [read_stages(tmp_path / "rc" / "rate-0.5" / f"stage-{k}" / "raw" / "stages.dat")[0]
             for k in range(2)]
