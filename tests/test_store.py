@@ -67,3 +67,32 @@ def test_an_atomic_write_that_fails_leaves_the_old_file(tmp_path):
             raise RuntimeError("killed")
     assert path.read_text() == "old\n"
     assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_figures_pictures_and_target_csvs_replace_their_file_whole(tmp_path):
+    """They write a temporary file and rename it over the old one (a new inode), so a kill
+    mid-write leaves the old file, not half of a new one; no temporary file is left."""
+    from matplotlib.figure import Figure
+
+    from clayflow.laws.targets import shape_target
+    from clayflow.present.figures import save_figure
+    from clayflow.present.pictures import save_picture
+
+    def written(path, write):
+        path.write_text("old")
+        before = path.stat().st_ino
+        write(path)
+        assert path.stat().st_ino != before and path.read_bytes() != b"old", path.name
+
+    def figure():
+        fig = Figure()
+        fig.add_subplot().plot([0.0, 1.0], [0.0, 1.0])
+        return fig
+
+    written(tmp_path / "curve.png", lambda p: save_figure(figure(), p))
+    (tmp_path / "scene.png").write_text("old")
+    written(tmp_path / "scene.svg", lambda p: save_picture(figure(), p))
+    assert (tmp_path / "scene.png").read_bytes()[:4] == b"\x89PNG"
+    written(tmp_path / "target.csv", shape_target().write_csv)
+    assert (tmp_path / "target.csv").read_text().startswith("h_um,force_nN")
+    assert not list(tmp_path.glob("*.tmp"))

@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 from clayflow.errors import PluginBuildError
-from clayflow.store import write_text
+from clayflow.store import atomic_path, write_text
 
 PAIR_STYLE = "clayflow/table"
 SOURCE_NAME = "pair_clayflow_table.cpp"
@@ -239,11 +239,11 @@ def install_plugin(deck_dir, plugin: Path) -> str:
     folder = Path(deck_dir) / DECK_FOLDER
     folder.mkdir(parents=True, exist_ok=True)
     plugin = Path(plugin)
-    tmp = folder / f".{plugin.name}.tmp"
-    shutil.copyfile(plugin, tmp)
-    os.chmod(tmp, 0o755)
-    os.replace(tmp, folder / plugin.name)
-    shutil.copyfile(plugin_source(), folder / SOURCE_NAME)
+    with atomic_path(folder / plugin.name) as tmp:
+        shutil.copyfile(plugin, tmp)
+        os.chmod(tmp, 0o755)
+    with atomic_path(folder / SOURCE_NAME) as tmp:
+        shutil.copyfile(plugin_source(), tmp)
     record = build_record(plugin)
     write_text(folder / "build.sh", _BUILD_SH.format(
         define=record.get("int_define", "LAMMPS_SMALLBIG"), source=SOURCE_NAME))

@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from clayflow.errors import LawError, ParameterError, require_positive
+from clayflow.store import atomic_path
 
 BOLTZMANN_J_PER_K = 1.380649e-23
 ELEMENTARY_CHARGE_C = 1.602176634e-19
@@ -109,8 +110,7 @@ class PlateletTarget:
 
     def write_csv(self, path) -> Path:
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("w", newline="") as handle:
+        with atomic_path(path) as tmp, tmp.open("w", newline="") as handle:
             writer = csv.writer(handle)
             writer.writerow(["h_um", "force_nN"])
             writer.writerows(zip((f"{x:.10g}" for x in self.h_um), (f"{x:.10g}" for x in self.force_nN)))

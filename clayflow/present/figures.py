@@ -14,6 +14,7 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
 
+from clayflow.store import atomic_path
 from clayflow.units import axis_label
 
 #: resolution of every PNG written
@@ -25,8 +26,8 @@ def save_figure(fig: Figure, path) -> Path:
     Path. The figure is not held anywhere else, so it is freed with its last reference."""
     path = Path(path)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
+    with atomic_path(path) as tmp:  # a killed run leaves the old figure or none, never half
+        fig.savefig(tmp, dpi=DPI, format="png")
     return path
 
 

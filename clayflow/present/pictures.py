@@ -17,6 +17,7 @@ from matplotlib.collections import EllipseCollection
 from matplotlib.figure import Figure
 
 from clayflow.present.figures import DPI, save_figure
+from clayflow.store import atomic_path
 
 #: sphere types as in the data files: 1 face, 2 edge
 FACE, EDGE = 1, 2
@@ -27,7 +28,8 @@ def save_picture(fig: Figure, path) -> list[Path]:
     """Write ``fig`` as PNG at ``path`` and as SVG beside it; both paths."""
     png = save_figure(fig, Path(path).with_suffix(".png"))
     svg = png.with_suffix(".svg")
-    fig.savefig(svg, dpi=DPI)
+    with atomic_path(svg) as tmp:
+        fig.savefig(tmp, dpi=DPI, format="svg")
     return [png, svg]
 
 
