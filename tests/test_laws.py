@@ -167,3 +167,17 @@ def test_a_curve_without_a_barrier_has_no_peak_repulsion():
     m = curve_metrics(h, f)
     assert math.isnan(m["peak_repulsion_nN"]) and m["peak_attraction_nN"] < -0.9
     assert curve_metrics(h, f + np.where(h > 0.015, 0.3, 0.0))["peak_repulsion_nN"] > 0.29
+
+
+def test_a_dlvo_target_takes_the_named_default_potential_for_a_plate_not_named():
+    """One default surface potential: naming one plate's potential leaves the other at the
+    default, the same curve as naming neither when the named one is the default too."""
+    from clayflow.laws.targets import DEFAULT_SURFACE_POTENTIAL_MV, target_from_option
+
+    def dlvo(params):
+        return np.array(target_from_option("dlvo", "face-face", params, 0.1, 0.04).force_nN)
+
+    plain = dlvo({})
+    assert np.array_equal(plain, dlvo({"potential_1_mV": DEFAULT_SURFACE_POTENTIAL_MV}))
+    assert np.array_equal(plain, dlvo({"potential_mV": DEFAULT_SURFACE_POTENTIAL_MV}))
+    assert not np.allclose(plain, dlvo({"potential_2_mV": DEFAULT_SURFACE_POTENTIAL_MV / 2}))

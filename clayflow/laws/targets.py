@@ -210,8 +210,13 @@ def grahame_potential_mV(charge_C_per_m2: float, debye_length_um: float,
     return 1e3 * (2 * kT / ELEMENTARY_CHARGE_C) * math.asinh(charge_C_per_m2 / math.sqrt(8 * n0 * eps * kT))
 
 
+#: surface potential (mV) of each plate unless a DLVO target names it
+DEFAULT_SURFACE_POTENTIAL_MV = -40.0
+
+
 def dlvo_target(interaction: str, area_um2: float, hamaker_J: float = 2.2e-20,
-                debye_length_um: float = 0.004, potentials_mV: tuple = (-40.0, -40.0),
+                debye_length_um: float = 0.004,
+                potentials_mV: tuple = (DEFAULT_SURFACE_POTENTIAL_MV, DEFAULT_SURFACE_POTENTIAL_MV),
                 thickness_um: float = 0.04, contact_um: float = 0.0015,
                 contact_stiffness_nN_per_um: float = 30000.0, temperature_K: float = 298.15,
                 n_points: int = 601) -> PlateletTarget:
@@ -236,10 +241,6 @@ def dlvo_target(interaction: str, area_um2: float, hamaker_J: float = 2.2e-20,
         f"DLVO: Hamaker {hamaker_J:g} J, Debye length {debye_length_um:g} um, surface potentials "
         f"{potentials_mV[0]:g}/{potentials_mV[1]:g} mV, plates {thickness_um:g} um thick, area "
         f"{area_um2:.4g} um^2, hydration contact at {contact_um:g} um"))
-
-
-#: surface potential (mV) of each plate when a DLVO target names only the other one
-DEFAULT_SURFACE_POTENTIAL_MV = -40.0
 
 
 def target_from_option(text: str, interaction: str, params: dict, area_um2: float,
