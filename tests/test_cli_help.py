@@ -41,3 +41,25 @@ def test_every_help_shows_the_default():
     assert not hidden, "defaults not shown: " + "; ".join(sorted(set(hidden)))
     approach = build_parser()._subparsers._group_actions[0].choices["approach"]
     assert "(default 0.025)" in approach.format_help()  # the rendered page carries them
+
+
+def test_the_calibration_options_default_to_the_campaigns_own_defaults():
+    """The CLI reads the campaign functions' defaults instead of repeating them."""
+    import inspect
+
+    from clayflow.campaigns.calibrate.friction import calibrate_friction
+    from clayflow.campaigns.calibrate.normal import calibrate_normal
+    from clayflow.campaigns.calibrate.realisations import calibrate_friction_realisations
+
+    def api(function, name):
+        return inspect.signature(function).parameters[name].default
+
+    parser = build_parser()
+    friction = parser.parse_args(["calibrate", "friction", "--target-mu", "0.2"])
+    normal = parser.parse_args(["calibrate", "normal"])
+    assert tuple(friction.bracket) == tuple(api(calibrate_friction, "bracket"))
+    assert friction.tolerance == api(calibrate_friction, "tolerance")
+    assert friction.held_out == api(calibrate_friction_realisations, "held_out")
+    assert friction.jobs == api(calibrate_friction_realisations, "jobs")
+    assert normal.tolerance == api(calibrate_normal, "tolerance")
+    assert normal.max_iterations == api(calibrate_normal, "max_iterations")

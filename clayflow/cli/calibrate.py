@@ -144,17 +144,23 @@ def _target(args, base):
 
 def add_commands(sub) -> None:
     """Add this group's subcommands to the ``clayflow`` parser."""
+    from clayflow.campaigns.calibrate.friction import calibrate_friction
+    from clayflow.campaigns.calibrate.normal import calibrate_normal
+    from clayflow.campaigns.calibrate.realisations import calibrate_friction_realisations
+
     p = sub.add_parser("calibrate", help="calibrate sphere laws by inversion")
     cal_sub = p.add_subparsers(dest="target", required=True)
     q = cal_sub.add_parser("friction", help="find the sphere mu_s giving a target platelet mu_p")
     options.add_shear_args(q)
     q.add_argument("--target-mu", type=float, required=True,
                    help="target platelet friction coefficient mu_p (required)")
-    q.add_argument("--bracket", type=options.floats, default=(0.0, 0.5), metavar="LOW,HIGH",
+    q.add_argument("--bracket", type=options.floats, metavar="LOW,HIGH",
+                   default=options.argument_default(calibrate_friction, "bracket"),
                    help="the mu_s the search may try: it starts at 0 (no tangential law) and "
                         "target - mu_p(0), then takes secant steps inside LOW..HIGH")
-    q.add_argument("--tolerance", type=float, default=0.005,
-                   help="accepted |mu_p - target| (default 0.005)")
+    q.add_argument("--tolerance", type=float,
+                   default=options.argument_default(calibrate_friction, "tolerance"),
+                   help="accepted |mu_p - target|")
     q.add_argument("--target-strength", type=float, default=None, metavar="NN",
                    help="also calibrate the offset F_s0 for this strength at zero load, nN "
                         "(the envelope's intercept; needs the plugin backend)")
@@ -163,10 +169,12 @@ def add_commands(sub) -> None:
     q.add_argument("--realisations", type=int, default=1, metavar="N",
                    help="calibrate N platelet realisations (seeds + k x 1000) and report mu_s "
                         "as mean +- spread; N > 1 also runs the mean on --held-out others")
-    q.add_argument("--held-out", type=int, default=2, metavar="M",
+    q.add_argument("--held-out", type=int, metavar="M",
+                   default=options.argument_default(calibrate_friction_realisations, "held_out"),
                    help="realisations the mean mu_s is checked on, with --realisations > 1; "
                         "the tolerance is judged there")
-    q.add_argument("--jobs", type=int, default=2,
+    q.add_argument("--jobs", type=int,
+                   default=options.argument_default(calibrate_friction_realisations, "jobs"),
                    help="worker processes for --realisations > 1")
     options.add_run_folder_args(q, "calibrate-friction")
     q.set_defaults(func=cmd_calibrate)
@@ -184,12 +192,13 @@ def add_commands(sub) -> None:
                    metavar="NAME=VALUE",
                    help="target parameter, e.g. attraction_nN=30 (shape) or debye_length_um=0.005, "
                         "hamaker_J=2e-20, potential_mV=-40 (dlvo)")
-    q.add_argument("--tolerance", type=float, default=0.005,
+    q.add_argument("--tolerance", type=float,
+                   default=options.argument_default(calibrate_normal, "tolerance"),
                    help="accepted max |mean - target| / max |target| outside contact, judged "
-                        "on held-out cases (rotations and offsets between the fitted ones) "
-                        "(default 0.005)")
-    q.add_argument("--max-iterations", type=int, default=6,
-                   help="refinements after the continuum first guess (default 6)")
+                        "on held-out cases (rotations and offsets between the fitted ones)")
+    q.add_argument("--max-iterations", type=int,
+                   default=options.argument_default(calibrate_normal, "max_iterations"),
+                   help="refinements after the continuum first guess")
     q.add_argument("--realisations", type=int, default=1, metavar="N",
                    help="run every case on N platelet pairs (seeds + k x 1000) and hold out "
                         "the cases between them on N others the fit never saw (default 1: the "

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import inspect
 from pathlib import Path
 
 from clayflow.errors import ParameterError
@@ -36,6 +37,12 @@ def default(cls, name: str):
     """The default of a dataclass field, so the CLI never repeats (and drifts from) the API's."""
     f = cls.__dataclass_fields__[name]
     return f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+
+
+def argument_default(function, name: str):
+    """The default of a function's keyword argument, for the campaigns' entry points (as
+    :func:`default` is for dataclass fields)."""
+    return inspect.signature(function).parameters[name].default
 
 
 def floats(text: str) -> tuple[float, ...]:
