@@ -211,3 +211,8 @@ def test_a_slower_load_ramp_lags_less_and_the_jump_stays(tmp_path):
     assert slow["end_lag"] < 1e-3
     # the jump over the barrier is not a lag a slower ramp removes
     assert slow["max_lag"] > 0.1 and "load-control-jump" in slow["flags"]
+    # the map again over the same folder keeps its finished runs: the same rows, no run again
+    logs = sorted((tmp_path / "rate").glob("*/raw/**/log*.lammps"))
+    stamps = [p.stat().st_mtime_ns for p in logs]
+    assert logs and load_rate_map(small_load_scene(), (0.25, 4.0), tmp_path / "rate") == [fast, slow]
+    assert [p.stat().st_mtime_ns for p in logs] == stamps

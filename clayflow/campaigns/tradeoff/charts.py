@@ -133,18 +133,18 @@ def stability_map(load_base, strain_bases: dict, out_dir, stiffness_factors=(1.0
               "velocity_factors": list(velocity_factors), "step_factors": list(step_factors)}
     with campaign_folder(out_dir, "stability", inputs, overwrite=overwrite):
         return _stability_map(load_base, strain_bases, out_dir, stiffness_factors, fractions,
-                              velocity_factors, step_factors, progress)
+                              velocity_factors, step_factors, progress, overwrite)
 
 
 def _stability_map(load_base, strain_bases: dict, out_dir, stiffness_factors=(1.0, 4.0),
                   fractions=(0.5, 1.0, 1.5, 2.0), velocity_factors=(0.25, 1.0, 4.0, 16.0),
-                  step_factors=(0.25, 1.0, 4.0), progress=None) -> dict:
+                  step_factors=(0.25, 1.0, 4.0), progress=None, overwrite: bool = False) -> dict:
     from clayflow.present.figures import drive_map_figure, timestep_map_figure
 
     out_dir = Path(out_dir)
     k0 = load_base.law.contact_stiffness
     runs, measured = timestep_map(load_base, [k0 * f for f in stiffness_factors], fractions,
-                                  out_dir / "timestep", progress=progress)
+                                  out_dir / "timestep", progress=progress, overwrite=overwrite)
     write_csv(out_dir / "timestep.csv", list(asdict(runs[0])), [asdict(r) for r in runs])
     drive_rows = []
     for name, strain_base in strain_bases.items():
@@ -156,7 +156,7 @@ def _stability_map(load_base, strain_bases: dict, out_dir, stiffness_factors=(1.
                         "reference_drift_um": ref.max_drift_um,
                         "flags": ";".join(sorted({f.split(':')[0] for f in p.flags}))} for p in points]
     write_csv(out_dir / "drive.csv", list(drive_rows[0]), drive_rows)
-    rate_rows = load_rate_map(load_base, step_factors, out_dir / "load_rate", progress)
+    rate_rows = load_rate_map(load_base, step_factors, out_dir / "load_rate", progress, overwrite)
     write_csv(out_dir / "load_rate.csv", list(rate_rows[0]), rate_rows)
     figures = [timestep_map_figure(runs, measured, out_dir / "timestep_map.png"),
                drive_map_figure(drive_rows, out_dir / "drive_map.png", "velocity_factor",

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from clayflow.analysis.forces import read_forces_dat
-from clayflow.errors import ClayflowError, SimulationError
+from clayflow.errors import ClayflowError, RunFolderError, SimulationError
 from clayflow.protocols.runner import run as run_protocol
 
 #: a load-controlled run that ends with |F - load| above this fraction of the load is unsettled
@@ -41,11 +41,13 @@ class TimestepRun:
 
 
 def timestep_map(base, stiffnesses_nN_per_um, fractions, out_dir, bisections: int = 3,
-                 progress=None) -> tuple[list[TimestepRun], dict]:
+                 progress=None, overwrite: bool = False) -> tuple[list[TimestepRun], dict]:
     """Run ``base`` (a load-controlled approach) at each contact stiffness x timestep fraction;
     then bisect the stable/failing boundary. Returns (runs, {stiffness: measured fraction}).
 
-    ``base.law`` must be a barrier-well law (its contact stiffness is what varies).
+    ``base.law`` must be a barrier-well law (its contact stiffness is what varies). A trial
+    folder already holding the same trial is kept (its outcome read again); ``overwrite``
+    replaces trial folders holding other inputs.
     """
     say = progress or (lambda text: None)
     runs, measured = [], {}
@@ -55,7 +57,8 @@ def timestep_map(base, stiffnesses_nN_per_um, fractions, out_dir, bisections: in
         critical = protocol.plan.timestep["critical_timestep_us"]
         done = {}
         for f in fractions:
-            done[f] = _run_at(protocol, k, f, critical, Path(out_dir) / f"k{k:g}_f{f:.4f}")
+            done[f] = _run_at(protocol, k, f, critical, Path(out_dir) / f"k{k:g}_f{f:.4f}",
+                              overwrite)
             say(f"k = {k:g} nN/um, dt = {f:g} x predicted: {done[f].outcome} {done[f].cause}")
         for _ in range(bisections):
             stable = [f for f, r in done.items() if r.outcome == "stable"]
@@ -63,7 +66,8 @@ def timestep_map(base, stiffnesses_nN_per_um, fractions, out_dir, bisections: in
             if not stable or not failing:
                 break
             f = 0.5 * (max(stable) + min(failing))
-            done[f] = _run_at(protocol, k, f, critical, Path(out_dir) / f"k{k:g}_f{f:.4f}")
+            done[f] = _run_at(protocol, k, f, critical, Path(out_dir) / f"k{k:g}_f{f:.4f}",
+                              overwrite)
             say(f"k = {k:g} nN/um, dt = {f:.4g} x predicted: {done[f].outcome} {done[f].cause}")
         stable = [f for f, r in done.items() if r.outcome == "stable"]
         failing = [f for f, r in done.items() if r.outcome != "stable" and f > max(stable, default=0)]
@@ -74,13 +78,17 @@ def timestep_map(base, stiffnesses_nN_per_um, fractions, out_dir, bisections: in
     return runs, measured
 
 
-def _run_at(protocol, k: float, fraction: float, critical: float, run_dir: Path) -> TimestepRun:
+def _run_at(protocol, k: float, fraction: float, critical: float, run_dir: Path,
+            overwrite: bool = False) -> TimestepRun:
     run = TimestepRun(stiffness_nN_per_um=float(k), fraction=float(fraction),
                       timestep_us=fraction * critical, predicted_critical_us=critical, outcome="stable")
     trial = replace(protocol, timestep_us=fraction * critical,
                     n_steps=max(int(round(protocol.plan.n_steps / fraction)), 10))
     try:
-        run_protocol(trial, run_dir, overwrite=True, progress=lambda line: None, analyse=False)
+        run_protocol(trial, run_dir, overwrite=overwrite, progress=lambda line: None,
+                     analyse=False)
+    except RunFolderError:
+        raise  # the folder, not the method: a trial folder holding other inputs
     except SimulationError as exc:
         run.outcome, run.cause = "blew up", exc.cause
         return run
@@ -96,7 +104,7 @@ def _run_at(protocol, k: float, fraction: float, critical: float, run_dir: Path)
     return run
 
 
-def load_rate_map(base, step_factors, out_dir, progress=None) -> list[dict]:
+def load_rate_map(base, step_factors, out_dir, progress=None, overwrite: bool = False) -> list[dict]:
     """Load-controlled approaches with n_steps = factor x the planned number.
 
     Per run: the lag of the interaction force behind the load, |F - load| / load range, as its
@@ -109,7 +117,7 @@ def load_rate_map(base, step_factors, out_dir, progress=None) -> list[dict]:
     for factor in step_factors:
         trial = replace(base, n_steps=max(int(round(base.plan.n_steps * factor)), 10))
         run_dir = Path(out_dir) / f"steps_x{factor:g}"
-        analysis = run_protocol(trial, run_dir, overwrite=True, progress=lambda line: None,
+        analysis = run_protocol(trial, run_dir, overwrite=overwrite, progress=lambda line: None,
                                 figures=False).analysis
         kinds = sorted({f.kind for f in analysis.flags})
         median, end, largest = [], [], []
