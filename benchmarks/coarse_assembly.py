@@ -83,7 +83,7 @@ def bed(out: Path, name: str, factor: float, seed: int, fine_dt: float | None,
           "--steps", str(2 * math.ceil(PRE_STEPS * scale / 2)), "--stop-stress", "2",
           "--dump-every", "0", "--name", f"{name}-pre"] + law + given, out)
     _run(["assembly", "run", "oedometer", "--from", f"{name}-pre", "--stresses", STRESSES,
-          "--stage-max-steps", str(math.ceil(STAGE_MAX_STEPS * scale)), "--name",
+          "--stage-max-steps", str(100 * math.ceil(STAGE_MAX_STEPS * scale / 100)), "--name",
           f"{name}-oed"] + law + given, out)
     return {"name": name, "factor": factor, "seed": seed, "timestep_us": dt, "planned": planned,
             "runs": [f"{name}-{k}" for k in ("settled", "pre", "oed")]}
@@ -153,6 +153,8 @@ def main() -> None:
     ap.add_argument("--factors", default="1.25,1.5,1.55")
     ap.add_argument("--out", type=Path, default=Path("/tmp/coarse-assembly"))
     ap.add_argument("--results", type=Path, default=RESULTS)
+    ap.add_argument("--skip-old-dt", action="store_true",
+                    help="leave out the coarsest bed at the plan's earlier timestep")
     args = ap.parse_args()
     command = "python benchmarks/coarse_assembly.py " + " ".join(sys.argv[1:])
     header = machine_lines(command)
@@ -175,7 +177,7 @@ def main() -> None:
                                              coarsest["pair_stiffness_nN_per_um"])
                                    / coarsest["sphere_mass_pg"])
     old_dt = coarsest["safety"] * old_critical
-    if old_dt < 0.99 * beds[-1]["timestep_us"]:
+    if old_dt < 0.99 * beds[-1]["timestep_us"] and not args.skip_old_dt:
         beds.append({**bed(args.out, f"x{factors[-1]:g}-s5-olddt", factors[-1], 5, fine_dt,
                            timestep=old_dt), "old_dt": True})
     wall = time.perf_counter() - started
