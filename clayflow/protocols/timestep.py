@@ -20,7 +20,8 @@ In an assembly the spheres are rigid platelets: a single sphere pair pushes a wh
 whose effective mass at its rim along its normal is M / 5 for a thin disk (1/M + R^2 / I with
 I = M R^2 / 4), so the sphere-pair bound there divides |dF/dr| by the spheres that share that
 mass (:func:`rigid_pair_mass_ratio`). It matters for coarse laws, whose steep barrier edge
-makes a single pair stiffer than the sheet (benchmarks/results/coarse_assembly.md).
+makes a single pair stiffer than the sheet; the assembly plan does not use it yet (at x1.5 the
+oedometer curve at its 2x step did not hold to the rate check, benchmarks/results/coarse_assembly.md).
 """
 
 from __future__ import annotations

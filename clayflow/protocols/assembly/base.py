@@ -51,7 +51,6 @@ from clayflow.protocols.assembly.skin import kinetic_bound, plan_skin
 from clayflow.protocols.base import PairLaws, ProtocolBase
 from clayflow.deck import record_values
 from clayflow.protocols.timestep import (TIMESTEP_REFUSED_ABOVE, choose_timestep, stiffest_mode,
-                                         rigid_pair_mass_ratio,
                                          tangential_spring)
 
 #: LAMMPS boundary of each assembly boundary kind
@@ -233,8 +232,9 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         n_face = lattice_face_density(summary["spacing_um"])
         k_t, reach = tangential_spring(self.laws, self.tangential_laws, self.backend.backend,
                                        r_min)
-        mode = stiffest_mode(self.laws, n_face, r_min, r_min, self.table_points, k_t, reach,
-                             rigid_pair_mass_ratio(summary["diameter_um_min_mean_max"][0], n_face))
+        # rigid_pair_mass_ratio (M / 5 per pair) is not used: at x1.5 coarse laws the oedometer
+        # curve at its step did not hold to the rate check (benchmarks/results/coarse_assembly.md)
+        mode = stiffest_mode(self.laws, n_face, r_min, r_min, self.table_points, k_t, reach)
         mode = {**mode, "stiffness_nN_per_um": TWO_SIDED * mode["stiffness_nN_per_um"],
                 "set_by": f"{mode['set_by']}, a platelet squeezed between two (x{TWO_SIDED:g})"}
         dt, dt_record = choose_timestep(mode, mass_min, self.timestep_us, TIMESTEP_REFUSED_ABOVE)
