@@ -8,9 +8,7 @@ box 1:1:2 at solids fraction 0.04, seed 5) is built of fine platelets and of coa
 each factor with their three laws (repeated on every command: the laws do not travel from
 the build), settled and pre-compressed to 2 kPa for the same simulated time as the fine bed's
 3000 and 14000 steps (each bed at its own planned timestep), then taken through the
-oedometer stages. A second fine bed (seed 6) gives the realisation spread; the coarsest
-factor is also run at the timestep planned without the rigid-platelet pair bound (the plan
-before this benchmark), to show the curve holds at the new one.
+oedometer stages. A second fine bed (seed 6) gives the realisation spread.
 
     python benchmarks/coarse_assembly.py [--factors 1.25,1.5,1.55] [--out /tmp/coarse-assembly]
 
@@ -61,8 +59,7 @@ def laws(out: Path, factor: float) -> list[str]:
             str(folder / "edge-face-law.csv"), "--edge-edge-law", str(folder / "edge-edge-law.csv")]
 
 
-def bed(out: Path, name: str, factor: float, seed: int, fine_dt: float | None,
-        timestep: float | None = None) -> dict:
+def bed(out: Path, name: str, factor: float, seed: int, fine_dt: float | None) -> dict:
     """Build, settle, pre-compress and oedometer of one bed; its run names and timestep."""
     law = laws(out, factor) + TABLE
     build = ["assembly", "build", "--platelets", "30", "--distribution", "fixed", "--diameter",
@@ -73,18 +70,17 @@ def bed(out: Path, name: str, factor: float, seed: int, fine_dt: float | None,
         build += ["--jitter", "0"]
     _run(build + law, out)
     planned = _json(out / f"{name}-bed" / "statepoint.json")["inputs"]["plan"]["timestep"]
-    dt = timestep or planned["critical_timestep_us"] * planned["safety"]
+    dt = planned["critical_timestep_us"] * planned["safety"]
     scale = (fine_dt or dt) / dt
-    given = ["--timestep", f"{timestep:.6g}"] if timestep else []
     _run(["assembly", "run", "settle", "--from", f"{name}-bed", "--steps",
           str(2 * math.ceil(SETTLE_STEPS * scale / 2)), "--dump-every", "0",
-          "--name", f"{name}-settled"] + law + given, out)
+          "--name", f"{name}-settled"] + law, out)
     _run(["assembly", "run", "compress-1d", "--from", f"{name}-settled", "--strain-rate", "-0.2",
           "--steps", str(2 * math.ceil(PRE_STEPS * scale / 2)), "--stop-stress", "2",
-          "--dump-every", "0", "--name", f"{name}-pre"] + law + given, out)
+          "--dump-every", "0", "--name", f"{name}-pre"] + law, out)
     _run(["assembly", "run", "oedometer", "--from", f"{name}-pre", "--stresses", STRESSES,
           "--stage-max-steps", str(100 * math.ceil(STAGE_MAX_STEPS * scale / 100)), "--name",
-          f"{name}-oed"] + law + given, out)
+          f"{name}-oed"] + law, out)
     return {"name": name, "factor": factor, "seed": seed, "timestep_us": dt, "planned": planned,
             "runs": [f"{name}-{k}" for k in ("settled", "pre", "oed")]}
 
@@ -130,8 +126,7 @@ def chart(rows: list, noise: dict, path: Path) -> Path:
     for ax, key, tol, label in ((axes[0], "e_max", TOL_E, "max |e_c - e_f| / e_f over stages"),
                                 (axes[1], "K0_max", TOL_K0, "max |K0_c - K0_f| over stages")):
         for r in rows:
-            ax.plot(r["err"]["cost_ratio"], r["err"][key], "o", color="C0" if not r.get("old_dt")
-                    else "C3")
+            ax.plot(r["err"]["cost_ratio"], r["err"][key], "o", color="C0")
             ax.annotate(r["label"], (r["err"]["cost_ratio"], r["err"][key]), fontsize=8,
                         xytext=(4, 4), textcoords="offset points")
         ax.axhline(tol, color="k", ls="--", lw=1, label=f"tolerance {tol:g}")
@@ -153,8 +148,6 @@ def main() -> None:
     ap.add_argument("--factors", default="1.25,1.5,1.55")
     ap.add_argument("--out", type=Path, default=Path("/tmp/coarse-assembly"))
     ap.add_argument("--results", type=Path, default=RESULTS)
-    ap.add_argument("--skip-old-dt", action="store_true",
-                    help="leave out the coarsest bed at the plan's earlier timestep")
     args = ap.parse_args()
     command = "python benchmarks/coarse_assembly.py " + " ".join(sys.argv[1:])
     header = machine_lines(command)
@@ -172,22 +165,13 @@ def main() -> None:
     fine_dt = fine["timestep_us"]
     for f in factors:
         beds.append(bed(args.out, f"x{f:g}-s5", f, 5, fine_dt))
-    coarsest = beds[-1]["planned"]
-    old_critical = 2.0 / math.sqrt(2.0 * max(coarsest["sheet_stiffness_nN_per_um"],
-                                             coarsest["pair_stiffness_nN_per_um"])
-                                   / coarsest["sphere_mass_pg"])
-    old_dt = coarsest["safety"] * old_critical
-    if old_dt < 0.99 * beds[-1]["timestep_us"] and not args.skip_old_dt:
-        beds.append({**bed(args.out, f"x{factors[-1]:g}-s5-olddt", factors[-1], 5, fine_dt,
-                           timestep=old_dt), "old_dt": True})
     wall = time.perf_counter() - started
     fine = measure(args.out, fine)
     rows = []
     for b in beds:
         m = measure(args.out, b)
         m["err"] = errors(m, fine)
-        m["label"] = (f"x{b['factor']:g}" if b["factor"] > 1 else f"fine seed {b['seed']}") + (
-            " (old dt)" if b.get("old_dt") else "")
+        m["label"] = f"x{b['factor']:g}" if b["factor"] > 1 else f"fine seed {b['seed']}"
         rows.append(m)
     noise = rows[0]["err"]
     png = chart([r for r in rows[1:]], noise, args.results.with_suffix(".png"))
@@ -195,7 +179,7 @@ def main() -> None:
     cal = {f: _json(args.out / f"coarse-x{f:g}" / "calibration.json") for f in factors}
     lines = ["# Coarse platelets in an assembly: the oedometer against the fine bed", "", *header,
              "", __doc__.split("\n\n")[1].replace("\n", " "), "",
-             f"Stages {STRESSES} kPa (oedometer defaults: inertial number <= 0.02, tolerance "
+             f"Stages {STRESSES} kPa (oedometer defaults: inertial number <= 0.01, tolerance "
              f"0.02); settle {SETTLE_STEPS}, pre-compression at most {PRE_STEPS} (to 2 kPa) and "
              f"stages at most {STAGE_MAX_STEPS} steps of the fine bed's timestep "
              f"{fine_dt:.4g} us, the same simulated time for every bed. Table points 4000. "
@@ -220,7 +204,7 @@ def main() -> None:
     for r in [fine] + rows:
         label = r.get("label", "fine seed 5 (reference)")
         lines.append(f"| {label} | {r['spheres']} | {r['timestep_us']:.4g} | "
-                     f"{'given' if r.get('old_dt') else r['planned']['set_by'].split(',')[0]} | "
+                     f"{r['planned']['set_by'].split(',')[0]} | "
                      f"{r['prep_steps']} / {r['prep_loop_s']:.1f} | {r['oed_steps']} | "
                      f"{r['oed_loop_s']:.1f} | {r['ns_per_sphere_step']:.0f} | "
                      f"{r['cpu_s_per_us']:.2f} |")
@@ -252,7 +236,7 @@ def main() -> None:
                      f"{'yes' if e['e_max'] <= TOL_E else 'no'} / "
                      f"{'yes' if e['K0_max'] <= TOL_K0 else 'no'} / "
                      f"{'yes' if e['cost_ratio'] >= TOL_COST else 'no'} |")
-    within = [r for r in rows[1:] if not r.get("old_dt") and r["err"]["e_max"] <= TOL_E
+    within = [r for r in rows[1:] if r["err"]["e_max"] <= TOL_E
               and r["err"]["K0_max"] <= TOL_K0]
     best = max(within, key=lambda r: r["err"]["cost_ratio"]) if within else None
     lines += ["", f"Realisation noise (fine seed 6 against seed 5): e {100 * noise['e_max']:.2f} %, "

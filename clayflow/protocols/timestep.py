@@ -15,13 +15,6 @@ nN on the default law): they saturate and slide instead of storing energy, so th
 set the step (measured: mu_p and the strength at zero load agree to 1e-5 at 1.75 x the step
 that counts them, benchmarks/results/shear_travel.md). A flat interface does not couple the
 two modes, so the stiffest mode is the larger of them. Times in us.
-
-In an assembly the spheres are rigid platelets: a single sphere pair pushes a whole platelet,
-whose effective mass at its rim along its normal is M / 5 for a thin disk (1/M + R^2 / I with
-I = M R^2 / 4), so the sphere-pair bound there divides |dF/dr| by the spheres that share that
-mass (:func:`rigid_pair_mass_ratio`). It matters for coarse laws, whose steep barrier edge
-makes a single pair stiffer than the sheet; the assembly plan does not use it yet (at x1.5 the
-oedometer curve at its 2x step did not hold to the rate check, benchmarks/results/coarse_assembly.md).
 """
 
 from __future__ import annotations
@@ -55,47 +48,26 @@ def critical_timestep_us(stiffness_nN_per_um: float, mass_pg: float) -> float:
 def stiffest_mode(laws: dict[str, SphereLaw], sheet_density_per_um2: float,
                   closest_distance_um: float, r_min_um: float, table_points: int,
                   tangential_stiffness_nN_per_um: float = 0.0,
-                  tangential_reach_um: float = 0.0, pair_mass_ratio: float = 1.0) -> dict:
+                  tangential_reach_um: float = 0.0) -> dict:
     """Stiffness per sphere (nN/um) of the stiffest mode over the reachable centre distances
     (from ``closest_distance_um`` to the longest cutoff), and which bound set it.
 
     ``tangential_stiffness_nN_per_um``: the largest k_t of the type pairs; it acts on pairs
-    closer than ``tangential_reach_um`` (module docstring). ``pair_mass_ratio``: the mass a
-    single sphere pair moves over a sphere's (1: a free sphere; rigid platelets
-    :func:`rigid_pair_mass_ratio`): the sphere-pair bound is |dF/dr| over it.
+    closer than ``tangential_reach_um`` (module docstring).
     """
     cutoff = max(law.cutoff_um for law in laws.values())
     closest = max(closest_distance_um, r_min_um)
     d = np.linspace(closest, cutoff, 400)
     sheet = max(float(np.max(sheet_stiffness(law, d, sheet_density_per_um2))) for law in laws.values())
-    pair_raw = max(max_stiffness(law, r_min_um, table_points) for law in laws.values())
-    pair = pair_raw / max(pair_mass_ratio, 1.0)
+    pair = max(max_stiffness(law, r_min_um, table_points) for law in laws.values())
     pairs = max(1.0, math.pi * sheet_density_per_um2 * (tangential_reach_um ** 2 - closest ** 2))
     tangential = tangential_stiffness_nN_per_um * pairs
     bounds = {"sheet": sheet, "sphere pair": pair, "tangential": tangential}
-    # the ratio is recorded only where it moved the step (the raw pair bound would have set
-    # it): plans it does not change keep their records, so kept run folders their ids
-    moved = {"pair_mass_ratio": pair_mass_ratio} if pair_raw > max(bounds.values()) else {}
     return {"stiffness_nN_per_um": max(bounds.values()), "sheet_stiffness_nN_per_um": sheet,
-            "pair_stiffness_nN_per_um": pair_raw, **moved,
+            "pair_stiffness_nN_per_um": pair,
             "tangential_stiffness_nN_per_um": tangential_stiffness_nN_per_um,
             "tangential_pairs_per_sphere": pairs, "tangential_reach_um": tangential_reach_um,
             "set_by": max(bounds, key=bounds.get)}
-
-
-def rigid_pair_mass_ratio(diameter_um: float, sheet_density_per_um2: float) -> float:
-    """The effective mass one sphere pair moves on a rigid platelet, in sphere masses: M / 5
-    (pushed along its normal at its rim, module docstring) with M the face spheres of a
-    hexagon of vertex-to-vertex ``diameter_um`` at ``sheet_density_per_um2`` (its rim spheres
-    left out: a lower bound on M, so a shorter step), at least 1.
-
-    >>> round(rigid_pair_mass_ratio(0.2, 2 / (3 ** 0.5 * 0.0375 ** 2)), 3)
-    4.267
-    >>> rigid_pair_mass_ratio(0.01, 1000.0)
-    1.0
-    """
-    face_spheres = sheet_density_per_um2 * 3.0 * math.sqrt(3.0) / 8.0 * diameter_um ** 2
-    return max(face_spheres / 5.0, 1.0)
 
 
 def choose_timestep(mode: dict, sphere_mass_pg: float, given_us: float | None,

@@ -232,8 +232,6 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         n_face = lattice_face_density(summary["spacing_um"])
         k_t, reach = tangential_spring(self.laws, self.tangential_laws, self.backend.backend,
                                        r_min)
-        # rigid_pair_mass_ratio (M / 5 per pair) is not used: at x1.5 coarse laws the oedometer
-        # curve at its step did not hold to the rate check (benchmarks/results/coarse_assembly.md)
         mode = stiffest_mode(self.laws, n_face, r_min, r_min, self.table_points, k_t, reach)
         mode = {**mode, "stiffness_nN_per_um": TWO_SIDED * mode["stiffness_nN_per_um"],
                 "set_by": f"{mode['set_by']}, a platelet squeezed between two (x{TWO_SIDED:g})"}
