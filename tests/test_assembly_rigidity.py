@@ -1,5 +1,5 @@
-"""Every platelet stays a rigid body through every assembly stage kind: intra-platelet
-distances of the snapshots and of ``final.data`` against the build, within 1e-8 relative
+"""Every platelet stays a rigid body through every assembly stage kind (the periodic oedometer
+too): intra-platelet distances of the snapshots and of ``final.data`` against the build, within 1e-8 relative
 (real LAMMPS, 12 platelets of D = 0.15 um). Before the fix, a box-changing stage left them
 off by 2 |rate| dt (3e-4 at -0.5 /us) and every later stage kept it."""
 
@@ -47,6 +47,10 @@ def stages(tmp_path_factory):
                                              strain_rate_per_us=-0.5, dump_every=200),
         "oedometer": OedometerStages(source=str(root / "compress-1d"), stresses_kPa=(0.2, 0.1),
                                      stage_max_steps=600, max_rate_per_us=0.5, dump_every=200),
+        # periodic: the z edge servoed on the virial (fix deform/pressure every 2 steps)
+        "oedometer-periodic": OedometerStages(source=str(root / "compress-iso"),
+                                              stresses_kPa=(0.2, 0.1), stage_max_steps=600,
+                                              max_rate_per_us=0.5, dump_every=200),
     }
     for name, protocol in chain.items():
         run_protocol(protocol, root / name, **QUIET)
@@ -56,7 +60,7 @@ def stages(tmp_path_factory):
 
 
 @pytest.mark.parametrize("stage", ["settle", "compress-1d", "oedometer", "compress-iso", "shear",
-                                   "nve"])
+                                   "nve", "oedometer-periodic"])
 def test_platelets_stay_rigid_in_snapshots_and_final_data(stages, stage):
     root, reference = stages
     ref = read_data_state(reference[stage] / "raw" / "final.data")

@@ -179,6 +179,45 @@ def compression_curve(curves: dict, stress_column: str, inputs: dict) -> dict:
     return out
 
 
+#: the share of the shear strain, at its end, whose stress ratio gives the critical state
+CRITICAL_STATE_SHARE = 0.25
+
+
+def friction_angles(gamma, tau, sigma_n) -> dict:
+    """Peak and critical-state friction angles of a shear curve (degrees): the stress ratio
+    tau / sigma_n (sigma_n = P_zz, the normal stress on the shearing plane, kPa) per row,
+    phi'_peak = atan(max ratio), phi'_cs = atan(mean ratio over the rows in the last quarter
+    of the strain range), with that mean's standard deviation and the spread in degrees
+    (atan of mean +- sd). Rows with sigma_n <= 0 are left out; empty when none is left.
+
+    >>> g = np.linspace(0.0, 0.4, 9); t = np.array([0, 2, 4, 6, 5, 4, 4, 4, 4.0])
+    >>> r = friction_angles(g, t, np.full(9, 10.0))
+    >>> round(r["phi_peak_deg"], 3), round(r["phi_cs_deg"], 3), r["critical_state_rows"]
+    (30.964, 21.801, 3)
+    """
+    gamma, tau, sigma_n = (np.asarray(v, float) for v in (gamma, tau, sigma_n))
+    ok = np.isfinite(tau) & np.isfinite(sigma_n) & (sigma_n > 0)
+    if not ok.any():
+        return {}
+    gamma, tau, sigma_n = gamma[ok], tau[ok], sigma_n[ok]
+    ratio = tau / sigma_n
+    peak = int(np.argmax(ratio))
+    lo, hi = float(gamma.min()), float(gamma.max())
+    tail = gamma >= hi - CRITICAL_STATE_SHARE * (hi - lo)
+    mean, sd = float(np.mean(ratio[tail])), float(np.std(ratio[tail]))
+    return {"peak_stress_ratio": float(ratio[peak]),
+            "shear_strain_at_peak_ratio": float(gamma[peak]),
+            "phi_peak_deg": math.degrees(math.atan(ratio[peak])),
+            "critical_state_stress_ratio": mean, "critical_state_ratio_sd": sd,
+            "critical_state_strain_range": [float(gamma[tail].min()), hi],
+            "critical_state_rows": int(tail.sum()),
+            "phi_cs_deg": math.degrees(math.atan(mean)),
+            "phi_cs_spread_deg": [math.degrees(math.atan(mean - sd)),
+                                  math.degrees(math.atan(mean + sd))],
+            "normal_stress_mean_kPa": float(np.mean(sigma_n)),
+            "normal_stress_cs_mean_kPa": float(np.mean(sigma_n[tail]))}
+
+
 def protocol_results(kind: str, curves: dict, inputs: dict, summary: dict) -> dict:
     """The results that belong to one protocol kind (module docstring)."""
     last = {k: float(v[-1]) for k, v in curves.items()}
@@ -206,13 +245,24 @@ def protocol_results(kind: str, curves: dict, inputs: dict, summary: dict) -> di
         keep = measured(curves)
         tau, gamma = curves["shear_stress_kPa"][keep], curves["shear_strain"][keep]
         peak = int(np.argmax(tau)) if tau.size else 0
-        return {"shear": {"peak_shear_stress_kPa": float(tau[peak]) if tau.size else None,
-                          "shear_strain_at_peak": float(gamma[peak]) if tau.size else None,
-                          "final_shear_stress_kPa": last["shear_stress_kPa"],
-                          "final_shear_strain": last["shear_strain"],
-                          "final_pressure_kPa": last["pressure_kPa"],
-                          "final_stress_ratio": (last["shear_stress_kPa"] / last["pressure_kPa"]
-                                                 if last["pressure_kPa"] else None)}}
+        out = {"peak_shear_stress_kPa": float(tau[peak]) if tau.size else None,
+               "shear_strain_at_peak": float(gamma[peak]) if tau.size else None,
+               "final_shear_stress_kPa": last["shear_stress_kPa"],
+               "final_shear_strain": last["shear_strain"],
+               "final_pressure_kPa": last["pressure_kPa"],
+               "final_stress_ratio": (last["shear_stress_kPa"] / last["pressure_kPa"]
+                                      if last["pressure_kPa"] else None)}
+        out.update(friction_angles(gamma, tau, curves["pzz_kPa"][keep]))
+        # the inertial number rate x d sqrt(rho_s / sigma_n), the rate the record's own
+        # (shear strain over time: given or planned, the same)
+        t, sigma = curves["time_us"][keep], out.get("normal_stress_mean_kPa")
+        if sigma and t.size > 1 and np.ptp(t) > 0:
+            rate = float(np.polyfit(t, gamma, 1)[0])
+            rho = summary["total_mass_pg"] / summary["solid_volume_um3"]
+            out["shear_rate_per_us"] = rate
+            out["inertial_number"] = float(abs(rate) * summary["diameter_um_min_mean_max"][1]
+                                           * math.sqrt(rho / sigma))
+        return {"shear": out}
     if kind == "assembly-nve":
         p = np.column_stack([curves[f"p{a}_pg_um_per_us"] for a in "xyz"])
         e = curves["total_energy_fJ"]

@@ -7,10 +7,12 @@ records a row at every equilibrium check, and a stage ends on a check step):
 
 - void ratio e = sample volume / solid volume - 1 (the union of the platelets' spheres, the
   one solid volume of every stage; the sample from the fixed floor to the lid);
-- sigma_v: the lid stress (the applied stress, what Cc and Cs use), the floor stress beside it;
+- sigma_v (``sigma_v_kPa``, what Cc and Cs use): the lid stress (the applied stress) of a
+  walled oedometer, the floor stress beside it; the virial P_zz of a periodic one (no lid, no
+  floor: those columns empty);
 - sigma_h: the side walls' stress (``walls`` boxes) and the virial's (P_xx + P_yy) / 2;
   K0 = sigma_h / sigma_v from the walls (over the lid stress) and from the virial (over the
-  virial's P_zz: one source for both components);
+  virial's P_zz: one source for both components; a periodic oedometer's only K0);
 - quasi-static measures: the stage's inertial number I = peak |lid rate| d sqrt(rho_s /
   target) (d the mean platelet diameter, rho_s the platelet mass over the union solid volume;
   the peak over the stage's rows, so the loading, not the rest it ends in), and kinetic
@@ -35,7 +37,8 @@ from clayflow.errors import AnalysisError
 #: loading stages at the highest stresses that the compression index is fitted through
 CC_STAGES = 3
 STAGE_COLUMNS = ["stage", "branch", "target_kPa", "max_rate_per_us", "first_step", "last_step",
-                 "steps", "equilibrium", "void_ratio", "solids_fraction", "lid_stress_kPa",
+                 "steps", "equilibrium", "void_ratio", "solids_fraction", "sigma_v_kPa",
+                 "lid_stress_kPa",
                  "floor_stress_kPa", "lid_error", "virial_pzz_kPa", "side_walls_kPa",
                  "side_virial_kPa", "K0_walls", "K0_virial", "OCR", "peak_rate_per_us",
                  "inertial_number", "kinetic_ratio", "fabric_step", "coordination", "S_z",
@@ -82,10 +85,10 @@ def branches(targets) -> list[str]:
 
 
 def fit_index(stages: list[dict]) -> dict | None:
-    """-de/dlog10(lid stress) through ``stages`` (None below 2 points, with a lid stress that
-    is not positive, or over a stress span of less than 0.1 decade), with its points and
-    whether all were in equilibrium."""
-    sigma = np.array([s["lid_stress_kPa"] for s in stages], float)
+    """-de/dlog10(sigma_v) through ``stages`` (None below 2 points, with a sigma_v that is
+    not positive, or over a stress span of less than 0.1 decade), with its points and whether
+    all were in equilibrium."""
+    sigma = np.array([s["sigma_v_kPa"] for s in stages], float)
     if len(stages) < 2 or not np.all(np.isfinite(sigma) & (sigma > 0)):
         return None
     x = np.log10(sigma)
@@ -95,6 +98,31 @@ def fit_index(stages: list[dict]) -> dict | None:
     return {"index": float(-slope), "intercept": float(intercept),
             "stages": [s["stage"] for s in stages],
             "all_in_equilibrium": all(s["equilibrium"] for s in stages)}
+
+
+def unloading_exponent(stages: list[dict]) -> dict | None:
+    """K0 on the first unloading branch against OCR: the least-squares slope of log K0 against
+    log OCR through the branch's peak (the loading stage before it, OCR 1) and its unloading
+    stages, K0 = K0_NC OCR^m (Mayne and Kulhawy 1982: m = sin(phi')). From the side walls
+    where the stages have them, else from the virial; None without an unloading branch of 2+
+    points with positive K0."""
+    first = next((k for k, s in enumerate(stages) if s["branch"] == "unloading"), None)
+    if first is None:
+        return None
+    branch = [stages[first - 1]]
+    for s in stages[first:]:
+        if s["branch"] != "unloading":
+            break
+        branch.append(s)
+    source = "walls" if all(s["K0_walls"] is not None for s in branch) else "virial"
+    k0 = np.array([s[f"K0_{source}"] for s in branch], float)
+    ocr = np.array([s["OCR"] for s in branch], float)
+    if len(branch) < 2 or not np.all(np.isfinite(k0) & (k0 > 0)) or np.ptp(np.log(ocr)) <= 0:
+        return None
+    slope, intercept = np.polyfit(np.log(ocr), np.log(k0), 1)
+    return {"exponent": float(slope), "K0_NC_fit": float(np.exp(intercept)), "source": source,
+            "stages": [s["stage"] for s in branch],
+            "all_in_equilibrium": all(s["equilibrium"] for s in branch)}
 
 
 def _ratio(a, b):
@@ -127,7 +155,8 @@ class OedometerAnalysis(AssemblyAnalysis):
                 raise AnalysisError(f"no record row in stage {s['stage']} of {self.run_dir}")
             last = {k: float(v[rows[-1]]) for k, v in rec.items()}
             tail = rows[-checks:]
-            sigma = last["lid_stress_kPa"]
+            walled = "lid_stress_kPa" in last
+            sigma = last["lid_stress_kPa"] if walled else last["pzz_kPa"]
             side_virial = 0.5 * (last["pxx_kPa"] + last["pyy_kPa"])
             side_walls = (0.5 * (last["x_wall_stress_kPa"] + last["y_wall_stress_kPa"])
                           if "x_wall_stress_kPa" in last else None)
@@ -135,7 +164,8 @@ class OedometerAnalysis(AssemblyAnalysis):
             peak = max(peak, s["target_kPa"])
             row = {**s, "branch": branch, "steps": s["last_step"] - s["first_step"],
                    "void_ratio": last["void_ratio"], "solids_fraction": last["solids_fraction"],
-                   "lid_stress_kPa": sigma, "floor_stress_kPa": last["floor_stress_kPa"],
+                   "sigma_v_kPa": sigma, "lid_stress_kPa": sigma if walled else None,
+                   "floor_stress_kPa": last["floor_stress_kPa"] if walled else None,
                    "lid_error": (sigma - s["target_kPa"]) / s["target_kPa"],
                    "virial_pzz_kPa": last["pzz_kPa"], "side_walls_kPa": side_walls,
                    "side_virial_kPa": side_virial,
@@ -183,7 +213,8 @@ class OedometerAnalysis(AssemblyAnalysis):
                 "stages_in_equilibrium": sum(s["equilibrium"] for s in stages),
                 "Cc": cc, "Cs": cs,
                 "Cc_over_Cs": (cc["index"] / cs["index"]) if cc and cs and cs["index"] else None,
-                "K0": k0, "peak_stress_kPa": max(s["lid_stress_kPa"] for s in stages)}
+                "K0": k0, "peak_stress_kPa": max(s["sigma_v_kPa"] for s in stages),
+                "unloading_exponent": unloading_exponent(stages)}
 
     def summary(self) -> dict:
         return {**super().summary(), "stages": self.stages}

@@ -196,6 +196,7 @@ def _oedometer_args(p, cls) -> None:
                         "from the state the stage before ended in, and compare them stage by "
                         "stage (the stages on --np ranks, the half-rate stages in max(2, --np) "
                         "one-rank workers)")
+    _start_stage_arg(p)
     p.add_argument("--rate-tolerance", type=float, default=RATE_CHECK_TOLERANCE,
                    help="--rate-check: the volumetric strain |e - e_half| / (1 + e) a stage may "
                         "differ by")
@@ -210,7 +211,18 @@ def _shear_args(p, cls) -> None:
                    help="engineering shear rate, 1/us")
     p.add_argument("--normal-stress", type=float, default=options.default(cls, "normal_stress_kPa"),
                    help="normal-stress control: P_zz, kPa")
+    p.add_argument("--inertial-max", type=float, default=None,
+                   help="normal-stress control: plan the shear rate for this inertial number "
+                        "rate x d sqrt(rho / sigma_n) instead of --shear-rate (the oedometer's "
+                        f"bound: {options.default(cls, 'inertial_max'):g})")
+    _start_stage_arg(p)
     _servo_args(p, cls, "normal-stress control")
+
+
+def _start_stage_arg(p) -> None:
+    p.add_argument("--start-stage", type=int, default=None, metavar="K",
+                   help="start from the end state of stage K of the --from oedometer run "
+                        "(raw/stage<K>.data) instead of its final state")
 
 
 def _nve_args(p, cls) -> None:
@@ -271,12 +283,19 @@ def _run_options(args, cls) -> dict:
              "temperature": "temperature_K", "stresses": "stresses_kPa",
              "stage_max_steps": "stage_max_steps", "check_every": "check_every",
              "checks": "checks", "tolerance": "stress_tolerance",
-             "kinetic_max": "kinetic_ratio_max", "inertial_max": "inertial_max"}
+             "kinetic_max": "kinetic_ratio_max", "inertial_max": "inertial_max",
+             "start_stage": "start_stage"}
     fields = cls.__dataclass_fields__
     if "gain_per_us" in fields:  # the oedometer's servo gain is relative to its target
         names["gain"] = "gain_per_us"
-    return {field: getattr(args, option) for option, field in names.items()
-            if hasattr(args, option) and field in fields}
+    out = {field: getattr(args, option) for option, field in names.items()
+           if hasattr(args, option) and field in fields}
+    if "shear_rate_per_us" in fields:  # the shear: --inertial-max plans its rate instead
+        if out.get("inertial_max") is None:
+            out.pop("inertial_max", None)
+        else:
+            out["shear_rate_per_us"] = None
+    return out
 
 
 def cmd_assembly_build(args) -> None:

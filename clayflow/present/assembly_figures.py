@@ -82,7 +82,7 @@ def oedometer_figure(stages: list[dict], indices: dict, path) -> Path:
     Cs lines, and K0 per stage from the side walls and from the virial."""
     fig = Figure(figsize=(10, 4.2))
     ax, bx = fig.subplots(1, 2)
-    s = np.array([x["lid_stress_kPa"] for x in stages])
+    s = np.array([x["sigma_v_kPa"] for x in stages])
     e = np.array([x["void_ratio"] for x in stages])
     ax.plot(s, e, "-", color="0.6", lw=0.8)
     for branch, marker in (("loading", "o"), ("unloading", "v"), ("reloading", "^")):
@@ -101,7 +101,7 @@ def oedometer_figure(stages: list[dict], indices: dict, path) -> Path:
                     label=f"{name} = {fit['index']:.3g}")
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel(axis_label("lid_stress_kPa"))
+    ax.set_xlabel(axis_label("sigma_v_kPa"))
     ax.set_ylabel(axis_label("void_ratio"))
     ax.legend(fontsize=7)
     k = [x["stage"] for x in stages]
@@ -123,7 +123,7 @@ def rate_check_figure(full: list[dict], half: list[dict], path) -> Path:
     fig = Figure(figsize=(10, 4.2))
     ax, bx = fig.subplots(1, 2)
     for stages, color, label in ((full, "C0", "planned rate"), (half, "C3", "half the rate")):
-        s = np.array([x["lid_stress_kPa"] for x in stages])
+        s = np.array([x["sigma_v_kPa"] for x in stages])
         e = np.array([x["void_ratio"] for x in stages])
         ax.plot(s, e, "-", color=color, lw=0.8, alpha=0.6)
         for ok in (True, False):
@@ -139,7 +139,7 @@ def rate_check_figure(full: list[dict], half: list[dict], path) -> Path:
                         else None, label=f"{label}, {column.split('_')[1]}")
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel(axis_label("lid_stress_kPa"))
+    ax.set_xlabel(axis_label("sigma_v_kPa"))
     ax.set_ylabel(axis_label("void_ratio"))
     ax.legend(fontsize=7)
     bx.set_xlabel("stage")

@@ -151,6 +151,9 @@ def assembly_report_lines(analysis, inputs: dict, figures=()) -> list[str]:
              + ", ".join(f"{v:.3f}" for v in q["eigenvalues"]) + " |"]
     if "lid_stress_kPa" in last:
         lines.append(f"| lid stress (kPa) | {last['lid_stress_kPa']:.4g} |")
+    shear = analysis.results.get("shear", {})
+    if "phi_peak_deg" in shear:
+        lines += ["", shear_strength_line(shear)]
     for key, value in analysis.results.items():
         lines += ["", f"{key}: `{json.dumps(value, default=float)[:600]}`"]
     if c:
@@ -181,9 +184,13 @@ def oedometer_report_lines(analysis, indices: dict, figures=()) -> list[str]:
     """The oedometer part of report.md: the stage table, Cc, Cs, Cc/Cs, K0, and the published
     behaviour beside them (set beside, not tuned to)."""
     s, inputs = analysis.start, analysis.inputs
+    periodic = s.get("boundary") == "periodic"
+    which = "|P_zz - target|" if periodic else "|lid - target| and |floor - target|"
     lines = [f"# clayflow {analysis.kind} report", "",
-             f"{s['n_platelets']} platelets, {s['n_spheres']} spheres ({s['boundary']} box). "
-             f"Equilibrium: |lid - target| and |floor - target| < {inputs['stress_tolerance']:g} "
+             f"{s['n_platelets']} platelets, {s['n_spheres']} spheres ({s['boundary']} box"
+             + ("; the z edge servoed on the virial P_zz, x and y fixed, K0 = (P_xx + P_yy) / "
+                "2 P_zz" if periodic else "") + "). "
+             f"Equilibrium: {which} < {inputs['stress_tolerance']:g} "
              f"x target and kinetic energy < {inputs['kinetic_ratio_max']:g} x target x solid "
              f"volume at {inputs['checks']} checks in a row (every {inputs['check_every']} "
              f"steps), or at most {inputs['stage_max_steps']} steps per stage; "
@@ -192,13 +199,13 @@ def oedometer_report_lines(analysis, indices: dict, figures=()) -> list[str]:
              f"{inputs['plan']['timestep_us']:.4g} us in all. Lid rate caps: "
              f"{inputs['plan']['reasons'].get('lid_rate_caps', 'n/a')}; I = peak |lid rate| "
              "x d sqrt(rho_s / target) over the stage.", "",
-             "| stage | branch | target kPa | lid kPa | floor kPa | e | K0 walls | K0 virial "
-             "| OCR | steps | equilibrium | rate cap /us | I | KE ratio | Z | S_z |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| stage | branch | target kPa | lid kPa | floor kPa | virial P_zz kPa | e | K0 walls "
+             "| K0 virial | OCR | steps | equilibrium | rate cap /us | I | KE ratio | Z | S_z |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for x in analysis.stages:
         lines.append(f"| {x['stage']} | {x['branch']} | {x['target_kPa']:g} | "
                      f"{_fmt(x['lid_stress_kPa'])} | {_fmt(x['floor_stress_kPa'])} | "
-                     f"{x['void_ratio']:.4f} | {_fmt(x['K0_walls'])} | {_fmt(x['K0_virial'])} | "
+                     f"{_fmt(x['virial_pzz_kPa'])} | {x['void_ratio']:.4f} | {_fmt(x['K0_walls'])} | {_fmt(x['K0_virial'])} | "
                      f"{x['OCR']:.3g} | {x['steps']} | {'yes' if x['equilibrium'] else 'NO'} | "
                      f"{_fmt(x['max_rate_per_us'])} | {_fmt(x['inertial_number'])} | {_fmt(x['kinetic_ratio'])} | "
                      f"{_fmt(x['coordination'])} | {_fmt(x['S_z'])} |")
@@ -211,11 +218,41 @@ def oedometer_report_lines(analysis, indices: dict, figures=()) -> list[str]:
               + ("" if (not cc or cc["all_in_equilibrium"]) and (not cs or cs["all_in_equilibrium"])
                  else " (a fitted stage was not in equilibrium)") + ".",
               "",
+              unloading_line(indices.get("unloading_exponent")),
+              "",
               "Published, beside (not tuned to): K0 close to 1 for frictionless platelets "
               "(Bandera et al. 2024); with friction K0 = 1 - sin(phi') (Jaky; Mesri and Hayat "
               "1993), rising on unloading as OCR^sin(phi') (Mayne and Kulhawy 1982); Cc/Cs 6 to "
               "9 for clay-mineral mixtures (Jin et al. 2013).", ""]
     return lines
+
+
+def unloading_line(fit) -> str:
+    """K0 against OCR on the first unloading branch, in words."""
+    if not fit:
+        return "K0 = K0_NC OCR^m on unloading: n/a (no unloading branch of 2+ stages)."
+    return (f"K0 = K0_NC OCR^m on the first unloading branch (stages "
+            f"{', '.join(map(str, fit['stages']))}, K0 from the {fit['source']}): m = "
+            f"{fit['exponent']:.3f}, K0_NC = {fit['K0_NC_fit']:.3f}"
+            + ("" if fit["all_in_equilibrium"] else " (a stage was not in equilibrium)")
+            + "; Mayne and Kulhawy (1982): m = sin(phi').")
+
+
+def shear_strength_line(shear: dict) -> str:
+    """The friction angles of an assembly shear (results["shear"]), in words."""
+    lo, hi = shear["phi_cs_spread_deg"]
+    line = (f"Strength: peak stress ratio tau/sigma_n {shear['peak_stress_ratio']:.3f} at shear "
+            f"strain {shear['shear_strain_at_peak_ratio']:.3g}, phi'_peak = "
+            f"{shear['phi_peak_deg']:.1f} deg; critical state (last quarter of the strain, "
+            f"{shear['critical_state_rows']} rows) tau/sigma_n = "
+            f"{shear['critical_state_stress_ratio']:.3f} +- {shear['critical_state_ratio_sd']:.3f}, "
+            f"phi'_cs = {shear['phi_cs_deg']:.1f} deg ({lo:.1f} to {hi:.1f}); Jaky 1 - "
+            f"sin(phi'_cs) = {1.0 - math.sin(math.radians(shear['phi_cs_deg'])):.3f}")
+    if "inertial_number" in shear:
+        line += (f"; shear rate {shear['shear_rate_per_us']:.3g} /us, I = "
+                 f"{shear['inertial_number']:.3g} at the mean sigma_n "
+                 f"{shear['normal_stress_mean_kPa']:.3g} kPa")
+    return line + "."
 
 
 def _solid_volume_words(start: dict) -> str:
@@ -280,6 +317,9 @@ def _(analysis: AssemblyAnalysis, run_dir) -> list[str]:
         lines.append(f"cost {costs['ms_per_step']:.3g} ms/step on {costs['procs']} rank(s): "
                      f"{costs['us_per_platelet_step']:.3g} us per platelet-step, "
                      f"{costs['ns_per_sphere_step']:.3g} ns per sphere-step")
+    shear = s.get("shear", {})
+    if "phi_peak_deg" in shear:
+        lines.append(shear_strength_line(shear))
     return lines + [f"run folder: {run_dir} (curves.csv, fabric.csv, summary.json, figures/, "
                     "report.md)"]
 

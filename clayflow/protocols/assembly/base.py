@@ -493,6 +493,18 @@ def run_source(path: Path, state_file: str = "final.data") -> StartState:
                       data_file=final, motion=_start_motion(final, folder.raw / "record.dat"))
 
 
+def stage_source(source, start_stage) -> StartState:
+    """The end state of stage ``start_stage`` of an oedometer run folder ``source``
+    (``raw/stage<k>.data``): what ``start_stage`` means for the oedometer and the shear."""
+    if not (isinstance(start_stage, int) and not isinstance(start_stage, bool)
+            and start_stage >= 0):
+        raise ParameterError("start_stage", start_stage, "None or a stage index >= 0")
+    if not isinstance(source, (str, Path)):
+        raise ParameterError("source", type(source).__name__,
+                             "an oedometer run folder, with start_stage")
+    return run_source(Path(source), f"stage{start_stage}.data")
+
+
 def _start_motion(final: Path, record: Path) -> dict:
     """How a source run ended (:data:`AT_REST` keys): its spheres' fastest and rms speeds
     (``final.data``), its kinetic and pair energies (the last row of ``record.dat``)."""

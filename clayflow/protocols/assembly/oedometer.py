@@ -43,8 +43,21 @@ not positive, or one above what the lid wall or the face-face contact law can ca
 
 Each stage's end state goes to ``raw/stage<k>.lammpstrj`` (its fabric) and
 ``raw/stage<k>.data``. No checkpoints: the deck is a sequence of runs, and the lid servo
-integrates its rate from each stage's start. Stresses kPa, rates 1/us, gain 1/us, lengths um,
-energies fJ.
+integrates its rate from each stage's start.
+
+**Periodic oedometer** (a ``periodic`` start, e.g. compress-iso's end state): no walls; each
+stage servoes the box's z edge on the virial P_zz with rigid bodies (``fix deform/pressure``
+on ``compute pressure NULL virial``, the box changed on even steps only, ``remap x``) at the
+same relative law, rate = gain x (P_zz - target) / target capped at the stage's planned cap
+(the gain passed to LAMMPS as gain / target, 1/(kPa us)); x and y stay (zero lateral strain),
+so K0 = (P_xx + P_yy) / (2 P_zz), all three from the one virial. The equilibrium test is
+|P_zz - target| < ``stress_tolerance`` x target and the kinetic criterion. Each stage ends
+with one step with the box fixed (every atom back on its body) before its end state is
+written; the box is in the data file, so no lid file. Sheared afterwards by
+:class:`~clayflow.protocols.assembly.shear.SampleShear` (``start_stage`` too), which flat
+walls would not allow: they carry no shear traction.
+
+Stresses kPa, rates 1/us, gain 1/us, lengths um, energies fJ.
 """
 
 from __future__ import annotations
@@ -57,7 +70,8 @@ from pathlib import Path
 from clayflow.deck import render
 from clayflow.errors import ParameterError, RunFolderError, require_positive
 from clayflow.geometry.platelet import lattice_face_density
-from clayflow.protocols.assembly.base import AssemblyPlan, AssemblyProtocol, StartState, run_source
+from clayflow.protocols.assembly.base import (DEFORM_EVERY, AssemblyPlan, AssemblyProtocol,
+                                              StartState, stage_source)
 from clayflow.protocols.assembly.compress import LidOnBed
 from clayflow.protocols.assembly.records import (LATERAL_WALL_RECORD, OEDOMETER_RECORD,
                                                  TARGET_RECORD, WALL_RECORD)
@@ -132,11 +146,22 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
     n_steps: int = 0  # set from the stages: len(stresses_kPa) x stage_max_steps, the most they take
 
     kind = "assembly-oedometer"
-    boundaries = ("z-walls", "walls")
-    prepare = "oedometer"
+    boundaries = ("z-walls", "walls", "periodic")
     finish = "static"
-    load = "oedometer"
     resumable = False
+
+    @property
+    def periodic(self) -> bool:
+        """A periodic oedometer: the box's z edge servoed on the virial (module docstring)."""
+        return self.boundary == "periodic"
+
+    @property
+    def prepare(self) -> str:
+        return "none" if self.periodic else "oedometer"
+
+    @property
+    def load(self) -> str:
+        return "oedometer_periodic" if self.periodic else "oedometer"
 
     def __post_init__(self):
         if isinstance(self.stresses_kPa, list):
@@ -156,6 +181,10 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
 
     @property
     def title(self) -> str:
+        if self.periodic:
+            return ("periodic oedometer (z edge servoed on the virial P_zz, x and y fixed): "
+                    "stages " + ", ".join(f"{s:g}" for s in self.stresses_kPa)
+                    + f" kPa, each to equilibrium or {self.stage_max_steps} steps")
         lateral = "side walls" if self.walls == "all" else "periodic sides"
         return (f"oedometer ({lateral}): lid stress stages "
                 + ", ".join(f"{s:g}" for s in self.stresses_kPa)
@@ -165,10 +194,12 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         """What the lid and the contacts can carry (kPa), and why: the lid wall (stiffness 2
         epsilon, acting over one sphere radius) pressing a full layer of face spheres to its
         plane, times WALL_LOAD_FRACTION; the face-face law's largest face-on pressure (a
-        necessary bound: a bed carries the stress on a fraction of its area)."""
+        necessary bound: a bed carries the stress on a fraction of its area). A periodic
+        oedometer has no wall: its limit is the contacts'."""
         n_face = lattice_face_density(self.start.summary["spacing_um"])
         radius = 0.5 * self.start.summary["thickness_um"]
-        wall = WALL_LOAD_FRACTION * 2.0 * self.wall_epsilon_fJ_per_um2 * radius * n_face
+        wall = (math.inf if self.periodic else
+                WALL_LOAD_FRACTION * 2.0 * self.wall_epsilon_fJ_per_um2 * radius * n_face)
         contact = face_contact_pressure_kPa(self.law, n_face, self.table_r_min)
         return {"wall_kPa": wall, "contact_kPa": contact, "limit_kPa": min(wall, contact)}
 
@@ -215,12 +246,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         source oedometer run (``raw/stage<k>.data``, its lid where that stage left it)."""
         if self.start_stage is None:
             return AssemblyProtocol.start.func(self)
-        if not (isinstance(self.start_stage, int) and self.start_stage >= 0):
-            raise ParameterError("start_stage", self.start_stage, "None or a stage index >= 0")
-        if not isinstance(self.source, (str, Path)):
-            raise ParameterError("source", type(self.source).__name__,
-                                 "an oedometer run folder, with start_stage")
-        return run_source(Path(self.source), f"stage{self.start_stage}.data")
+        return stage_source(self.source, self.start_stage)
 
     @property
     def lid_start_um(self) -> float:
@@ -285,16 +311,31 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
 
     def drive_speeds(self) -> dict:
         """The lid wall at the largest stage rate cap, max_rate x H (um/us); the box does not
-        change."""
+        change. Periodic: the z faces at the largest cap, max_rate x lz."""
+        if self.periodic:
+            return {"z faces at the largest rate cap": max(self.stage_rate_caps())
+                    * self.start.summary["box_um"][2]}
         return {"lid at its rate cap": max(self.stage_rate_caps()) * self.lid_height_um}
 
     def record(self):
+        if self.periodic:
+            return super().record() + TARGET_RECORD + OEDOMETER_RECORD
         lateral = LATERAL_WALL_RECORD if self.walls == "all" else []
         return super().record() + WALL_RECORD + lateral + TARGET_RECORD + OEDOMETER_RECORD
 
     def stage_blocks(self) -> str:
         """The stages' deck lines, one rendered block per stage."""
         caps = self.stage_rate_caps()
+        if self.periodic:
+            return "\n".join(render("assembly/blocks/oedometer_periodic_stage.lmp", {
+                "stage": k, "target_kPa": float(s), "max_rate_per_us": float(caps[k]),
+                "box_gain": float(self.gain_per_us * self.rate_scale / s),
+                "lammps_gain": float(DEFORM_EVERY * self.gain_per_us * self.rate_scale / s),
+                "lammps_max_rate": float(DEFORM_EVERY * caps[k]),
+                "stage_max_steps": self.stage_max_steps, "deform_every": DEFORM_EVERY,
+                "check_every": self.check_every, "checks": self.checks,
+                "min_steps": self.checks * self.check_every,
+            }).rstrip("\n") for k, s in enumerate(self.stresses_kPa))
         return "\n".join(render("assembly/blocks/oedometer_stage.lmp", {
             "stage": k, "target_kPa": float(s), "max_rate_per_us": float(caps[k]),
             "stage_max_steps": self.stage_max_steps,
@@ -304,6 +345,14 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         }).rstrip("\n") for k, s in enumerate(self.stresses_kPa))
 
     def deck_values(self) -> dict:
+        common = {"gain": float(self.gain_per_us * self.rate_scale),
+                  "first_max_rate_per_us": float(self.stage_rate_caps()[0]),
+                  "stress_tolerance": float(self.stress_tolerance),
+                  "kinetic_ratio_max": float(self.kinetic_ratio_max),
+                  "first_target_kPa": float(self.stresses_kPa[0]),
+                  "stage_blocks": self.stage_blocks(), "run": "stages", "halt": "stages"}
+        if self.periodic:
+            return common
         return {"wall_stiffness": self.wall_epsilon_fJ_per_um2, "lid_gap_um": self.lid_gap_um,
                 "lid_start_um": self.lid_start_um, "lid_height_um": self.lid_height_um,
                 "box_bottom_um": self.start.summary["floor_z_um"] - self.lid_height_um,
