@@ -61,6 +61,11 @@ def _json(path: Path) -> dict:
     return json.loads(path.read_text())
 
 
+def _wall(folder: Path) -> float:
+    """The LAMMPS wall time a run folder recorded (s): the same when the run was kept."""
+    return sum(_json(folder / "status.json").get("case_wall_s", {}).values())
+
+
 def _shear_steps(oedo: Path) -> tuple[int, float]:
     """Steps to the shear strain (or 90 % of the tilt limit) at the planned rate, from the
     peak stage's box and the plan's timestep."""
@@ -89,10 +94,11 @@ def _walled(args, laws, tag, out) -> dict:
     _run(["assembly", "run", "compress-1d", "--from", f"{tag}-w-settled", "--strain-rate",
           "-0.2", "--steps", "14000", "--stop-stress", "0.5", "--dump-every", "0", *laws,
           "--name", f"{tag}-w-pre"], out)
-    wall = _run(["assembly", "run", "oedometer", "--from", f"{tag}-w-pre", "--stresses", STRESSES,
+    _run(["assembly", "run", "oedometer", "--from", f"{tag}-w-pre", "--stresses", STRESSES,
                  "--stage-max-steps", str(args.stage_max_steps), "--dump-every", "0", *laws,
                  "--name", f"{tag}-w-oedo"], out)
-    return {"oedo": _json(out / f"{tag}-w-oedo" / "summary.json"), "wall_s": wall}
+    return {"oedo": _json(out / f"{tag}-w-oedo" / "summary.json"),
+            "wall_s": _wall(out / f"{tag}-w-oedo")}
 
 
 def _sin(deg):
@@ -121,15 +127,15 @@ def main() -> None:
     for case, laws in CASES.items():
         tag = f"k0-{'nf' if not laws else 'mu'}-{args.platelets}-{args.seed}"
         n = args.iso_steps
-        t_iso = _run(["assembly", "run", "compress-iso", "--from", build, "--control", "stress",
+        _run(["assembly", "run", "compress-iso", "--from", build, "--control", "stress",
                       "--stress-start", "0.5", "--stress-ratio", "1", "--stress-max", "0.5",
                       "--stage-steps", str(n), "--steps", str(n), "--max-rate", "0.4",
                       "--dump-every", "0", *laws, "--name", f"{tag}-iso"], out)
-        t_oedo = _run(["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses",
+        _run(["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses",
                        STRESSES, "--stage-max-steps", str(args.stage_max_steps),
                        "--dump-every", "0", *laws, "--name", f"{tag}-oedo"], out)
         steps, strain = _shear_steps(out / f"{tag}-oedo")
-        t_shear = _run(["assembly", "run", "shear", "--from", f"{tag}-oedo", "--start-stage",
+        _run(["assembly", "run", "shear", "--from", f"{tag}-oedo", "--start-stage",
                         str(PEAK_STAGE), "--control", "normal-stress", "--normal-stress",
                         f"{PEAK_KPA:g}", "--inertial-max", f"{SHEAR_INERTIAL:g}",
                         "--gain", f"{2.0 / PEAK_KPA:g}", "--max-rate", "0.1", "--steps",
@@ -138,7 +144,8 @@ def main() -> None:
         oedo = _json(out / f"{tag}-oedo" / "summary.json")
         shear = _json(out / f"{tag}-shear" / "summary.json")["shear"]
         rows[case] = {"iso": iso, "oedo": oedo, "shear": shear, "strain": strain,
-                      "wall_s": (t_iso, t_oedo, t_shear)}
+                      "wall_s": tuple(_wall(out / f"{tag}-{part}")
+                                      for part in ("iso", "oedo", "shear"))}
         if not args.no_walled:
             walls[case] = _walled(args, laws, tag, out)
     lines = ["# K0: frictionless platelets against calibrated friction against Jaky", "",
@@ -159,9 +166,9 @@ def main() -> None:
         stages = r["oedo"]["stages"]
         lines += [f"## {case}", "",
                   f"Pre-compressed: void ratio {r['iso']['final_record']['void_ratio']:.3f}, "
-                  f"mean stress {r['iso']['final_record']['pressure_kPa']:.3g} kPa. Wall time "
-                  "(s, 0: kept from an earlier run): iso {:.0f}, oedometer {:.0f}, shear "
-                  "{:.0f}.".format(*r["wall_s"]), "",
+                  f"mean stress {r['iso']['final_record']['pressure_kPa']:.3g} kPa. LAMMPS "
+                  "wall time (s, each run folder's own, on the shared machine): iso {:.0f}, "
+                  "oedometer {:.0f}, shear {:.0f}.".format(*r["wall_s"]), "",
                   "| stage | branch | target kPa | P_zz kPa | e | K0 | OCR | steps | equilibrium "
                   "| I | Z |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         for s in stages:
@@ -213,7 +220,7 @@ def main() -> None:
                              f"{st['void_ratio']:.4f} | {st['K0_walls']:.3f} | "
                              f"{st['K0_virial']:.3f} | {st['OCR']:.3g} | {st['steps']} | "
                              f"{'yes' if st['equilibrium'] else 'NO'} |")
-        lines += ["", "Walled oedometer wall time (s, 0: kept): " + ", ".join(
+        lines += ["", "Walled oedometer LAMMPS wall time (s, the run folders' own): " + ", ".join(
             f"{case} {w['wall_s']:.0f}" for case, w in walls.items()) + "."]
     lines += ["", "Published, beside (not tuned to): frictionless platelets give K0 close to 1 "
               "in 1-D compression (Bandera et al. 2024, 10 000 kaolinite ellipsoids without "
