@@ -83,6 +83,19 @@ def test_build_starts_with_zero_pair_energy_and_whole_bodies(built):
     assert summary["final_contacts"]["n_contacts"] == 0
 
 
+@pytest.mark.lammps
+def test_a_stress_servo_far_from_its_target_moves_the_box_at_its_cap(built, tmp_path):
+    """fix deform/pressure moves the box by dt x its rate once every 2 steps: the deck gives it
+    twice the gain and the cap, so a gas servoed to 4 kPa shrinks at the cap per unit time."""
+    protocol = IsotropicCompression(source=str(built), control="stress", n_steps=200,
+                                    stress_start_kPa=4.0, stress_max_kPa=4.0, max_rate_per_us=0.1,
+                                    record_every=20, dump_every=0)
+    run_protocol(protocol, tmp_path / "iso", **QUIET)
+    rec = read_record(tmp_path / "iso" / "raw" / "record.dat")
+    rate = np.diff(np.log(rec["lx_um"])) / np.diff(rec["time_us"])
+    assert rate[1:] == pytest.approx(-0.1, rel=0.03)
+
+
 def test_deck_command_order_and_ghost_cutoff(built, tmp_path):
     protocol = IsotropicCompression(source=str(built), control="stress", n_steps=200)
     protocol.write_deck(tmp_path)

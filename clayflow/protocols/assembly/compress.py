@@ -33,7 +33,7 @@ import math
 from dataclasses import dataclass
 
 from clayflow.errors import ParameterError, require_positive
-from clayflow.protocols.assembly.base import AssemblyProtocol
+from clayflow.protocols.assembly.base import DEFORM_EVERY, AssemblyProtocol
 from clayflow.protocols.assembly.records import LATERAL_WALL_RECORD, TARGET_RECORD, WALL_RECORD
 from clayflow.protocols.assembly.settle import WALL_EPSILON_FJ_PER_UM2
 
@@ -53,9 +53,13 @@ def _check_stress_stages(p) -> None:
 
 
 def _stage_values(p) -> dict:
+    """The stress stages' template values; fix deform/pressure moves the box by dt x its rate
+    once every DEFORM_EVERY steps, so it is given DEFORM_EVERY x the gain and the cap."""
     return {"stress_start_kPa": float(p.stress_start_kPa), "stress_ratio": float(p.stress_ratio),
             "stress_max_kPa": float(p.stress_max_kPa), "stage_steps": p.stage_steps,
-            "gain": float(p.gain_per_kPa_us), "max_rate_per_us": float(p.max_rate_per_us)}
+            "gain": float(p.gain_per_kPa_us), "max_rate_per_us": float(p.max_rate_per_us),
+            "lammps_gain": float(DEFORM_EVERY * p.gain_per_kPa_us),
+            "lammps_max_rate": float(DEFORM_EVERY * p.max_rate_per_us)}
 
 
 @dataclass(frozen=True)
@@ -210,5 +214,6 @@ class OedometricCompression(LidOnBed, AssemblyProtocol):
                 "lid_start_um": self.lid_start_um, "lid_height_um": self.lid_height_um,
                 "box_bottom_um": self.start.summary["floor_z_um"] - self.lid_height_um,
                 "box_gain": 2.0 * float(self.gain_per_kPa_us),
+                "lammps_box_gain": DEFORM_EVERY * 2.0 * float(self.gain_per_kPa_us),
                 "halt": "stress" if self.control == "strain" and self.stop_stress_kPa else "none",
                 "halt_stress_kPa": float(self.stop_stress_kPa or 0.0)}

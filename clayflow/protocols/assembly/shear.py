@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass
 
 from clayflow.errors import ParameterError, require_positive
-from clayflow.protocols.assembly.base import AssemblyProtocol, stage_source
+from clayflow.protocols.assembly.base import DEFORM_EVERY, AssemblyProtocol, stage_source
 from clayflow.protocols.assembly.oedometer import INERTIAL_NUMBER_MAX
 from clayflow.protocols.assembly.records import SAMPLE_SHEAR_RECORD, TARGET_RECORD
 
@@ -145,4 +145,7 @@ class SampleShear(AssemblyProtocol):
     def deck_values(self) -> dict:
         return {"shear_rate_per_us": float(self.rate_per_us),
                 "normal_stress_kPa": float(self.normal_stress_kPa),
-                "gain": float(self.gain_per_kPa_us), "max_rate_per_us": float(self.max_rate_per_us)}
+                "gain": float(self.gain_per_kPa_us), "max_rate_per_us": float(self.max_rate_per_us),
+                # fix deform/pressure moves the box by dt x its rate once every DEFORM_EVERY steps
+                "lammps_gain": float(DEFORM_EVERY * self.gain_per_kPa_us),
+                "lammps_max_rate": float(DEFORM_EVERY * self.max_rate_per_us)}
