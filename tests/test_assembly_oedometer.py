@@ -11,6 +11,7 @@ import pytest
 
 from clayflow.analysis.oedometer import STAGE_COLUMNS, branches, read_stages
 from clayflow.campaigns.rate_check import rate_check
+from clayflow.engine.failures import INTERPENETRATION, LOST_ATOMS
 from clayflow.errors import AnalysisError, ParameterError, RunFolderError, SimulationError
 from clayflow.store import RunFolder
 from clayflow.protocols.assembly.compress import OedometricCompression
@@ -198,13 +199,22 @@ def test_platelets_pushed_through_each_other_get_the_assembly_hint(bed, tmp_path
     assert status["state"] == "failed" and "load more slowly" in status["message"]
 
 
+def test_atoms_lost_from_a_walled_box_get_the_wall_hint(bed):
+    # a sphere that crosses a side wall at the box face in one step is lost before the wall's
+    # own check sees it (200 platelets at 100 kPa, epsilon 50: benchmarks/oedometer_large.py)
+    fix = OedometerStages(source=str(bed), stresses_kPa=(1.0,)).failure_fix(LOST_ATOMS)
+    assert "through a wall" in fix and "epsilon 50 fJ/um^2" in fix and "--wall-epsilon" in fix
+    assert "load more slowly" in OedometerStages(source=str(bed)).failure_fix(INTERPENETRATION)
+    assert OedometerStages(source=str(bed)).failure_fix("something else") is None
+
+
 def test_a_stronger_wall_carries_a_higher_stress(bed):
     weak = OedometerStages(source=str(bed), stresses_kPa=(200.0,))
     with pytest.raises(ParameterError, match="wall_epsilon"):
         weak.check()
-    strong = OedometerStages(source=str(bed), stresses_kPa=(200.0,), wall_epsilon_fJ_per_um2=100.0)
+    strong = OedometerStages(source=str(bed), stresses_kPa=(200.0,), wall_epsilon_fJ_per_um2=200.0)
     assert strong.stress_capacity_kPa()["wall_kPa"] == pytest.approx(
-        2 * weak.stress_capacity_kPa()["wall_kPa"])
+        4 * weak.stress_capacity_kPa()["wall_kPa"])
     strong.check()
 
 

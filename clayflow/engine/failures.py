@@ -5,9 +5,11 @@ from __future__ import annotations
 from clayflow.errors import SimulationError
 
 #: the cause of a pair inside its table's inner end: a protocol may know a better fix
-#: (:meth:`clayflow.protocols.base.ProtocolBase.interpenetration_fix`)
+#: (:meth:`clayflow.protocols.base.ProtocolBase.failure_fix`)
 INTERPENETRATION = ("two spheres came closer than the start of the pair table (the platelets "
                     "interpenetrated or the table starts too far out)")
+#: the cause of atoms lost from a box: in a walled box a sphere may have gone through a wall
+LOST_ATOMS = "atoms left the simulation (the run blew up)"
 _INTERPENETRATION_FIX = ("tabulate the law from a smaller r_min_um, stop the approach earlier, "
                          "or lower the load")
 
@@ -24,7 +26,7 @@ _KNOWN_FAILURES = [
      "plugin load line was removed)",
      "use a LAMMPS built with the PLUGIN package and keep the deck's plugin load line"),
     ("Lost atoms",
-     "atoms left the simulation (the run blew up)",
+     LOST_ATOMS,
      "reduce the timestep or the drive velocity, or raise the damping"),
     ("Out of range atoms",
      "atoms moved too far in one step (the run blew up)",

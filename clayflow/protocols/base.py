@@ -65,7 +65,7 @@ class Protocol(TypingProtocol):
 
     def blowup(self) -> tuple[str, str]: ...
 
-    def interpenetration_fix(self) -> str | None: ...
+    def failure_fix(self, cause: str) -> str | None: ...
 
 
 class ProtocolBase:
@@ -115,9 +115,9 @@ class ProtocolBase:
         """(what became NaN, the fix) for the runner's NaN watch."""
         return "a watched quantity", "reduce timestep_us (or let clayflow choose it)"
 
-    def interpenetration_fix(self) -> str | None:
-        """The fix for spheres pushed inside their table, when this protocol knows a better
-        one than the engine's generic one (None: keep the generic one)."""
+    def failure_fix(self, cause: str) -> str | None:
+        """The fix for a LAMMPS failure of this ``cause`` (clayflow.engine.failures), when this
+        protocol knows a better one than the engine's generic one (None: keep the generic one)."""
         return None
 
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from clayflow import engine
-from clayflow.engine.failures import INTERPENETRATION, with_fix
+from clayflow.engine.failures import with_fix
 from clayflow.engine.inprocess import CHUNK_STEPS
 from clayflow.errors import ParameterError, SimulationError
 from clayflow.protocols.assembly.checkpoints import (DUMP_FILE, checkpoints, consolidate_dump,
@@ -128,8 +128,8 @@ def _run_cases(folder: RunFolder, protocol: Protocol, say, chunk_steps: int, npr
                           "to resume" + (" from the newest checkpoint" if protocol.resumable else ""))
         raise
     except SimulationError as exc:
-        fix = protocol.interpenetration_fix() if exc.cause == INTERPENETRATION else None
-        if fix:  # the protocol knows why its spheres went inside the table
+        fix = protocol.failure_fix(exc.cause)
+        if fix:  # the protocol knows why (spheres inside their table, through a wall)
             better = with_fix(exc, fix)
             folder.set_status("failed", done, str(better))
             raise better from None

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from clayflow.deck import pair_values, render
+from clayflow.engine.failures import INTERPENETRATION, LOST_ATOMS
 from clayflow.errors import LawError, ParameterError, RunFolderError, require_positive
 from clayflow.laws import BarrierWellLaw, SphereLaw, TangentialLaw, check_pair_tables, contact_spring
 from clayflow.store import RunFolder, write_text
@@ -438,12 +439,23 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         return ("the sample stress or solids fraction",
                 "lower timestep_us (or let clayflow choose it), the strain rate or the body force")
 
-    def interpenetration_fix(self) -> str | None:
-        return ("the loading pushed platelets through each other, faster than their contacts "
-                "could push back: load more slowly (a lower strain rate, body force or "
-                "max rate), or in stress-controlled stages held to equilibrium (assembly run "
-                "oedometer, whose lid rate is capped by an inertial number); tabulating the "
-                "law from a smaller r_min_um only hides it")
+    def failure_fix(self, cause: str) -> str | None:
+        """Platelets pushed through each other: load more slowly; atoms lost from a walled
+        box: a sphere went through a wall (fix wall/harmonic holds with 2 epsilon nN/um)."""
+        if cause == INTERPENETRATION:
+            return ("the loading pushed platelets through each other, faster than their "
+                    "contacts could push back: load more slowly (a lower strain rate, body "
+                    "force or max rate), or in stress-controlled stages held to equilibrium "
+                    "(assembly run oedometer, whose lid rate is capped by an inertial number); "
+                    "tabulating the law from a smaller r_min_um only hides it")
+        epsilon = getattr(self, "wall_epsilon_fJ_per_um2", None)
+        if cause == LOST_ATOMS and self.walls != "none" and epsilon:
+            return (f"in a walled box a sphere most likely went through a wall (fix "
+                    f"wall/harmonic, epsilon {epsilon:g} fJ/um^2, stiffness {2 * epsilon:g} "
+                    "nN/um): raise --wall-epsilon (wall_epsilon_fJ_per_um2; the plan's "
+                    "timestep holds up to about the stiffest mode's stiffness), lower the "
+                    "stress, or load more slowly")
+        return None
 
 
 def contact_distance(law: SphereLaw, r_min_um: float) -> float:

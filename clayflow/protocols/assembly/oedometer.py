@@ -81,8 +81,9 @@ from clayflow.protocols.assembly.settle import WALL_EPSILON_FJ_PER_UM2
 OEDOMETER_STRESSES_KPA = (1.0, 2.0, 4.0, 8.0, 16.0, 8.0, 4.0, 2.0, 4.0, 8.0, 16.0)
 #: the share of a full layer's wall capacity a lid may be asked for: with epsilon 10 fJ/um^2
 #: a sphere went through a wall at 32 kPa, 4.3 % of the 739 kPa a full layer of face spheres
-#: pressed to the wall plane would carry (docs/assembly.md)
-WALL_LOAD_FRACTION = 0.04
+#: pressed to the wall plane would carry; with epsilon 50, 200 platelets, as the 100 kPa stage
+#: began, 2.7 % of 3700 kPa (benchmarks/results/oedometer_large.md): 2 %, below both
+WALL_LOAD_FRACTION = 0.02
 #: room above the lid's start for it to rise on unloading, a fraction of its start height
 LID_RISE = 0.5
 #: the inertial number a stage's loading may reach (rate x d sqrt(rho_s / sigma_target)).
