@@ -129,7 +129,7 @@ def main() -> None:
         n = args.iso_steps
         _run(["assembly", "run", "compress-iso", "--from", build, "--control", "stress",
                       "--stress-start", "0.5", "--stress-ratio", "1", "--stress-max", "0.5",
-                      "--stage-steps", str(n), "--steps", str(n), "--max-rate", "0.4",
+                      "--stage-steps", str(n), "--steps", str(n), "--max-rate", "0.2",
                       "--dump-every", "0", *laws, "--name", f"{tag}-iso"], out)
         _run(["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses",
                        STRESSES, "--stage-max-steps", str(args.stage_max_steps),
@@ -138,7 +138,7 @@ def main() -> None:
         _run(["assembly", "run", "shear", "--from", f"{tag}-oedo", "--start-stage",
                         str(PEAK_STAGE), "--control", "normal-stress", "--normal-stress",
                         f"{PEAK_KPA:g}", "--inertial-max", f"{SHEAR_INERTIAL:g}",
-                        "--gain", f"{2.0 / PEAK_KPA:g}", "--max-rate", "0.1", "--steps",
+                        "--gain", f"{1.0 / PEAK_KPA:g}", "--max-rate", "0.05", "--steps",
                         str(steps), "--dump-every", "0", *laws, "--name", f"{tag}-shear"], out)
         iso = _json(out / f"{tag}-iso" / "summary.json")
         oedo = _json(out / f"{tag}-oedo" / "summary.json")
@@ -152,7 +152,7 @@ def main() -> None:
              *header, "",
              f"One periodic sample: {args.platelets} platelets of D = 0.2 um (seed {args.seed}), "
              "built as a gas (solids fraction 0.04), pre-compressed isotropically to 0.5 kPa "
-             f"(stress control, {args.iso_steps} steps, max/rate 0.4 /us: 0.2 /us per unit time, docs/assembly.md), then a periodic "
+             f"(stress control, {args.iso_steps} steps, max/rate 0.2 /us), then a periodic "
              f"oedometer (stages {STRESSES} kPa, each to equilibrium or at most "
              f"{args.stage_max_steps} steps: |P_zz - target| < 0.02 target and kinetic ratio "
              "< 1e-4 at 5 checks in a row; rate caps planned for I <= 0.01), then shear at "
