@@ -210,7 +210,7 @@ class OedometricCompression(LidOnBed, AssemblyProtocol):
 
     def deck_values(self) -> dict:
         return {"strain_rate_per_us": float(self.strain_rate_per_us), **_stage_values(self),
-                "wall_stiffness": self.wall_epsilon_fJ_per_um2, "lid_gap_um": self.lid_gap_um,
+                "wall_epsilon_fJ_per_um2": self.wall_epsilon_fJ_per_um2, "lid_gap_um": self.lid_gap_um,
                 "lid_start_um": self.lid_start_um, "lid_height_um": self.lid_height_um,
                 "box_bottom_um": self.start.summary["floor_z_um"] - self.lid_height_um,
                 "box_gain": 2.0 * float(self.gain_per_kPa_us),

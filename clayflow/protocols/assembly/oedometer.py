@@ -354,7 +354,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                   "stage_blocks": self.stage_blocks(), "run": "stages", "halt": "stages"}
         if self.periodic:
             return common
-        return {"wall_stiffness": self.wall_epsilon_fJ_per_um2, "lid_gap_um": self.lid_gap_um,
+        return {"wall_epsilon_fJ_per_um2": self.wall_epsilon_fJ_per_um2, "lid_gap_um": self.lid_gap_um,
                 "lid_start_um": self.lid_start_um, "lid_height_um": self.lid_height_um,
                 "box_bottom_um": self.start.summary["floor_z_um"] - self.lid_height_um,
                 "box_top_um": self.lid_start_um + LID_RISE * self.lid_height_um,

@@ -59,4 +59,4 @@ class SettleProtocol(AssemblyProtocol):
 
     def deck_values(self) -> dict:
         return {"body_accel_um_per_us2": self.body_accel_um_per_us2,
-                "wall_stiffness": self.wall_epsilon_fJ_per_um2}
+                "wall_epsilon_fJ_per_um2": self.wall_epsilon_fJ_per_um2}
