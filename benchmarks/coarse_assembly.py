@@ -179,7 +179,7 @@ def main() -> None:
     cal = {f: _json(args.out / f"coarse-x{f:g}" / "calibration.json") for f in factors}
     lines = ["# Coarse platelets in an assembly: the oedometer against the fine bed", "", *header,
              "", __doc__.split("\n\n")[1].replace("\n", " "), "",
-             f"Stages {STRESSES} kPa (oedometer defaults: inertial number <= 0.01, tolerance "
+             f"Stages {STRESSES} kPa (oedometer defaults: inertial number <= 0.005, tolerance "
              f"0.02); settle {SETTLE_STEPS}, pre-compression at most {PRE_STEPS} (to 2 kPa) and "
              f"stages at most {STAGE_MAX_STEPS} steps of the fine bed's timestep "
              f"{fine_dt:.4g} us, the same simulated time for every bed. Table points 4000. "

@@ -94,7 +94,9 @@ def _walled(args, laws, tag, out) -> dict:
     _run(["assembly", "run", "compress-1d", "--from", f"{tag}-w-settled", "--strain-rate",
           "-0.2", "--steps", "14000", "--stop-stress", "0.5", "--dump-every", "0", *laws,
           "--name", f"{tag}-w-pre"], out)
+    # the walled lid moved at half its cap when these ran (a sample count, fixed since): 0.005
     _run(["assembly", "run", "oedometer", "--from", f"{tag}-w-pre", "--stresses", STRESSES,
+                 "--inertial-max", "0.005",
                  "--stage-max-steps", str(args.stage_max_steps), "--dump-every", "0", *laws,
                  "--name", f"{tag}-w-oedo"], out)
     return {"oedo": _json(out / f"{tag}-w-oedo" / "summary.json"),
@@ -132,7 +134,7 @@ def main() -> None:
                       "--stage-steps", str(n), "--steps", str(n), "--max-rate", "0.2",
                       "--dump-every", "0", *laws, "--name", f"{tag}-iso"], out)
         _run(["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses",
-                       STRESSES, "--stage-max-steps", str(args.stage_max_steps),
+                       STRESSES, "--inertial-max", "0.01", "--stage-max-steps", str(args.stage_max_steps),
                        "--dump-every", "0", *laws, "--name", f"{tag}-oedo"], out)
         steps, strain = _shear_steps(out / f"{tag}-oedo")
         _run(["assembly", "run", "shear", "--from", f"{tag}-oedo", "--start-stage",

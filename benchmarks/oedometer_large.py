@@ -98,7 +98,7 @@ def _bed_lines(assembly, plan, args) -> list[str]:
             f"stress of {args.seat:g} kPa; stages {args.stresses} kPa, at most "
             f"{args.stage_max_steps} steps each; timestep {plan['timestep_us']:.4g} us; "
             "defaults otherwise (tolerance 0.02, kinetic ratio 1e-4, 5 checks of 100 steps, "
-            "inertial number <= 0.01). Rate check: each stage rerun alone at half its cap and "
+            "inertial number <= 0.005). Rate check: each stage rerun alone at half its cap and "
             "gain from the planned run's state at the end of the stage before; passes when both "
             "are in equilibrium and |e - e_half| / (1 + e) <= 0.005.", ""]
 

@@ -48,7 +48,7 @@ def _run(argv, runs_dir) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("/tmp/oedometer-rate"))
-    ap.add_argument("--bounds", default="0.02:100000,0.01:100000,0.005:200000",
+    ap.add_argument("--bounds", default="0.01:100000,0.005:100000,0.0025:200000",
                     help="inertial-number bounds to check, each with its stages' step limit")
     args = ap.parse_args()
     command = "python benchmarks/oedometer_rate.py " + " ".join(sys.argv[1:])

@@ -7,8 +7,10 @@ import csv
 import json
 import math
 
+import numpy as np
 import pytest
 
+from clayflow.analysis.assembly import read_record
 from clayflow.analysis.oedometer import STAGE_COLUMNS, branches, read_stages
 from clayflow.campaigns.rate_check import rate_check
 from clayflow.engine.failures import INTERPENETRATION, LOST_ATOMS
@@ -42,6 +44,24 @@ def stages(bed):
     protocol = OedometerStages(source=str(bed), stresses_kPa=(0.5, 1.0, 0.5),
                                stage_max_steps=8000, **SERVO)
     return protocol, run_protocol(protocol, bed.parent / "oedo", **QUIET)
+
+
+def test_the_lid_moves_at_its_servo_rate_and_never_faster_than_its_cap(stages, bed, tmp_path):
+    """The lid's position is the integral of the servo's rate (1/us of the stage's start height):
+    a lid far from its target moves at the cap (a running-mean sample count once halved it), and
+    no stage's rate exceeds its cap."""
+    protocol, result = stages
+    rec = read_record(result.analysis.run_dir / "raw" / "record.dat")
+    for k, cap in enumerate(protocol.stage_rate_caps()):
+        assert np.abs(rec["lid_rate_per_us"][rec["stage"] == k]).max() <= cap * (1 + 1e-9)
+    # the lid 0.05 um above the bed, out of the reach of any sphere: the servo at its cap
+    slow = OedometerStages(source=str(bed), stresses_kPa=(0.5,), max_rate_per_us=0.005,
+                           lid_gap_um=0.05, stage_max_steps=600, dump_every=0)
+    run_protocol(slow, tmp_path / "slow", figures=False, **QUIET)  # no stress to plot
+    rec = read_record(tmp_path / "slow" / "raw" / "record.dat")
+    assert rec["lid_rate_per_us"][1:] == pytest.approx(-0.005, rel=1e-9)  # at the cap throughout
+    speed = (rec["lid_z_um"][-1] - rec["lid_z_um"][1]) / (rec["time_us"][-1] - rec["time_us"][1])
+    assert speed / slow.lid_height_um == pytest.approx(-0.005, rel=0.01)
 
 
 def test_each_stage_is_held_to_its_criterion_or_flagged(stages):

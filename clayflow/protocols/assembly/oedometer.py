@@ -87,15 +87,19 @@ WALL_LOAD_FRACTION = 0.02
 #: room above the lid's start for it to rise on unloading, a fraction of its start height
 LID_RISE = 0.5
 #: the inertial number a stage's loading may reach (rate x d sqrt(rho_s / sigma_target)).
-#: Measured with the rate check on a 30-platelet bed (benchmarks/results/oedometer_rate.md):
-#: halving the rate from 0.02 changed K0 by up to 0.6, from 0.01 by at most 0.08 on the
-#: unloading and reloading stages, and from 0.005 no less than from 0.01 (the bed's own path
-#: then dominates), so 0.01; dense granular flow is quasi-static below about 1e-3 with the
-#: grain size for d (GDR MiDi 2004), and d here is the platelet diameter, 5x its thickness
-INERTIAL_NUMBER_MAX = 0.01
+#: Measured with the rate check on a 30-platelet bed (benchmarks/results/oedometer_rate.md),
+#: whose lid moved at half the planned rate (a sample count, fixed since): halving the rate
+#: from I = 0.01 changed K0 by up to 0.6, from 0.005 by at most 0.08 on the unloading and
+#: reloading stages, and from 0.0025 no less than from 0.005 (the bed's own path then
+#: dominates), so 0.005; dense granular flow is quasi-static below about 1e-3 with the grain
+#: size for d (GDR MiDi 2004), and d here is the platelet diameter, 5x its thickness
+INERTIAL_NUMBER_MAX = 0.005
 #: the rate check (clayflow.campaigns.rate_check): a stage passes when its void ratios at the
 #: planned rates and at half of them differ by at most this volumetric strain, |de| / (1 + e)
 RATE_CHECK_TOLERANCE = 0.005
+#: the share of the lid stress error one lid step may close against the lid's wall springs (a
+#: step that closes more overshoots; at 2 and above the servo flips sign every step)
+SERVO_STEP_FRACTION = 0.5
 #: snapshots over the longest run the stages can take (when dump_every is not given)
 SNAPSHOTS_PER_RUN = 20
 #: what a stage after the first removes of the one before (the last stage's servo is removed
@@ -355,6 +359,8 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         if self.periodic:
             return common
         return {"wall_epsilon_fJ_per_um2": self.wall_epsilon_fJ_per_um2, "lid_gap_um": self.lid_gap_um,
+                "wall_spring_nN_per_um": 2.0 * self.wall_epsilon_fJ_per_um2,
+                "servo_step_fraction": SERVO_STEP_FRACTION,
                 "lid_start_um": self.lid_start_um, "lid_height_um": self.lid_height_um,
                 "box_bottom_um": self.start.summary["floor_z_um"] - self.lid_height_um,
                 "box_top_um": self.lid_start_um + LID_RISE * self.lid_height_um,
