@@ -56,6 +56,9 @@ def main() -> None:
     ap.add_argument("--seat", type=float, default=0.5, help="seating lid stress, kPa")
     ap.add_argument("--stage-max-steps", type=int, default=60000)
     ap.add_argument("--stresses", default=STRESSES)
+    ap.add_argument("--wall-epsilon", default="150",
+                    help="the oedometer's walls, fJ/um^2: at the default 50 a sphere went through "
+                         "a side wall as the 100 kPa stage began (200 platelets)")
     args = ap.parse_args()
     command = "python benchmarks/oedometer_large.py " + " ".join(sys.argv[1:])
     header = machine_lines(command)
@@ -71,9 +74,9 @@ def main() -> None:
                           str(args.seat), "--name", "bed-seated", *np_], args.out)
     walls["oedometer + rate check"] = _run(
         ["assembly", "run", "oedometer", "--from", "bed-seated", "--stresses", args.stresses,
-         "--stage-max-steps", str(args.stage_max_steps), "--rate-check", "--name", "oedometer",
-         *np_], args.out)
-    folder = args.out / "oedometer"
+         "--stage-max-steps", str(args.stage_max_steps), "--wall-epsilon", args.wall_epsilon,
+         "--rate-check", "--name", "oedometer-eps" + args.wall_epsilon, *np_], args.out)
+    folder = args.out / ("oedometer-eps" + args.wall_epsilon)
     summary = json.loads((folder / "rate_check.json").read_text())
     planned = folder / "rate-1"
     analysis = json.loads((planned / "summary.json").read_text())
@@ -96,7 +99,7 @@ def _bed_lines(assembly, plan, args) -> list[str]:
             f"{d[0]:.3f}/{d[1]:.3f}/{d[2]:.3f} um (min/mean/max), `walls` box, frictionless "
             f"default laws; settled {args.settle_steps} steps, seated at -0.1 /us to a lid "
             f"stress of {args.seat:g} kPa; stages {args.stresses} kPa, at most "
-            f"{args.stage_max_steps} steps each; timestep {plan['timestep_us']:.4g} us; "
+            f"{args.stage_max_steps} steps each; walls epsilon {args.wall_epsilon} fJ/um^2; timestep {plan['timestep_us']:.4g} us; "
             "defaults otherwise (tolerance 0.02, kinetic ratio 1e-4, 5 checks of 100 steps, "
             "inertial number <= 0.005). Rate check: each stage rerun alone at half its cap and "
             "gain from the planned run's state at the end of the stage before; passes when both "
