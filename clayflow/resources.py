@@ -11,6 +11,12 @@ from pathlib import Path
 
 
 def _folder(package: str, checkout_name: str) -> Path:
+    # a source checkout (pyproject.toml beside clayflow/) uses its own folders: an editable
+    # install of another checkout maps the package names to that one's (a git worktree run
+    # with PYTHONPATH would otherwise render the main checkout's templates)
+    root = Path(__file__).resolve().parent.parent
+    if (root / "pyproject.toml").is_file() and (root / checkout_name).is_dir():
+        return root / checkout_name
     try:
         found = Path(str(importlib.resources.files(package)))
         if found.is_dir():

@@ -25,6 +25,9 @@ def test_build_run_and_analyze_a_tiny_assembly(tmp_path, capsys):
                  "--name", "free", "--runs-dir", runs]) == 0
     assert main(["assembly", "run", "compress-iso", "--from", "b", "--steps", "200",
                  "--strain-rate", "-1", "--deck-only", "--name", "deck", "--runs-dir", runs]) == 0
+    assert main(["assembly", "run", "compress-iso", "--from", "b", "--steps", "200",
+                 "--strain-rate", "-1", "--density-scale", "10", "--deck-only", "--name", "ten",
+                 "--runs-dir", runs]) == 0
     assert main(["analyze", f"{runs}/free"]) == 0
     out = capsys.readouterr().out
     assert "contacts" in out and "S_z" in out and "ns per sphere-step" in out
@@ -33,6 +36,12 @@ def test_build_run_and_analyze_a_tiny_assembly(tmp_path, capsys):
     deck = tmp_path / "runs" / "deck" / "deck"
     assert (deck / "in.assembly-compress-iso.lmp").exists() and (deck / "data" / "start.data").exists()
     assert not (tmp_path / "runs" / "deck" / "raw" / "record.dat").exists()
+    ten = json.loads((tmp_path / "runs" / "ten" / "statepoint.json").read_text())["inputs"]
+    one = json.loads((tmp_path / "runs" / "deck" / "statepoint.json").read_text())["inputs"]
+    assert ten["density_scale"] == 10.0 and one["density_scale"] == 1.0
+    assert ten["plan"]["timestep_us"] == pytest.approx(10 ** 0.5 * one["plan"]["timestep_us"])
+    assert "atom mass*10\n" in (tmp_path / "runs" / "ten" / "deck" /
+                                 "in.assembly-compress-iso.lmp").read_text()
 
 
 @pytest.mark.parametrize("args,name", [

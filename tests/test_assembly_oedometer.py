@@ -136,6 +136,35 @@ def test_planned_caps_follow_the_inertial_bound_and_a_given_cap_overrides_them(b
             OedometerStages(source=str(bed), **bad).check()
 
 
+def test_density_scaling_keeps_the_physical_rate_and_reports_the_scaled_inertial_number(
+        bed, tmp_path):
+    """S = 100: the caps keep the physical loading rate (the larger timestep is the gain), the
+    stage table reports I with the scaled density (10 x the true one's) beside the true one,
+    the stage files hold the masses the run integrated, and a stage restarted from one of
+    them at S = 1 gets the true masses back."""
+    true = OedometerStages(source=str(bed), stresses_kPa=(0.5, 1.0), stage_max_steps=600,
+                           dump_every=0, **SERVO)
+    scaled = true.with_(density_scale=100.0)
+    assert scaled.stage_rate_caps() == true.stage_rate_caps()
+    assert scaled.plan.timestep_us == pytest.approx(10.0 * true.plan.timestep_us, rel=1e-12)
+    assert "the caps keep the physical loading rate" in scaled.plan.reasons["lid_rate_caps"]
+    result = run_protocol(scaled, tmp_path / "s100", **QUIET)
+    stages = result.analysis.stages
+    assert len(stages) == 2 and all(s["peak_rate_per_us"] > 0 for s in stages)
+    for s in stages:
+        assert s["inertial_number_scaled"] == pytest.approx(10.0 * s["inertial_number"], rel=1e-12)
+        assert s["peak_rate_per_us"] <= s["max_rate_per_us"] * (1 + 1e-9)
+    assert "| I scaled |" in (tmp_path / "s100" / "report.md").read_text()
+    # the stage file's masses are the run's (100 x): restarted at S = 1 the deck divides them
+    again = OedometerStages(source=str(tmp_path / "s100"), start_stage=0, stresses_kPa=(1.0,),
+                            stage_max_steps=600, dump_every=0, **SERVO)
+    assert again.start.density_scale == 100.0
+    again.write_deck(tmp_path / "again")
+    deck = (tmp_path / "again" / "in.assembly-oedometer.lmp").read_text()
+    assert "variable        mass_scaled atom mass*0.01\n" in deck
+    assert deck.index("set             group all mass v_mass_scaled") < deck.index("\nfix ")
+
+
 def test_the_rate_check_reruns_each_stage_at_half_the_rate_from_the_same_state(bed, tmp_path):
     protocol = OedometerStages(source=str(bed), stresses_kPa=(0.5, 1.0), stage_max_steps=8000,
                                dump_every=0, **SERVO)

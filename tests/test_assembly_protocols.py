@@ -169,6 +169,53 @@ def test_a_tangential_law_keeps_the_masses_and_runs(dense, tmp_path, backend, st
     assert mass == pytest.approx(protocol.start.summary["total_mass_pg"], rel=1e-12)
 
 
+def _deck_masses(protocol, folder):
+    """(sphere masses, body masses) as LAMMPS holds them after the deck's set-up (pg): the
+    spheres' rmass, and each rigid body's mass from compute rigid/local after a run 0."""
+    protocol.write_deck(folder / "deck")
+    lmp = load_deck(folder / "deck" / f"in.{protocol.kind}.lmp", folder / "deck", folder / "raw")
+    try:
+        n = lmp.get_natoms()
+        ids = lmp.numpy.extract_atom("id")[:n].copy()
+        spheres = lmp.numpy.extract_atom("rmass")[:n].copy()[np.argsort(ids)]
+        lmp.command("compute bodymass all rigid/local bodies mass")
+        lmp.command("run 0 post no")
+        from lammps import LMP_STYLE_LOCAL, LMP_TYPE_VECTOR
+        bodies = np.sort(np.array(lmp.numpy.extract_compute("bodymass", LMP_STYLE_LOCAL,
+                                                             LMP_TYPE_VECTOR), float))
+    finally:
+        lmp.close()
+    return spheres, bodies
+
+
+def test_density_scale_multiplies_every_mass_and_sets_the_plan_from_them(dense, tmp_path):
+    """S = 10: every sphere and every body 10 x heavier in LAMMPS, the timestep sqrt(10) x,
+    the drag 10 x (the same damping time), S in the statepoint; the run's final.data holds
+    the masses it ran with, and a later stage rescales them to its own S (never compounds)."""
+    kw = dict(source=str(dense), n_steps=100, strain_rate_per_us=-0.2, dump_every=0)
+    true, scaled = IsotropicCompression(**kw), IsotropicCompression(**kw, density_scale=10.0)
+    m1, b1 = _deck_masses(true, tmp_path / "one")
+    m10, b10 = _deck_masses(scaled, tmp_path / "ten")
+    assert b1.size == true.start.summary["n_platelets"] and b1.sum() == pytest.approx(
+        true.start.summary["total_mass_pg"], rel=1e-12)
+    np.testing.assert_allclose(m10, 10.0 * m1, rtol=1e-14)
+    np.testing.assert_allclose(b10, 10.0 * b1, rtol=1e-12)
+    assert scaled.plan.timestep_us == pytest.approx(np.sqrt(10.0) * true.plan.timestep_us, rel=1e-12)
+    assert scaled.plan.viscous_gamma_pg_per_us == pytest.approx(
+        10.0 * true.plan.viscous_gamma_pg_per_us, rel=1e-12)
+    assert "set             group all mass" not in (
+        tmp_path / "one" / "deck" / "in.assembly-compress-iso.lmp").read_text()  # S = 1: as before
+    result = run_protocol(scaled, tmp_path / "run10", **QUIET)
+    assert result.folder.statepoint["inputs"]["density_scale"] == 10.0
+    # from the S = 10 run: S = 1 gets the true masses back, S = 10 keeps them (not 100 x)
+    again_true = IsotropicCompression(**{**kw, "source": str(tmp_path / "run10")})
+    again_ten = IsotropicCompression(**{**kw, "source": str(tmp_path / "run10")}, density_scale=10.0)
+    assert again_true.start.density_scale == 10.0
+    np.testing.assert_allclose(_deck_masses(again_true, tmp_path / "back")[0], m1, rtol=1e-14)
+    np.testing.assert_allclose(_deck_masses(again_ten, tmp_path / "kept")[0], m10, rtol=1e-14)
+    assert again_ten.plan.timestep_us == pytest.approx(scaled.plan.timestep_us, rel=1e-9)
+
+
 def test_every_protocol_runs_and_is_analysed(built, dense, settled, tmp_path):
     runs = {
         "iso-stress": IsotropicCompression(source=str(dense), control="stress", n_steps=400,
@@ -325,6 +372,10 @@ def test_the_same_deck_on_one_and_two_ranks(dense, tmp_path):
     (lambda b, s: IsotropicCompression(source=b, checkpoint_every=301), "checkpoint_every"),
     (lambda b, s: IsotropicCompression(source=b, timestep_us=0.01), "timestep_us"),
     (lambda b, s: BuildAssembly(source=b), "source"),
+    # the weight would scale with the mass; free dynamics has no loading to speed up
+    (lambda b, s: SettleProtocol(source=s, density_scale=10.0), "density_scale.*weight"),
+    (lambda b, s: FreeDynamics(source=b, density_scale=10.0), "density_scale"),
+    (lambda b, s: IsotropicCompression(source=b, density_scale=0.0), "density_scale"),
 ])
 def test_bad_protocol_input_is_refused_before_lammps_and_before_a_run_folder(built, settled,
                                                                             tmp_path, make, name):

@@ -13,8 +13,10 @@ records a row at every equilibrium check, and a stage ends on a check step):
   virial's P_zz: one source for both components);
 - quasi-static measures: the stage's inertial number I = peak |lid rate| d sqrt(rho_s /
   target) (d the mean platelet diameter, rho_s the platelet mass over the union solid volume;
-  the peak over the stage's rows, so the loading, not the rest it ends in), and kinetic
-  energy / (target x solid volume) over its last ``checks`` rows;
+  the peak over the stage's rows, so the loading, not the rest it ends in), the same with the
+  density the run integrated, density_scale x rho_s (``inertial_number_scaled``, sqrt(S) x
+  I: the one that governs the dynamics of a density-scaled run), and kinetic energy / (target
+  x solid volume) over its last ``checks`` rows (LAMMPS's energy, of the scaled masses);
 - fabric: the stage's end state (``raw/stage<k>.lammpstrj``, written by LAMMPS after the
   stage's run): coordination, S_z, FF/EF/EE fractions, stacks (mean size, stacked fraction).
 
@@ -38,7 +40,7 @@ STAGE_COLUMNS = ["stage", "branch", "target_kPa", "max_rate_per_us", "first_step
                  "steps", "equilibrium", "void_ratio", "solids_fraction", "lid_stress_kPa",
                  "floor_stress_kPa", "lid_error", "virial_pzz_kPa", "side_walls_kPa",
                  "side_virial_kPa", "K0_walls", "K0_virial", "OCR", "peak_rate_per_us",
-                 "inertial_number", "kinetic_ratio", "fabric_step", "coordination", "S_z",
+                 "inertial_number", "inertial_number_scaled", "kinetic_ratio", "fabric_step", "coordination", "S_z",
                  "fraction_FF", "fraction_EF", "fraction_EE", "stack_mean_size",
                  "stacked_fraction"]
 
@@ -116,6 +118,7 @@ class OedometerAnalysis(AssemblyAnalysis):
         keep = measured(self.curves)
         rec = {k: v[keep] for k, v in self.curves.items()}
         rho = self.start["total_mass_pg"] / self.start["solid_volume_um3"]
+        scale = float(self.inputs.get("density_scale", 1.0))  # runs before it had none: 1
         d_mean = self.start["diameter_um_min_mean_max"][1]
         checks = int(self.inputs["checks"])
         labels = branches([s["target_kPa"] for s in listed])
@@ -144,6 +147,8 @@ class OedometerAnalysis(AssemblyAnalysis):
                    "OCR": peak / s["target_kPa"],
                    "peak_rate_per_us": peak_rate,
                    "inertial_number": peak_rate * d_mean * float(np.sqrt(rho / s["target_kPa"])),
+                   "inertial_number_scaled": peak_rate * d_mean * float(
+                       np.sqrt(scale * rho / s["target_kPa"])),
                    "kinetic_ratio": float(np.mean(rec["kinetic_ratio"][tail]))}
             row.update(self._stage_fabric(s["stage"]))
             self.stages.append(row)

@@ -108,6 +108,12 @@ def _add_run_args(p, cls) -> None:
                         "at the stage's expected motion, at most 0.26 x the pair cutoff)")
     p.add_argument("--damping-time", type=float, default=options.default(cls, "damping_time_us"),
                    help="drag time of fix viscous, us")
+    if cls.body_force == "none" and not cls.density_scale_refused:
+        p.add_argument("--density-scale", type=float, default=options.default(cls, "density_scale"),
+                       help="S: every sphere's mass x S in the deck (the timestep x sqrt(S), "
+                            "the loading rates kept; its data files hold the scaled masses, a later "
+                            "stage rescales them to its own S): "
+                            "docs/assembly.md, density scaling")
     p.add_argument("--checkpoint-every", type=int, default=None,
                    help="steps between checkpoints, even (default: 10 per run of 20000+ steps; 0 none)")
     p.add_argument("--dump-every", type=int, default=None, help="steps between snapshots, even (0 none)")
@@ -271,7 +277,8 @@ def _run_options(args, cls) -> dict:
              "temperature": "temperature_K", "stresses": "stresses_kPa",
              "stage_max_steps": "stage_max_steps", "check_every": "check_every",
              "checks": "checks", "tolerance": "stress_tolerance",
-             "kinetic_max": "kinetic_ratio_max", "inertial_max": "inertial_max"}
+             "kinetic_max": "kinetic_ratio_max", "inertial_max": "inertial_max",
+             "density_scale": "density_scale"}
     fields = cls.__dataclass_fields__
     if "gain_per_us" in fields:  # the oedometer's servo gain is relative to its target
         names["gain"] = "gain_per_us"

@@ -181,6 +181,8 @@ def oedometer_report_lines(analysis, indices: dict, figures=()) -> list[str]:
     """The oedometer part of report.md: the stage table, Cc, Cs, Cc/Cs, K0, and the published
     behaviour beside them (set beside, not tuned to)."""
     s, inputs = analysis.start, analysis.inputs
+    scale = float(inputs.get("density_scale", 1.0))
+    scaled = scale != 1.0
     lines = [f"# clayflow {analysis.kind} report", "",
              f"{s['n_platelets']} platelets, {s['n_spheres']} spheres ({s['boundary']} box). "
              f"Equilibrium: |lid - target| and |floor - target| < {inputs['stress_tolerance']:g} "
@@ -191,16 +193,22 @@ def oedometer_report_lines(analysis, indices: dict, figures=()) -> list[str]:
              f"{sum(x['steps'] for x in analysis.stages)} steps of "
              f"{inputs['plan']['timestep_us']:.4g} us in all. Lid rate caps: "
              f"{inputs['plan']['reasons'].get('lid_rate_caps', 'n/a')}; I = peak |lid rate| "
-             "x d sqrt(rho_s / target) over the stage.", "",
+             "x d sqrt(rho_s / target) over the stage"
+             + (f" (true density; I scaled: with density_scale {scale:g} x rho_s, the one the "
+                "run's dynamics feel)." if scaled else "."), "",
              "| stage | branch | target kPa | lid kPa | floor kPa | e | K0 walls | K0 virial "
-             "| OCR | steps | equilibrium | rate cap /us | I | KE ratio | Z | S_z |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| OCR | steps | equilibrium | rate cap /us | I | " + ("I scaled | " if scaled else "")
+             + "KE ratio | Z | S_z |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+             + ("---|" if scaled else "")]
     for x in analysis.stages:
         lines.append(f"| {x['stage']} | {x['branch']} | {x['target_kPa']:g} | "
                      f"{_fmt(x['lid_stress_kPa'])} | {_fmt(x['floor_stress_kPa'])} | "
                      f"{x['void_ratio']:.4f} | {_fmt(x['K0_walls'])} | {_fmt(x['K0_virial'])} | "
                      f"{x['OCR']:.3g} | {x['steps']} | {'yes' if x['equilibrium'] else 'NO'} | "
-                     f"{_fmt(x['max_rate_per_us'])} | {_fmt(x['inertial_number'])} | {_fmt(x['kinetic_ratio'])} | "
+                     f"{_fmt(x['max_rate_per_us'])} | {_fmt(x['inertial_number'])} | "
+                     + (f"{_fmt(x['inertial_number_scaled'])} | " if scaled else "")
+                     + f"{_fmt(x['kinetic_ratio'])} | "
                      f"{_fmt(x['coordination'])} | {_fmt(x['S_z'])} |")
     cc, cs = indices["Cc"], indices["Cs"]
     lines += ["", "Cc (loading stages " + (", ".join(map(str, cc["stages"])) if cc else "-")

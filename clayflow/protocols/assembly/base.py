@@ -19,6 +19,18 @@ The plan (recorded in the statepoint with its reasons) resolves:
 - the ghost cutoff for rigid/small: largest body extent + longest pair cutoff + skin, rounded up
   to 0.01 um (the extent alone is what LAMMPS checks, and it proved unsafe on 2 ranks);
 - the drag: ``fix viscous`` with gamma = mean sphere mass / damping time;
+- density (mass) scaling ``density_scale`` S: the platelets' masses and inertia are S x
+  their true ones. The deck sets every sphere's mass right after reading the start state,
+  before any fix and any run; the timestep and the drag above come from the scaled masses, so
+  dt grows by sqrt(S) and the damping time stays. The data files a run writes (``final.data``,
+  an oedometer's ``stage<k>.data``) and its checkpoints hold the masses it integrated, S x the
+  true ones (LAMMPS 22Jul2025 crashed on ``set mass`` after a run with rigid/small, so a deck
+  cannot put the true ones back for the write), and its statepoint records S. A later stage
+  never compounds S: it reads the source's S from the source's statepoint
+  (:attr:`StartState.density_scale`) and multiplies by its own S / the source's, so every
+  stage runs at its own S x the true masses (the summary, ``assembly.json``, keeps the true
+  ones). Refused with a body force (the weight would scale with S) and in protocols with no
+  quasi-static loading to speed up (``density_scale_refused``);
 - record, dump, thermo and checkpoint intervals from the run length; snapshots (after the
   first) and checkpoints on odd steps and the box changed on even steps only (``deform_every``
   = 2), so that every platelet written is on its rigid body, see docs/assembly.md.
@@ -92,6 +104,9 @@ class StartState:
     assembly: object = None  # a built Assembly (spec source)
     data_file: Path | None = None  # the source folder's final.data
     motion: dict = field(default_factory=lambda: dict(AT_REST))  # speeds um/us, energies fJ
+    #: the density scale of the data file's masses: the source run's density_scale (its data
+    #: files hold S x the true masses); 1 for a built assembly
+    density_scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -156,6 +171,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
     thermo_every: int | None = None
     dump_every: int | None = None
     checkpoint_every: int | None = None
+    density_scale: float = 1.0  # S: every sphere's mass x S (module docstring)
     seed: int = 4242
 
     kind = "assembly"
@@ -173,6 +189,8 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
     resume_run_options = " upto start 0"
     #: boundaries this protocol accepts for its start state
     boundaries = tuple(BOUNDARIES)
+    #: why this protocol refuses density_scale != 1 (None: it accepts it)
+    density_scale_refused = None
 
     def __post_init__(self):
         if not isinstance(self.source, (AssemblySpec, str, Path)):
@@ -201,6 +219,18 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         if not (isinstance(self.seed, int) and 0 < self.seed < 900_000_000):
             raise ParameterError("seed", self.seed, "an integer in 1..9e8 (LAMMPS seeds)")
         check_backend_name(self.tangential_backend)
+        require_positive("density_scale", self.density_scale)
+        if self.density_scale != 1.0:
+            if self.body_force != "none":
+                raise ParameterError(
+                    "density_scale", self.density_scale,
+                    f"1 for {self.kind}: its body force ({self.body_force}) acts on the masses, "
+                    "so with S x the mass the weight would be S x too, a different bed and not "
+                    "the same one run with a larger timestep; settle at 1 and scale the "
+                    "quasi-static stages after it")
+            if self.density_scale_refused:
+                raise ParameterError("density_scale", self.density_scale,
+                                     f"1 for {self.kind}: {self.density_scale_refused}")
 
     # ---------------------------------------------------------------- start state
     @functools.cached_property
@@ -228,7 +258,8 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         """Every method choice, resolved with its reason (module docstring)."""
         summary = self.start.summary
         r_min = self.table_r_min
-        mass_min, mass_mean = summary["sphere_mass_pg_min_mean"]
+        scale = self.density_scale
+        mass_min, mass_mean = (scale * m for m in summary["sphere_mass_pg_min_mean"])
         n_face = lattice_face_density(summary["spacing_um"])
         k_t, reach = tangential_spring(self.laws, self.tangential_laws, self.backend.backend,
                                        r_min)
@@ -253,6 +284,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                             f"skin {skin:g} um, rounded up to 0.01 um",
             "drag": f"fix viscous, gamma = mean sphere mass {mass_mean:.4g} pg / damping time "
                     f"{self.damping_time_us:g} us",
+            "density_scale": self.density_scale_reason(),
             "checkpoints": (f"every {every} steps from step {every + 1} (odd steps; the box "
                             f"changes every {DEFORM_EVERY} steps)" if every else "none"),
         }
@@ -266,6 +298,21 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                             record_every=record, thermo_every=self.thermo_every or _even(n / 10),
                             dump_every=dump, checkpoint_every=every, checkpoint_first=every + 1,
                             reasons=reasons)
+
+    def density_scale_reason(self) -> str:
+        """What ``density_scale`` did to the plan (the plan's reasons)."""
+        scale, source = self.density_scale, self.start.density_scale
+        start = ("" if source == 1.0 else
+                 f" (set from the start state's data file, which holds {source:g} x the true "
+                 "masses)")
+        if scale == 1.0:
+            return "1: the true masses" + start
+        return (f"every sphere's mass {scale:g} x its true one in the deck{start} (platelet "
+                f"masses and inertia x {scale:g}): the timestep and the drag above are from the "
+                f"scaled masses (dt x sqrt(S) = x {math.sqrt(scale):.4g}, the same damping "
+                "time); loading rates are the physical ones, so inertia counts sqrt(S) x more "
+                "(the inertial number with the scaled density); the data files this run "
+                "writes hold the scaled masses")
 
     def planned_skin(self, timestep_us: float) -> tuple[float, dict]:
         """The neighbour skin (um) and its record: ``skin_um`` if given, else planned from the
@@ -373,6 +420,28 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         values.update(self.deck_values())
         return values
 
+    def density_scale_lines(self, mode: str) -> str:
+        """The deck lines that put every sphere's mass at density_scale x its true one, from the
+        masses of the start state's data file (``mode`` data: density_scale / the source's S,
+        see :attr:`StartState.density_scale`); nothing when that factor is 1 (so a deck at
+        S = 1 from an unscaled source does not change) or from a checkpoint (``mode`` restart:
+        it holds this run's masses already)."""
+        factor = self.density_scale / self.start.density_scale
+        if mode != "data" or factor == 1.0:
+            return ""
+        source = ("" if self.start.density_scale == 1.0 else
+                  f" (the start state's data file holds its run's masses, "
+                  f"{self.start.density_scale:.12g} x the true ones)")
+        return "\n".join([
+            f"# --- density scaling S = {self.density_scale:.12g}: every sphere's mass x "
+            f"{factor:.12g}{source}, so that the platelets'",
+            "# masses and inertia are S x the true ones (the plan's timestep, x sqrt(S), and "
+            "drag are from them); before any fix and",
+            "# any run (rigid/small sets its bodies up from these masses; `set mass` after a "
+            "run with rigid/small crashed LAMMPS) ---",
+            f"variable        mass_scaled atom mass*{factor:.12g}",
+            "set             group all mass v_mass_scaled"]) + "\n"
+
     def write_deck(self, deck_dir: Path) -> list[Path]:
         """Write the standalone deck: start data, tables, ``assembly.json``, the deck (and its
         resume deck when checkpoints are on), and ``batch.sh``, which runs it unchanged under a
@@ -396,6 +465,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                     if resume else "")
             write_text(path, render("assembly/run.lmp", {
                 **values, "deck_name": name, "start": mode, "resume_note": note,
+                "density_scale_lines": self.density_scale_lines(mode),
                 "dump": "none" if not self.plan.dump_every else mode,
                 "run_options": self.resume_run_options if resume else ""}))
             paths.append(path)
@@ -489,13 +559,16 @@ def run_source(path: Path, state_file: str = "final.data") -> StartState:
                  "kind": kind, "final_data_sha256": file_sha256(final)}
     if state_file != "final.data":
         reference["state_file"] = state_file
+    scale = float(statepoint["inputs"].get("density_scale", 1.0))  # runs before it: 1
     return StartState(summary=summary, box_lo=lo, box_hi=hi, top_z_um=top, reference=reference,
-                      data_file=final, motion=_start_motion(final, folder.raw / "record.dat"))
+                      data_file=final, density_scale=scale,
+                      motion=_start_motion(final, folder.raw / "record.dat", scale))
 
 
-def _start_motion(final: Path, record: Path) -> dict:
+def _start_motion(final: Path, record: Path, density_scale: float = 1.0) -> dict:
     """How a source run ended (:data:`AT_REST` keys): its spheres' fastest and rms speeds
-    (``final.data``), its kinetic and pair energies (the last row of ``record.dat``)."""
+    (``final.data``), its kinetic and pair energies (the last row of ``record.dat``; the
+    kinetic energy of the true masses: the record's over the run's ``density_scale``)."""
     speeds = read_speeds(final)
     motion = dict(AT_REST)
     if speeds.size:
@@ -506,6 +579,7 @@ def _start_motion(final: Path, record: Path) -> dict:
         names = lines[0].lstrip("# ").split()
         last = dict(zip(names, lines[-1].split()))
         if len(last) == len(names):
-            motion.update(kinetic_fJ=float(last["ke_trans_fJ"]) + float(last["ke_rot_fJ"]),
+            motion.update(kinetic_fJ=(float(last["ke_trans_fJ"]) + float(last["ke_rot_fJ"]))
+                          / density_scale,
                           pair_energy_fJ=float(last["pe_fJ"]))
     return motion

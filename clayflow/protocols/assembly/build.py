@@ -32,6 +32,7 @@ class BuildAssembly(AssemblyProtocol):
 
     kind = "assembly-build"
     drag = "none"
+    density_scale_refused = "a build runs no dynamics (run 0); scale the stages after it"
 
     @property
     def title(self) -> str:

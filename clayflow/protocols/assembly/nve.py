@@ -26,6 +26,8 @@ class FreeDynamics(AssemblyProtocol):
 
     kind = "assembly-nve"
     drag = "none"
+    density_scale_refused = ("free dynamics has no quasi-static loading to speed up: S x the "
+                             "mass only slows its clock by sqrt(S) (and its kick's speeds)")
     boundaries = ("periodic",)
 
     @property

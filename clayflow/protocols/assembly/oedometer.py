@@ -35,6 +35,18 @@ check (:mod:`clayflow.campaigns.rate_check`) reruns each stage at 0.5, starting 
 - kinetic energy of the platelets (translation + rotation) < ``kinetic_ratio_max`` x target x
   solid volume (rho v^2 / (2 sigma): a squared inertial number of the velocity fluctuations).
 
+**Density scaling** (``density_scale`` S, :mod:`.base`): the caps keep the physical loading
+rate, planned from the true rho_s as above, and the run takes the timestep of the S x heavier
+platelets, sqrt(S) x larger: a ramp takes sqrt(S) x fewer steps (the DEM habit). Planning the
+caps from the scaled density instead would divide them by sqrt(S) and cancel the gain exactly.
+So the inertial number that governs the dynamics, the one with the scaled density, is sqrt(S)
+x the planned bound: the analysis reports it per stage (``inertial_number_scaled``) beside the
+true one. The kinetic-energy criterion measures LAMMPS's kinetic energy, that of the scaled
+masses: it bounds the squared inertial number of the velocity fluctuations with the scaled
+density (S rho v^2 / (2 sigma)), so at the same velocities it is S x harder to meet; it is
+not relaxed by S (it asks that the heavy bed be as still, in its own dynamics, as the true
+one). Measured in benchmarks/results/density_scaling.md.
+
 A stage that reaches ``stage_max_steps`` without it is recorded as not in equilibrium
 (``raw/stages.dat``: one line per stage with its first and last step and the flag, written by
 LAMMPS after the stage's run). Rejected before LAMMPS starts: an empty list, a stress that is
@@ -240,11 +252,14 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         """rho_s: the platelets' mass over their solid volume (the union of their spheres)."""
         return self.start.summary["total_mass_pg"] / self.start.summary["solid_volume_um3"]
 
-    def stage_inertial_number(self, rate_per_us: float, stress_kPa: float) -> float:
+    def stage_inertial_number(self, rate_per_us: float, stress_kPa: float,
+                              scaled: bool = False) -> float:
         """I = rate x d sqrt(rho_s / sigma) of a lid rate at a stress (kPa = nN/um^2, so
-        sqrt(sigma / rho_s) is in um/us)."""
+        sqrt(sigma / rho_s) is in um/us), with the true density rho_s, or with ``scaled`` the
+        density the run integrates, density_scale x rho_s (sqrt(S) x the true one's I)."""
         d_mean = self.start.summary["diameter_um_min_mean_max"][1]
-        return rate_per_us * d_mean * math.sqrt(self.platelet_density_pg_per_um3() / stress_kPa)
+        rho = self.platelet_density_pg_per_um3() * (self.density_scale if scaled else 1.0)
+        return rate_per_us * d_mean * math.sqrt(rho / stress_kPa)
 
     def stage_rate_caps(self) -> list[float]:
         """Each stage's lid rate cap (1/us): ``max_rate_per_us`` for every stage when given,
@@ -266,6 +281,14 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                    f"(rate x d sqrt(rho_s / target)): {min(caps):.3g} to {max(caps):.3g} /us")
         if self.rate_scale != 1.0:
             why += f", then scaled by {self.rate_scale:g} with the gain (the rate check)"
+        if self.density_scale != 1.0:
+            worst = max(self.stage_inertial_number(c, s, scaled=True)
+                        for c, s in zip(caps, self.stresses_kPa))
+            why += (f"; the caps keep the physical loading rate under density_scale "
+                    f"{self.density_scale:g} (planned from the true density: the larger "
+                    f"timestep is the gain), so with the scaled density the stages' I reaches "
+                    f"{worst:.3g}, sqrt(S) x the true one's, and the kinetic-energy criterion "
+                    "measures the scaled masses' energy")
         return why
 
     @functools.cached_property
