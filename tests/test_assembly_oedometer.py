@@ -17,7 +17,7 @@ from clayflow.engine.failures import INTERPENETRATION, LOST_ATOMS
 from clayflow.errors import AnalysisError, ParameterError, RunFolderError, SimulationError
 from clayflow.store import RunFolder
 from clayflow.protocols.assembly.compress import OedometricCompression
-from clayflow.protocols.assembly.oedometer import OedometerStages
+from clayflow.protocols.assembly.oedometer import INERTIAL_NUMBER_MAX, OedometerStages
 from clayflow.protocols.runner import run as run_protocol
 from helpers import settled_walled_bed
 
@@ -146,7 +146,7 @@ def test_planned_caps_follow_the_inertial_bound_and_a_given_cap_overrides_them(b
     for cap, target in zip(caps, planned.stresses_kPa):
         assert planned.stage_inertial_number(cap, target) == pytest.approx(planned.inertial_max)
     assert caps[2] / caps[0] == pytest.approx(4.0)
-    assert "inertial number of at most 0.01" in planned.plan.reasons["lid_rate_caps"]
+    assert f"inertial number of at most {INERTIAL_NUMBER_MAX:g}" in planned.plan.reasons["lid_rate_caps"]
     half = OedometerStages(source=str(bed), stresses_kPa=(1.0, 4.0, 16.0), rate_scale=0.5)
     assert half.stage_rate_caps() == pytest.approx([0.5 * c for c in caps])
     assert half.deck_values()["gain"] == pytest.approx(0.5 * planned.gain_per_us)
