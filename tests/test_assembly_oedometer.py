@@ -242,8 +242,11 @@ def test_platelets_pushed_through_each_other_get_the_assembly_hint(bed, tmp_path
     protocol = OedometricCompression(source=str(bed), n_steps=4000, strain_rate_per_us=-0.5,
                                      table_r_min_um=0.0395, dump_every=0)
     with pytest.raises(SimulationError, match="load more slowly") as caught:
-        run_protocol(protocol, tmp_path / "through", **QUIET)
+        run_protocol(protocol, tmp_path / "through", nprocs=2, **QUIET)  # under mpirun
     assert "stop the approach earlier" not in str(caught.value)
+    # the run folder, not the deck folder mpirun ran in
+    assert f"run folder: {(tmp_path / 'through').resolve()} (" in str(caught.value) or \
+        f"run folder: {tmp_path / 'through'} (" in str(caught.value)
     status = RunFolder(tmp_path / "through").status
     assert status["state"] == "failed" and "load more slowly" in status["message"]
 

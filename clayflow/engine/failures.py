@@ -66,7 +66,8 @@ def translate_error(message: str, run_dir=None) -> SimulationError:
                            fix="see log.lammps in the run folder", lammps_message=text)
 
 
-def with_fix(error: SimulationError, fix: str) -> SimulationError:
-    """``error`` with another fix (the same cause, run folder and LAMMPS message)."""
-    return SimulationError(error.cause, run_dir=error.run_dir, fix=fix,
-                           lammps_message=error.lammps_message)
+def with_fix(error: SimulationError, fix: str, run_dir=None) -> SimulationError:
+    """``error`` with another fix (and run folder, when given): the same cause and LAMMPS
+    message."""
+    return SimulationError(error.cause, run_dir=error.run_dir if run_dir is None else run_dir,
+                           fix=fix, lammps_message=error.lammps_message)

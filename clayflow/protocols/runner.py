@@ -128,13 +128,11 @@ def _run_cases(folder: RunFolder, protocol: Protocol, say, chunk_steps: int, npr
                           "to resume" + (" from the newest checkpoint" if protocol.resumable else ""))
         raise
     except SimulationError as exc:
-        fix = protocol.failure_fix(exc.cause)
-        if fix:  # the protocol knows why (spheres inside their table, through a wall)
-            better = with_fix(exc, fix)
-            folder.set_status("failed", done, str(better))
-            raise better from None
-        folder.set_status("failed", done, str(exc))
-        raise
+        # the run folder, whichever engine raised (mpirun names the folder it ran in, deck/),
+        # and the protocol's fix where it knows why (spheres inside their table, through a wall)
+        better = with_fix(exc, protocol.failure_fix(exc.cause) or exc.fix, folder.path)
+        folder.set_status("failed", done, str(better))
+        raise better from None
     return done, message
 
 
