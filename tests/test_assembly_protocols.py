@@ -464,7 +464,8 @@ def test_the_setup_row_is_flagged_and_left_out_of_stress_results(dense, tmp_path
     assert float(rows[0]["step"]) == 0.0
     curves = {k: v.copy() for k, v in result.analysis.curves.items()}
     curves["shear_stress_kPa"][0] = curves["pressure_kPa"][0] = 1e6  # a setup row far off
-    shear = protocol_results("assembly-shear", curves, result.analysis.inputs, {})["shear"]
+    shear = protocol_results("assembly-shear", curves, result.analysis.inputs,
+                             result.analysis.start)["shear"]
     assert shear["peak_shear_stress_kPa"] < 1e3
     assert compression_curve(curves, "pressure_kPa", {})["stress_max_kPa"] < 1e3
 
