@@ -38,7 +38,9 @@ def test_build_run_and_analyze_a_tiny_assembly(tmp_path, capsys):
     assert not (tmp_path / "runs" / "deck" / "raw" / "record.dat").exists()
     ten = json.loads((tmp_path / "runs" / "ten" / "statepoint.json").read_text())["inputs"]
     one = json.loads((tmp_path / "runs" / "deck" / "statepoint.json").read_text())["inputs"]
-    assert ten["density_scale"] == 10.0 and one["density_scale"] == 1.0
+    # S = 1 is left out of the statepoint: run folders from before the knob keep their ids
+    assert ten["density_scale"] == 10.0 and "density_scale" not in one
+    assert "density_scale" in ten["plan"]["reasons"] and "density_scale" not in one["plan"]["reasons"]
     assert ten["plan"]["timestep_us"] == pytest.approx(10 ** 0.5 * one["plan"]["timestep_us"])
     assert "atom mass*10\n" in (tmp_path / "runs" / "ten" / "deck" /
                                  "in.assembly-compress-iso.lmp").read_text()

@@ -285,7 +285,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                             f"skin {skin:g} um, rounded up to 0.01 um",
             "drag": f"fix viscous, gamma = mean sphere mass {mass_mean:.4g} pg / damping time "
                     f"{self.damping_time_us:g} us",
-            "density_scale": self.density_scale_reason(),
+            **self.density_scale_reasons(),
             "checkpoints": (f"every {every} steps from step {every + 1} (odd steps; the box "
                             f"changes every {DEFORM_EVERY} steps)" if every else "none"),
         }
@@ -299,6 +299,13 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                             record_every=record, thermo_every=self.thermo_every or _even(n / 10),
                             dump_every=dump, checkpoint_every=every, checkpoint_first=every + 1,
                             reasons=reasons)
+
+    def density_scale_reasons(self) -> dict:
+        """The plan's ``density_scale`` reason, left out where nothing is scaled (S = 1 on true
+        masses), so that run folders written before the knob keep their ids and are kept."""
+        if self.density_scale == 1.0 and self.start.density_scale == 1.0:
+            return {}
+        return {"density_scale": self.density_scale_reason()}
 
     def density_scale_reason(self) -> str:
         """What ``density_scale`` did to the plan (the plan's reasons)."""
@@ -367,8 +374,12 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         """Protocol-specific checks (subclasses)."""
 
     def to_dict(self) -> dict:
-        """Every input, JSON-ready (the statepoint), with the resolved plan."""
-        return {**super().to_dict(), "source": self.start.reference, **self.laws_dict(),
+        """Every input, JSON-ready (the statepoint), with the resolved plan; ``density_scale``
+        only where it is not 1 (run folders from before the knob keep their ids)."""
+        inputs = super().to_dict()
+        if inputs.get("density_scale") == 1.0:
+            del inputs["density_scale"]
+        return {**inputs, "source": self.start.reference, **self.laws_dict(),
                 "plan": self.plan.to_dict()}
 
     def resolved(self) -> dict:
