@@ -24,11 +24,10 @@ import sys
 import time
 from pathlib import Path
 
-from clayflow.cli.main import main as clayflow
 from clayflow.protocols.assembly.base import AssemblyProtocol
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from machine import machine_lines  # noqa: E402
+from machine import machine_lines, run_clayflow as _run  # noqa: E402
 from oedometer_rate import BED  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results" / "density_scaling.md"
@@ -38,14 +37,6 @@ STRESSES = "2,4,8,16,8,4,2"
 STRAIN_DEPARTURE, K0_DEPARTURE = 0.005, 0.05
 #: the default damping time (us)
 DAMPING_TIME_US = AssemblyProtocol.__dataclass_fields__["damping_time_us"].default
-
-
-def _run(argv, runs_dir) -> float:
-    started = time.perf_counter()
-    code = clayflow(argv + ["--runs-dir", str(runs_dir)])
-    if code:
-        raise SystemExit(f"clayflow {' '.join(argv)} exited {code}")
-    return time.perf_counter() - started
 
 
 def _stages(folder: Path) -> tuple[list[dict], dict, dict]:

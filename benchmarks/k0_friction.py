@@ -28,13 +28,11 @@ import argparse
 import json
 import math
 import sys
-import time
 from pathlib import Path
 
-from clayflow.cli.main import main as clayflow
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from machine import machine_lines  # noqa: E402
+from machine import machine_lines, run_clayflow as _run  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results" / "k0_friction.md"
 STRESSES = "1,2,4,8,16,8,4,2"
@@ -47,14 +45,6 @@ CASES = {"frictionless": [],
                       "--tangential-backend", "plugin"]}
 SHEAR_STRAIN = 0.4
 SHEAR_INERTIAL = 0.01
-
-
-def _run(argv, runs_dir) -> float:
-    started = time.perf_counter()
-    code = clayflow(argv + ["--runs-dir", str(runs_dir)])
-    if code:
-        raise SystemExit(f"clayflow {' '.join(argv)} exited {code}")
-    return time.perf_counter() - started
 
 
 def _json(path: Path) -> dict:

@@ -22,24 +22,14 @@ import argparse
 import json
 import math
 import sys
-import time
 from pathlib import Path
 
-from clayflow.cli.main import main as clayflow
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from machine import machine_lines  # noqa: E402
+from machine import machine_lines, run_clayflow as _run  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results" / "oedometer_large.md"
 STRESSES = "1,2,5,10,20,50,100,50,25,12.5,25,50,100"
-
-
-def _run(argv, runs_dir) -> float:
-    started = time.perf_counter()
-    code = clayflow(argv + ["--runs-dir", str(runs_dir)])
-    if code:
-        raise SystemExit(f"clayflow {' '.join(argv)} exited {code}")
-    return time.perf_counter() - started
 
 
 def _fmt(value, spec=".3f") -> str:

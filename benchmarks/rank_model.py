@@ -46,7 +46,7 @@ from clayflow.scenes.datafile import read_data_state
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import machine_lines  # noqa: E402
-from step_cost import JSON, STAGES  # noqa: E402
+from step_cost import JSON  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 RANKS = (1, 2, 8, 16, 32, 64)
