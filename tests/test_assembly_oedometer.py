@@ -270,6 +270,21 @@ def test_a_stronger_wall_carries_a_higher_stress(bed):
     strong.check()
 
 
+def test_a_half_rate_stage_that_failed_is_a_failed_row_with_its_cause():
+    from clayflow.analysis.oedometer import rate_check_rows
+
+    stage = {"stage": 0, "branch": "loading", "target_kPa": 2.0, "void_ratio": 1.2,
+             "equilibrium": True, "K0_walls": 0.5, "K0_virial": 0.6, "steps": 100,
+             "inertial_number": 0.005}
+    failed = {"target_kPa": 2.0, "void_ratio": math.nan, "equilibrium": False, "K0_walls": None,
+              "K0_virial": None, "steps": None, "inertial_number": None,
+              "failure": "two spheres came closer than the start of the pair table"}
+    ok, bad = rate_check_rows([stage, {**stage, "stage": 1}], [dict(stage), failed], 0.005)
+    assert ok["passed"] and ok["failure_half_rate"] == ""
+    assert not bad["passed"] and "pair table" in bad["failure_half_rate"]
+    assert math.isnan(bad["volumetric_strain_difference"])
+
+
 def test_branches_name_loading_unloading_and_reloading():
     assert branches([1, 2, 4, 2, 1, 2, 4, 8]) == ["loading", "loading", "loading", "unloading",
                                                   "unloading", "reloading", "reloading", "loading"]

@@ -230,7 +230,7 @@ RATE_CHECK_COLUMNS = ["stage", "branch", "target_kPa", "void_ratio", "void_ratio
                       "volumetric_strain_difference", "K0_walls", "K0_walls_half_rate",
                       "K0_virial", "K0_virial_half_rate", "steps", "steps_half_rate",
                       "inertial_number", "inertial_number_half_rate", "equilibrium",
-                      "equilibrium_half_rate", "passed"]
+                      "equilibrium_half_rate", "passed", "failure_half_rate"]
 
 
 def rate_check_rows(full: list[dict], half: list[dict], tolerance: float) -> list[dict]:
@@ -246,7 +246,8 @@ def rate_check_rows(full: list[dict], half: list[dict], tolerance: float) -> lis
         strain = abs(a["void_ratio"] - b["void_ratio"]) / (1.0 + a["void_ratio"])
         row = {"stage": a["stage"], "branch": a["branch"], "target_kPa": a["target_kPa"],
                "volumetric_strain_difference": strain,
-               "passed": bool(a["equilibrium"] and b["equilibrium"] and strain <= tolerance)}
+               "passed": bool(a["equilibrium"] and b["equilibrium"] and strain <= tolerance),
+               "failure_half_rate": b.get("failure", "")}  # why a half-rate stage stopped
         for name in ("void_ratio", "K0_walls", "K0_virial", "steps", "inertial_number",
                      "equilibrium"):
             row[name], row[f"{name}_half_rate"] = a[name], b[name]

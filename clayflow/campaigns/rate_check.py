@@ -16,13 +16,14 @@ stages go to worker processes (``jobs``; each one LAMMPS rank). Writes ``rate_ch
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 
 from clayflow.analysis.oedometer import RATE_CHECK_COLUMNS, rate_check_rows
 from clayflow.campaigns.folder import campaign_folder
 from clayflow.campaigns.progress import run_in_workers
-from clayflow.errors import ParameterError
+from clayflow.errors import ParameterError, SimulationError
 from clayflow.present.assembly_figures import rate_check_figure
 from clayflow.present.report import rate_check_report_lines
 from clayflow.protocols.assembly.oedometer import RATE_CHECK_TOLERANCE, OedometerStages
@@ -36,6 +37,18 @@ HALF_RATE = 0.5
 def _stages(protocol, out_dir, overwrite, say, nprocs=1) -> list[dict]:
     return run_protocol(protocol, out_dir, overwrite=overwrite, progress=say,
                         nprocs=nprocs).analysis.stages
+
+
+def _half_stage(protocol, out_dir, overwrite, say) -> list[dict]:
+    """The half-rate stage's row; a stage that fails (platelets pushed through each other,
+    say) is a stage that failed the check, with its cause, not the end of the campaign."""
+    try:
+        return _stages(protocol, out_dir, overwrite, say)
+    except SimulationError as exc:
+        return [{"target_kPa": protocol.stresses_kPa[0], "sigma_v_kPa": math.nan,
+                 "void_ratio": math.nan, "equilibrium": False, "K0_walls": None,
+                 "K0_virial": None, "steps": None, "inertial_number": None,
+                 "failure": exc.cause}]
 
 
 def half_rate_stage(protocol: OedometerStages, planned_dir, k: int) -> OedometerStages:
@@ -63,7 +76,7 @@ def rate_check(protocol: OedometerStages, out_dir, tolerance: float = RATE_CHECK
     inputs = {"protocol": protocol.to_dict(), "half_rate": HALF_RATE, "tolerance": tolerance}
     with campaign_folder(out, "rate-check", inputs, overwrite=overwrite):
         full = _stages(protocol, out / "rate-1", overwrite, progress, nprocs)
-        tasks = {f"stage-{k}": (_stages, half_rate_stage(protocol, out / "rate-1", k),
+        tasks = {f"stage-{k}": (_half_stage, half_rate_stage(protocol, out / "rate-1", k),
                                 out / "rate-0.5" / f"stage-{k}", overwrite)
                  for k in range(len(full))}
         found = run_in_workers("rate check", tasks, {t: 1 for t in tasks}, jobs)

@@ -492,6 +492,9 @@ def rate_check_report_lines(summary: dict, figure, out_dir) -> list[str]:
             f"{_fmt(r['K0_virial_half_rate'])} | {r['steps']} | {r['steps_half_rate']} | "
             f"{_fmt(r['inertial_number'])} | {_fmt(r['inertial_number_half_rate'])} | "
             f"{'yes' if r['passed'] else 'NO'} |")
+    failed = [r for r in summary["rows"] if r.get("failure_half_rate")]
+    lines += [f"- stage {r['stage']} at half the rate stopped: {r['failure_half_rate']}"
+              for r in failed]
     lines += ["", f"![rate check]({Path(figure).relative_to(out_dir)})", ""]
     return lines
 
