@@ -126,15 +126,39 @@ def _index_lines(analysis) -> list[str]:
     return lines + [""]
 
 
+def _case_wall(folder: Path) -> float | None:
+    """The LAMMPS wall time a run folder recorded for its cases (s; None: none recorded)."""
+    try:
+        walls = json.loads((folder / "status.json").read_text()).get("case_wall_s", {})
+    except OSError:
+        return None
+    return sum(walls.values()) if walls else None
+
+
 def _cost_lines(walls, analysis, assembly, args) -> list[str]:
+    out, name = args.out, "oedometer-eps" + args.wall_epsilon
+    halves = sorted((out / name / "rate-0.5").glob("stage-*"))
+    half = [_case_wall(h) for h in halves]
     steps = sum(s["steps"] for s in analysis["stages"])
-    lines = ["## Cost", "", "| part | wall (s) |", "|---|---|"]
-    lines += [f"| {k} | {v:.0f} |" for k, v in walls.items()]
-    oedo = walls["oedometer + rate check"]
-    lines += ["", f"- the planned stages took {steps} steps in all "
+    lines = ["## Cost", "", "LAMMPS wall time of each run as its run folder recorded it (s; a "
+             "kept run keeps its first time), and this invocation's wall time (s).", "",
+             "| part | run folders (s) | this invocation (s) |", "|---|---|---|"]
+    for part, folder in (("build", "bed"), ("settle", "bed-settled"), ("seat", "bed-seated"),
+                         ("oedometer, planned stages (2 ranks)", f"{name}/rate-1")):
+        lines.append(f"| {part} | {_fmt(_case_wall(out / folder), '.0f')} | "
+                     f"{format(walls[part], '.0f') if part in walls else ''} |")
+    done = [h for h in half if h is not None]
+    lines += [f"| rate check, {len(halves)} half-rate stages (one rank each, 2 at a time) | "
+              f"{sum(done):.0f} in all ({len(done)} recorded; a failed stage records none) | |",
+              f"| oedometer + rate check | | {walls['oedometer + rate check']:.0f} |", "",
+              f"- the planned stages took {steps} steps in all "
               f"({steps * assembly['n_spheres']:.3g} sphere-steps); LAMMPS's loop: "
-              f"{json.dumps(analysis['costs'])}",
-              f"- oedometer and its rate check: {oedo / 60:.1f} min on {args.np} ranks", ""]
+              f"{analysis['costs']['ms_per_step']:.2f} ms per step, "
+              f"{analysis['costs']['ns_per_sphere_step']:.0f} ns per sphere-step on "
+              f"{analysis['costs']['procs']} ranks, spheres per rank "
+              f"{analysis['costs']['atoms_per_rank']['min']}-{analysis['costs']['atoms_per_rank']['max']}, "
+              f"breakdown (ms per step, average rank) {json.dumps(analysis['costs']['breakdown']['ms_per_step_avg'])}",
+              ""]
     return lines
 
 
