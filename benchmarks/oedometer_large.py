@@ -11,7 +11,11 @@ ranks; the half-rate stages in ``--np`` one-rank workers. Writes
 walls and from the virial, inertial number, steps, rate check, fabric; Cc, Cs, Cc/Cs; K0
 against OCR; the cost; and the published behaviour beside it.
 
-    python benchmarks/oedometer_large.py --out /tmp/oedometer-large
+    python benchmarks/oedometer_large.py --out /tmp/oedometer-large --stresses 1,2,5,10,20,10,5,2.5,5,10,20
+
+The committed results ran that schedule, to 20 kPa: the default one, to 100 kPa, stopped at
+50 kPa (an edge-edge sphere pair inside its table's inner end as the stage began; see
+docs/assembly.md, "The largest oedometer here").
 
 Finished runs in ``--out`` with the same inputs are kept (the CLI resumes and keeps them).
 """
