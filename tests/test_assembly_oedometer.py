@@ -144,7 +144,7 @@ def test_planned_caps_follow_the_inertial_bound_and_a_given_cap_overrides_them(b
     planned = OedometerStages(source=str(bed), stresses_kPa=(1.0, 4.0, 16.0))
     caps = planned.stage_rate_caps()
     for cap, target in zip(caps, planned.stresses_kPa):
-        assert planned.stage_inertial_number(cap, target) == pytest.approx(planned.inertial_max)
+        assert planned.inertial_number(cap, target) == pytest.approx(planned.inertial_max)
     assert caps[2] / caps[0] == pytest.approx(4.0)
     assert f"inertial number of at most {INERTIAL_NUMBER_MAX:g}" in planned.plan.reasons["lid_rate_caps"]
     half = OedometerStages(source=str(bed), stresses_kPa=(1.0, 4.0, 16.0), rate_scale=0.5)

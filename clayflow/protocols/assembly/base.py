@@ -340,6 +340,19 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
                                           "reason": f"given (skin_um); the plan's: {skin:g} um"}
         return skin, record
 
+    def platelet_density_pg_per_um3(self) -> float:
+        """rho_s: the platelets' mass over their solid volume (the union of their spheres)."""
+        return self.start.summary["total_mass_pg"] / self.start.summary["solid_volume_um3"]
+
+    def inertial_number(self, rate_per_us: float, stress_kPa: float,
+                        scaled: bool = False) -> float:
+        """I = rate x d sqrt(rho_s / sigma) of a strain rate at a stress (kPa = nN/um^2, so
+        sqrt(sigma / rho_s) is in um/us; d the mean platelet diameter), with the true density
+        rho_s, or with ``scaled`` the density the run integrates, density_scale x rho_s."""
+        d_mean = self.start.summary["diameter_um_min_mean_max"][1]
+        rho = self.platelet_density_pg_per_um3() * (self.density_scale if scaled else 1.0)
+        return rate_per_us * d_mean * math.sqrt(rho / stress_kPa)
+
     def drive_speeds(self) -> dict:
         """What the stage's drive adds to the list speed (name -> um/us; :mod:`.skin`)."""
         return {}

@@ -279,32 +279,19 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                                  f"{self.start_stage}: an oedometer run from before stages "
                                  "recorded it; rerun it") from None
 
-    def platelet_density_pg_per_um3(self) -> float:
-        """rho_s: the platelets' mass over their solid volume (the union of their spheres)."""
-        return self.start.summary["total_mass_pg"] / self.start.summary["solid_volume_um3"]
-
-    def stage_inertial_number(self, rate_per_us: float, stress_kPa: float,
-                              scaled: bool = False) -> float:
-        """I = rate x d sqrt(rho_s / sigma) of a lid rate at a stress (kPa = nN/um^2, so
-        sqrt(sigma / rho_s) is in um/us), with the true density rho_s, or with ``scaled`` the
-        density the run integrates, density_scale x rho_s (sqrt(S) x the true one's I)."""
-        d_mean = self.start.summary["diameter_um_min_mean_max"][1]
-        rho = self.platelet_density_pg_per_um3() * (self.density_scale if scaled else 1.0)
-        return rate_per_us * d_mean * math.sqrt(rho / stress_kPa)
-
     def stage_rate_caps(self) -> list[float]:
         """Each stage's lid rate cap (1/us): ``max_rate_per_us`` for every stage when given,
         else the rate at which the stage's inertial number is ``inertial_max``; times
         ``rate_scale``."""
         if self.max_rate_per_us is not None:
             return [self.max_rate_per_us * self.rate_scale for _ in self.stresses_kPa]
-        return [self.rate_scale * self.inertial_max / self.stage_inertial_number(1.0, s)
+        return [self.rate_scale * self.inertial_max / self.inertial_number(1.0, s)
                 for s in self.stresses_kPa]
 
     def rate_cap_reason(self) -> str:
         caps = self.stage_rate_caps()
         if self.max_rate_per_us is not None:
-            worst = max(self.stage_inertial_number(c, s) for c, s in zip(caps, self.stresses_kPa))
+            worst = max(self.inertial_number(c, s) for c, s in zip(caps, self.stresses_kPa))
             why = (f"{self.max_rate_per_us:g} /us for every stage (given), so the stages' "
                    f"loading reaches I up to {worst:.3g}")
         else:
@@ -313,7 +300,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         if self.rate_scale != 1.0:
             why += f", then scaled by {self.rate_scale:g} with the gain (the rate check)"
         if self.density_scale != 1.0:
-            worst = max(self.stage_inertial_number(c, s, scaled=True)
+            worst = max(self.inertial_number(c, s, scaled=True)
                         for c, s in zip(caps, self.stresses_kPa))
             why += (f"; the caps keep the physical loading rate under density_scale "
                     f"{self.density_scale:g} (planned from the true density: the larger "

@@ -20,7 +20,6 @@ Rates 1/us, stresses kPa, gain 1/(kPa us), density pg/um^3.
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 
 from clayflow.errors import ParameterError, require_positive
@@ -61,12 +60,6 @@ class SampleShear(AssemblyProtocol):
         if self.start_stage is None:
             return AssemblyProtocol.start.func(self)
         return stage_source(self.source, self.start_stage)
-
-    def inertial_number(self, rate_per_us: float, stress_kPa: float) -> float:
-        """I = rate x d sqrt(rho_s / sigma) of a shear rate at a normal stress (kPa)."""
-        summary = self.start.summary
-        rho = summary["total_mass_pg"] / summary["solid_volume_um3"]
-        return rate_per_us * summary["diameter_um_min_mean_max"][1] * math.sqrt(rho / stress_kPa)
 
     @property
     def rate_per_us(self) -> float:
