@@ -304,6 +304,95 @@ def test_an_interrupted_run_resumes_from_its_last_checkpoint(dense, tmp_path):
     assert np.abs(xa - xb).max() < 1e-6
 
 
+def _sphere_torques(lmp) -> np.ndarray:
+    """Per-sphere torques (nN um), in atom-id order. In an assembly deck with the plugin only its
+    tangential springs make them: the normal law is central and fix viscous adds forces only."""
+    n = lmp.get_natoms()
+    order = np.argsort(lmp.numpy.extract_atom("id")[:n])
+    return lmp.numpy.extract_atom("torque")[:n][order].copy()
+
+
+def test_the_plugins_tangential_springs_survive_a_restart(dense, tmp_path):
+    """The clayflow/table plugin's springs (fix NEIGH_HISTORY_CLAYFLOW) come back from a
+    checkpoint: LAMMPS hands the restart file's per-atom history to the fix the re-issued
+    pair style creates (same ID and style).
+
+    Two checks, Coulomb k_t = 20 nN/um, mu_s = 0.3 (plugin), isotropic compression of the
+    dense fixture (1600 steps at -0.2 /us, checkpoints at steps 401 and 801):
+    - exact, at the checkpoint: the torques of the resumed deck's set-up (the springs as read
+      back; the set-up does not advance them) against those of step 801 of an uninterrupted
+      LAMMPS instance: measured 4e-19 of max |torque| 1.75e-3 nN um (round-off). With the
+      springs dropped (as below) they are zero: 1.75e-3 off.
+    - the run: interrupted at step 1000 and resumed from ckpt.801 against the uninterrupted
+      run, as test_an_interrupted_run_resumes_from_its_last_checkpoint: measured 1.0e-5 kPa in
+      pressure (7e-7 of its 14.4 kPa maximum), 1.2e-6 kPa in pxy and 1.6e-8 um in the final
+      positions, the round-off growth every restart has. Measured once by hand, the same resume
+      with the springs dropped at the checkpoint (a ``run 0`` with every pair_coeff ``none``
+      inserted before the resumed run, so the history is discarded, then the Coulomb
+      pair_coeffs again; the same insertion with the Coulomb pair_coeffs kept gives the
+      resumed run's numbers): 0.72 kPa in pressure (0.35 kPa at the first record row after the
+      checkpoint), 0.29 kPa in pxy, 0.48 kPa in pyz and 1.1e-3 um in positions: 500, 200,
+      300 and 1000 times the tolerances below.
+    """
+    from clayflow.engine import open_deck, plugin
+    from clayflow.errors import PluginBuildError
+    from clayflow.laws import TangentialLaw
+
+    try:
+        plugin.build_plugin()
+    except PluginBuildError as exc:
+        pytest.skip(f"the clayflow/table plugin cannot be built here: {exc}")
+    kw = dict(source=str(dense), n_steps=1600, strain_rate_per_us=-0.2, checkpoint_every=400,
+              record_every=20, tangential=TangentialLaw("coulomb", 20.0, 0.3),
+              tangential_backend="plugin")
+    protocol = IsotropicCompression(**kw)
+    assert protocol.backend.backend == "plugin"
+
+    # exact: the springs at the checkpoint, as written and as read back
+    deck = tmp_path / "deck"
+    protocol.write_deck(deck)
+    lmp = open_deck(deck / "in.assembly-compress-iso.lmp", {"deck": deck, "out": tmp_path / "a"})
+    try:
+        lmp.command("run 801")
+        written = _sphere_torques(lmp)
+    finally:
+        lmp.close()
+    lmp = open_deck(deck / "in.assembly-compress-iso.resume.lmp",
+                    {"deck": deck, "out": tmp_path / "b", "ckpt": tmp_path / "a" / "ckpt.801.restart"})
+    try:
+        lmp.command("run 0 post no")
+        read_back = _sphere_torques(lmp)
+    finally:
+        lmp.close()
+    scale = np.abs(written).max()
+    assert scale > 1e-4  # the springs are loaded (max |torque| 1.75e-3 nN um)
+    np.testing.assert_allclose(read_back, written, rtol=0, atol=1e-12 * scale)
+
+    # the run: uninterrupted, and interrupted then resumed by the runner
+    run_protocol(IsotropicCompression(**kw), tmp_path / "whole", chunk_steps=200, **QUIET)
+    with pytest.raises(KeyboardInterrupt):
+        run_protocol(IsotropicCompression(**kw), tmp_path / "cut", chunk_steps=200,
+                     progress=_interrupt_at("step 1000/"))
+    run_protocol(IsotropicCompression(**kw), tmp_path / "cut", chunk_steps=200, **QUIET)
+    status = json.loads((tmp_path / "cut" / "status.json").read_text())
+    assert status["message"] == "resumed from ckpt.801.restart"
+    log = (tmp_path / "cut" / "raw" / "log.resume-801.lammps").read_text()
+    assert ("Resetting peratom fix info from restart file:\n"
+            "  fix style: NEIGH_HISTORY, fix ID: NEIGH_HISTORY_CLAYFLOW") in log
+    assert "All restart file peratom fix info was re-assigned" in log
+    a = read_record(tmp_path / "whole" / "raw" / "record.dat")
+    b = read_record(tmp_path / "cut" / "raw" / "record.dat")
+    np.testing.assert_array_equal(a["step"], b["step"])
+    before = a["step"] <= 801
+    tolerance = 1e-4 * np.abs(a["pressure_kPa"]).max()  # 1.4e-3 kPa
+    for column in ("pressure_kPa", "pxy_kPa", "pxz_kPa", "pyz_kPa"):
+        np.testing.assert_array_equal(a[column][before], b[column][before])
+        np.testing.assert_allclose(b[column], a[column], rtol=0, atol=tolerance)
+    xa = read_data_state(tmp_path / "whole" / "raw" / "final.data")["xyz"]
+    xb = read_data_state(tmp_path / "cut" / "raw" / "final.data")["xyz"]
+    assert np.abs(xa - xb).max() < 1e-6
+
+
 def _kill_after_two_checkpoints(kw: dict, run, nprocs: int = 1) -> None:
     """Run an isotropic compression in another process and kill -9 it (no clean-up of any
     kind) once two checkpoints exist."""
