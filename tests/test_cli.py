@@ -179,3 +179,25 @@ def test_a_normal_calibration_defaults_to_poisson_disks_and_the_approach_to_jitt
     assert approach.small.arrangement == "jitter" and approach.small.jitter == 0.4
     jittered = options.approach(parser.parse_args(["calibrate", "normal", "--arrangement", "jitter"]))
     assert jittered.small.arrangement == "jitter"
+
+
+def test_edge_law_parameters_change_only_the_edge_laws():
+    import argparse
+
+    from clayflow.cli import options
+    from clayflow.errors import ParameterError
+
+    p = argparse.ArgumentParser()
+    options.add_law_args(p)
+    args = p.parse_args(["--param", "well_depth_nN=0.012",
+                         "--edge-edge-param", "contact_stiffness_nN_per_um=94"])
+    laws = options.pair_laws(args)
+    assert set(laws) == {"edge_edge_law"}  # edge-face keeps the face-face law
+    edge = laws["edge_edge_law"]
+    # the face-face family with --param and the edge parameter: 4x the core's capacity
+    assert edge.well_depth_nN == 0.012 and edge.contact_stiffness == 94
+    assert options.law(args).contact_stiffness_nN_per_um is None  # face-face: from its zero
+    args = p.parse_args(["--edge-face-law", "dlvo-edge-face",
+                         "--edge-face-param", "contact_stiffness_nN_per_um=94"])
+    with pytest.raises(ParameterError, match="law family"):
+        options.pair_laws(args)  # a library law has its own parameters

@@ -108,6 +108,12 @@ def add_law_args(p, pairs: bool = True):
                        help="law between edge and face spheres (family, library law or CSV)")
         p.add_argument("--edge-edge-law", default=None,
                        help="law between edge spheres (family, library law or CSV)")
+        for pair in ("edge-face", "edge-edge"):
+            p.add_argument(f"--{pair}-param", type=param, action="append", default=[],
+                           metavar="NAME=VALUE",
+                           help=f"parameter of the {pair} law (a family; repeatable), e.g. "
+                                f"--{pair}-param contact_stiffness_nN_per_um=94: without "
+                                f"--{pair}-law, the --law family with --param and these")
 
 
 def law(args):
@@ -120,8 +126,15 @@ def pair_laws(args) -> dict:
     """edge_face_law / edge_edge_law keyword arguments from the command line."""
     from clayflow.laws.library import resolve_law
 
-    return {key: resolve_law(getattr(args, key), option="--" + key.replace("_", "-"))
-            for key in ("edge_face_law", "edge_edge_law") if getattr(args, key, None)}
+    laws = {}
+    for key in ("edge_face_law", "edge_edge_law"):
+        params = dict(getattr(args, key.replace("_law", "_param"), None) or [])
+        name = getattr(args, key, None)
+        if name is None and params:  # the face-face law with these parameters changed
+            name, params = args.law, {**dict(args.param), **params}
+        if name is not None:
+            laws[key] = resolve_law(name, params, option="--" + key.replace("_", "-"))
+    return laws
 
 
 def add_scene_args(p, protocol_cls):

@@ -42,6 +42,10 @@ def resolve_law(text: str, params: dict | None = None, option: str = "--law") ->
     ``params``."""
     from pathlib import Path
 
+    if params and (text.lower().endswith(".csv") or text in entries()):
+        raise ParameterError(option, text, "a law family (barrier-well, linear-spring) when "
+                             f"parameters are given ({', '.join(params)}): a CSV or library "
+                             "law has its own")
     if text.lower().endswith(".csv"):
         if not Path(text).is_file():
             raise ParameterError(option, text, "a law family, a library law or an existing CSV file")
