@@ -17,7 +17,9 @@ from clayflow.engine.failures import INTERPENETRATION, LOST_ATOMS
 from clayflow.errors import AnalysisError, ParameterError, RunFolderError, SimulationError
 from clayflow.store import RunFolder
 from clayflow.protocols.assembly.compress import OedometricCompression
-from clayflow.protocols.assembly.oedometer import INERTIAL_NUMBER_MAX, OedometerStages
+from clayflow.laws import BarrierWellLaw
+from clayflow.protocols.assembly.oedometer import (EDGE_PAIRS_REFUSED, INERTIAL_NUMBER_MAX,
+                                                   OedometerStages)
 from clayflow.protocols.runner import run as run_protocol
 from helpers import settled_walled_bed
 
@@ -125,6 +127,25 @@ def test_a_stage_given_too_few_steps_is_flagged_not_in_equilibrium(bed, tmp_path
     assert [s["steps"] for s in table] == [600, 600]
 
 
+def test_a_stage_ends_only_once_its_lid_has_stopped(stages, bed, tmp_path):
+    protocol, result = stages
+    # the creep bound is the lid rate at I = creep_inertial_max, the caps' law at another I
+    assert protocol.stage_still_rates() == pytest.approx(
+        [c * protocol.creep_inertial_max / protocol.inertial_max
+         for c in protocol.stage_rate_caps()], rel=1e-9)
+    first = result.analysis.stages[0]
+    # a lid that must be stiller than the bed's noise never passes: the stage is flagged
+    never = OedometerStages(source=str(bed), stresses_kPa=(0.5,), stage_max_steps=first["steps"],
+                            creep_inertial_max=1e-9, dump_every=0, **SERVO)
+    flagged = run_protocol(never, tmp_path / "never", **QUIET).analysis.stages[0]
+    assert not flagged["equilibrium"] and flagged["steps"] == first["steps"]
+    # without the bound (I of 1: any lid rate) the same stage ends no later
+    free = OedometerStages(source=str(bed), stresses_kPa=(0.5,), stage_max_steps=8000,
+                           creep_inertial_max=1.0, dump_every=0, **SERVO)
+    ended = run_protocol(free, tmp_path / "free", **QUIET).analysis.stages[0]
+    assert ended["equilibrium"] and ended["steps"] <= first["steps"]
+
+
 @pytest.mark.parametrize("changes, name", [
     (dict(stresses_kPa=()), "stresses_kPa"),
     (dict(stresses_kPa=(1.0, -2.0)), "stresses_kPa"),
@@ -133,6 +154,7 @@ def test_a_stage_given_too_few_steps_is_flagged_not_in_equilibrium(bed, tmp_path
     (dict(stage_max_steps=250), "stage_max_steps"),
     (dict(checkpoint_every=100), "checkpoint_every"),
     (dict(stress_tolerance=1.5), "stress_tolerance"),
+    (dict(creep_inertial_max=0.0), "creep_inertial_max"),
 ])
 def test_bad_input_is_refused_before_lammps_starts(bed, tmp_path, changes, name):
     with pytest.raises(ParameterError, match=name):
@@ -215,8 +237,9 @@ def test_the_rate_check_reruns_each_stage_at_half_the_rate_from_the_same_state(b
         strain = abs(float(a["void_ratio"]) - float(b["void_ratio"])) / (1 + float(a["void_ratio"]))
         assert row["volumetric_strain_difference"] == pytest.approx(strain, rel=1e-9)
         assert row["passed"] == (strain <= 0.02 and a["equilibrium"] == b["equilibrium"] == "True")
-    # the slower lid takes more steps to the first target, from the same loose bed
-    assert summary["rows"][0]["steps_half_rate"] > summary["rows"][0]["steps"]
+    # from the same loose bed both lids start at their caps: the half-rate stage's peak I is half
+    assert float(half_rows[0]["inertial_number"]) == pytest.approx(
+        0.5 * float(full_rows[0]["inertial_number"]), rel=0.02)
     assert summary["passed"] == all(r["passed"] for r in summary["rows"])
     assert "| stage | branch |" in (tmp_path / "rc" / "report.md").read_text()
     assert (tmp_path / "rc" / "figures" / "rate_check.png").stat().st_size > 0
@@ -256,8 +279,33 @@ def test_atoms_lost_from_a_walled_box_get_the_wall_hint(bed):
     # own check sees it (200 platelets at 100 kPa, epsilon 50: benchmarks/oedometer_large.py)
     fix = OedometerStages(source=str(bed), stresses_kPa=(1.0,)).failure_fix(LOST_ATOMS)
     assert "through a wall" in fix and "epsilon 50 fJ/um^2" in fix and "--wall-epsilon" in fix
-    assert "load more slowly" in OedometerStages(source=str(bed)).failure_fix(INTERPENETRATION)
+    assert "--inertial-max" in OedometerStages(source=str(bed)).failure_fix(INTERPENETRATION)
     assert OedometerStages(source=str(bed)).failure_fix("something else") is None
+
+
+def test_edge_contacts_past_their_capacity_are_refused_and_near_it_warned(bed, caplog):
+    # D = 0.15 um: mean face area 0.6495 D^2 = 0.0146 um^2; one default edge pair carries
+    # 23.47 nN/um x (0.044 - 0.02) um = 0.563 nN at the table's inner end
+    walls = dict(wall_epsilon_fJ_per_um2=2000.0)
+    default = OedometerStages(source=str(bed), stresses_kPa=(1.0, 400.0), **walls)
+    edge = default.edge_capacity()
+    assert edge["pair_capacity_nN"]["edge-edge"] == pytest.approx(0.5632, abs=2e-4)
+    assert edge["mean_face_area_um2"] == pytest.approx(3 * math.sqrt(3) / 8 * 0.15 ** 2, rel=0.02)
+    assert edge["refused_kPa"] == pytest.approx(
+        EDGE_PAIRS_REFUSED * 0.5632 / edge["mean_face_area_um2"], rel=1e-3)
+    with pytest.raises(ParameterError, match="edge contacts about") as refused:
+        default.check()
+    assert "--edge-edge-param contact_stiffness_nN_per_um=" in str(refused.value)
+    stiff_core = BarrierWellLaw(contact_stiffness_nN_per_um=4 * 23.4667)
+    stiff = OedometerStages(source=str(bed), stresses_kPa=(1.0, 400.0), edge_face_law=stiff_core,
+                            edge_edge_law=stiff_core, **walls)
+    assert stiff.edge_capacity()["pair_capacity_nN"]["edge-face"] == pytest.approx(
+        4 * 0.5632, rel=1e-3)
+    with caplog.at_level("WARNING", logger="clayflow"):
+        checked = stiff.check()  # 400 kPa is 2.6 pairs' worth: warned, not refused
+    assert checked["edge_contacts"]["warning"] and "edge contacts: at 400 kPa" in caplog.text
+    assert "stiffen the edge laws' contact core" in stiff.failure_fix(INTERPENETRATION)
+    assert OedometerStages(source=str(bed), stresses_kPa=(1.0, 10.0)).edge_warning() is None
 
 
 def test_a_stronger_wall_carries_a_higher_stress(bed):

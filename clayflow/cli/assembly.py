@@ -187,6 +187,9 @@ def _oedometer_args(p, cls) -> None:
                    help="|lid - target| and |floor - target| below this fraction of the target")
     p.add_argument("--kinetic-max", type=float, default=options.default(cls, "kinetic_ratio_max"),
                    help="kinetic energy below this fraction of target x solid volume")
+    p.add_argument("--creep-max", type=float, default=options.default(cls, "creep_inertial_max"),
+                   help="the lid stopped: its mean rate over the checks, as an inertial number "
+                        "rate x d sqrt(rho / target), below this")
     p.add_argument("--gain", type=float, default=options.default(cls, "gain_per_us"),
                    help="lid servo: rate = gain x (lid - target) / target, 1/us")
     p.add_argument("--max-rate", type=float, default=options.default(cls, "max_rate_per_us"),
@@ -289,7 +292,8 @@ def _run_options(args, cls) -> dict:
              "temperature": "temperature_K", "stresses": "stresses_kPa",
              "stage_max_steps": "stage_max_steps", "check_every": "check_every",
              "checks": "checks", "tolerance": "stress_tolerance",
-             "kinetic_max": "kinetic_ratio_max", "inertial_max": "inertial_max",
+             "kinetic_max": "kinetic_ratio_max", "creep_max": "creep_inertial_max",
+             "inertial_max": "inertial_max",
              "start_stage": "start_stage", "density_scale": "density_scale"}
     fields = cls.__dataclass_fields__
     if "gain_per_us" in fields:  # the oedometer's servo gain is relative to its target

@@ -193,8 +193,11 @@ def oedometer_report_lines(analysis, indices: dict, figures=()) -> list[str]:
              + ("; the z edge servoed on the virial P_zz, x and y fixed, K0 = (P_xx + P_yy) / "
                 "2 P_zz" if periodic else "") + "). "
              f"Equilibrium: {which} < {inputs['stress_tolerance']:g} "
-             f"x target and kinetic energy < {inputs['kinetic_ratio_max']:g} x target x solid "
-             f"volume at {inputs['checks']} checks in a row (every {inputs['check_every']} "
+             f"x target, kinetic energy < {inputs['kinetic_ratio_max']:g} x target x solid "
+             f"volume" + (f" and the {'z edge' if periodic else 'lid'}'s mean rate over the "
+                          f"checks below I = {inputs['creep_inertial_max']:g}"
+                          if "creep_inertial_max" in inputs else "")
+             + f" at {inputs['checks']} checks in a row (every {inputs['check_every']} "
              f"steps), or at most {inputs['stage_max_steps']} steps per stage; "
              f"{indices['stages_in_equilibrium']} of {indices['stages']} stages reached it, in "
              f"{sum(x['steps'] for x in analysis.stages)} steps of "

@@ -33,7 +33,13 @@ check (:mod:`clayflow.campaigns.rate_check`) reruns each stage at 0.5, starting 
   (lid and floor agree: inertia and drag carry almost nothing, the oedometer's unbalanced
   force);
 - kinetic energy of the platelets (translation + rotation) < ``kinetic_ratio_max`` x target x
-  solid volume (rho v^2 / (2 sigma): a squared inertial number of the velocity fluctuations).
+  solid volume (rho v^2 / (2 sigma): a squared inertial number of the velocity fluctuations);
+- the **lid has stopped**: its mean rate over the last ``checks`` x ``check_every`` steps, as
+  an inertial number, below ``creep_inertial_max`` (the same physical rate for the planned and
+  the half-rate stages). Without it a bed that still crept, its lid stress a fraction of a
+  per cent below the target and the servo pushing at a quarter of its cap, passed the first two
+  (a 60-platelet bed at 20 and 50 kPa), and the same stage at half the rate crept on to a void
+  ratio 1.6 % lower.
 
 **Density scaling** (``density_scale`` S, :mod:`.base`): the caps keep the physical loading
 rate, planned from the true rho_s as above, and the run takes the timestep of the S x heavier
@@ -75,11 +81,13 @@ Stresses kPa, rates 1/us, gain 1/us, lengths um, energies fJ.
 from __future__ import annotations
 
 import functools
+import logging
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from clayflow.deck import render
+from clayflow.engine.failures import INTERPENETRATION
 from clayflow.errors import ParameterError, RunFolderError, require_positive
 from clayflow.geometry.platelet import lattice_face_density
 from clayflow.protocols.assembly.base import (DEFORM_EVERY, AssemblyPlan, AssemblyProtocol,
@@ -94,8 +102,17 @@ OEDOMETER_STRESSES_KPA = (1.0, 2.0, 4.0, 8.0, 16.0, 8.0, 4.0, 2.0, 4.0, 8.0, 16.
 #: the share of a full layer's wall capacity a lid may be asked for: with epsilon 10 fJ/um^2
 #: a sphere went through a wall at 32 kPa, 4.3 % of the 739 kPa a full layer of face spheres
 #: pressed to the wall plane would carry; with epsilon 50, 200 platelets, as the 100 kPa stage
-#: began, 2.7 % of 3700 kPa (benchmarks/results/oedometer_large.md): 2 %, below both
-WALL_LOAD_FRACTION = 0.02
+#: began, 2.7 % of 3700 kPa (benchmarks/results/oedometer_large.md); with epsilon 150, 60
+#: platelets with stiff edge cores, at a lid stress of 188 kPa, 1.7 % of 11 100 kPa: 1.5 %
+WALL_LOAD_FRACTION = 0.015
+#: edge contacts: a platelet's share of the lid stress (stress x its mean face area) in units
+#: of what one edge sphere pair carries at the table's inner end. Beds of the default laws
+#: (0.563 nN a pair) pushed an edge pair through the table's end at 2.2 and 4.0 pairs (200
+#: platelets at 20 kPa, half rate; 60 platelets at 37 kPa), and one with a 4x edge core (2.26
+#: nN) carried 5.0 (docs/assembly.md, "Edge contacts"): warned above the first, refused above
+#: this much more than any bed carried
+EDGE_PAIRS_WARNED = 2.0
+EDGE_PAIRS_REFUSED = 8.0
 #: room above the lid's start for it to rise on unloading, a fraction of its start height
 LID_RISE = 0.5
 #: the inertial number a stage's loading may reach (rate x d sqrt(rho_s / sigma_target)).
@@ -106,6 +123,9 @@ LID_RISE = 0.5
 #: dominates), so 0.005; dense granular flow is quasi-static below about 1e-3 with the grain
 #: size for d (GDR MiDi 2004), and d here is the platelet diameter, 5x its thickness
 INERTIAL_NUMBER_MAX = 0.005
+#: the lid's mean rate over the equilibrium checks' window, as an inertial number, below which
+#: a stage may end (module docstring: the bed no longer creeps); measured in docs/assembly.md
+CREEP_INERTIAL_MAX = 1e-4
 #: the rate check (clayflow.campaigns.rate_check): a stage passes when its void ratios at the
 #: planned rates and at half of them differ by at most this volumetric strain, |de| / (1 + e)
 RATE_CHECK_TOLERANCE = 0.005
@@ -116,7 +136,39 @@ SERVO_STEP_FRACTION = 0.5
 SNAPSHOTS_PER_RUN = 20
 #: what a stage after the first removes of the one before (the last stage's servo is removed
 #: by the finishing block)
-UNFIX_PREVIOUS = "unfix           halt\nunfix           okwin\nunfix           load\n"
+UNFIX_PREVIOUS = ("unfix           halt\nunfix           okwin\nunfix           ratewin\n"
+                  "unfix           load\n")
+
+
+_log = logging.getLogger("clayflow")
+
+def edge_core_fix(laws: dict, pairs_at_max_stress: float) -> str:
+    """How to give the edge contacts the capacity the largest stage needs: each edge law's
+    contact stiffness scaled by pairs / EDGE_PAIRS_WARNED (a linear core's capacity grows with
+    it), or a stiffer core for laws without one."""
+    scale = max(pairs_at_max_stress / EDGE_PAIRS_WARNED, 1.0)
+    options = []
+    for name in ("edge-face", "edge-edge"):
+        k = getattr(laws[name], "contact_stiffness", None)
+        if k is None:
+            return ("give the edge laws a stiffer contact core, or stop at a lower stress (a "
+                    "stiffer core lowers the plan's timestep)")
+        options.append(f"--{name}-param contact_stiffness_nN_per_um={math.ceil(k * scale)}")
+    return (f"stiffen the edge laws' contact core ({' '.join(options)}, {scale:.2g}x theirs; "
+            f"the plan's timestep falls as 1/sqrt of it), or stop at a lower stress")
+
+
+def pair_capacity_nN(law, r_min_um: float) -> float:
+    """The largest repulsive force (nN) of one sphere pair between ``r_min_um`` (the table's
+    inner end) and the cutoff: what the pair carries before LAMMPS stops on the table's end.
+
+    >>> from clayflow.laws import BarrierWellLaw
+    >>> round(pair_capacity_nN(BarrierWellLaw(), 0.02), 3)
+    0.563
+    """
+    n = 2001
+    return max(float(law.force(r_min_um + (law.cutoff_um - r_min_um) * k / (n - 1)))
+               for k in range(n))
 
 
 def face_contact_pressure_kPa(law, face_density_per_um2: float, r_min_um: float) -> float:
@@ -153,6 +205,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
     checks: int = 5
     stress_tolerance: float = 0.02
     kinetic_ratio_max: float = 1e-4
+    creep_inertial_max: float = CREEP_INERTIAL_MAX
     gain_per_us: float = 2.0
     max_rate_per_us: float | None = None  # None: planned per stage from inertial_max
     inertial_max: float = INERTIAL_NUMBER_MAX
@@ -218,7 +271,64 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         wall = (math.inf if self.periodic else
                 WALL_LOAD_FRACTION * 2.0 * self.wall_epsilon_fJ_per_um2 * radius * n_face)
         contact = face_contact_pressure_kPa(self.law, n_face, self.table_r_min)
-        return {"wall_kPa": wall, "contact_kPa": contact, "limit_kPa": min(wall, contact)}
+        edge = self.edge_capacity()
+        return {"wall_kPa": wall, "contact_kPa": contact,
+                "edge_refused_kPa": edge["refused_kPa"],
+                "limit_kPa": min(wall, contact, edge["refused_kPa"]), "edge": edge}
+
+    def edge_capacity(self) -> dict:
+        """What an edge contact carries (module constants EDGE_PAIRS_*): the weakest edge
+        law's largest repulsive force between the table's inner end and its cutoff (nN, one
+        sphere pair), and the lid stresses (kPa) at which a platelet of the mean face area
+        bears EDGE_PAIRS_WARNED and EDGE_PAIRS_REFUSED such pairs' worth."""
+        summary = self.start.summary
+        area = summary["nominal_solid_volume_um3"] / (summary["n_platelets"]
+                                                       * summary["thickness_um"])
+        pairs = {name: pair_capacity_nN(self.laws[name], self.table_r_min)
+                 for name in ("edge-face", "edge-edge")}
+        weakest = min(pairs, key=pairs.get)
+        per_kPa = area / pairs[weakest]  # pairs' worth per kPa of lid stress
+        return {"pair_capacity_nN": pairs, "weakest": weakest, "mean_face_area_um2": area,
+                "warned_kPa": EDGE_PAIRS_WARNED / per_kPa,
+                "refused_kPa": EDGE_PAIRS_REFUSED / per_kPa,
+                "pairs_at_max_stress": max(self.stresses_kPa) * per_kPa}
+
+    def edge_warning(self) -> str | None:
+        """A line when the largest stage loads the edge contacts past EDGE_PAIRS_WARNED."""
+        edge = self.edge_capacity()
+        if edge["pairs_at_max_stress"] <= EDGE_PAIRS_WARNED:
+            return None
+        return (f"edge contacts: at {max(self.stresses_kPa):g} kPa a platelet of the mean face "
+                f"area {edge['mean_face_area_um2']:.3g} um^2 bears "
+                f"{edge['pairs_at_max_stress']:.1f} times what one {edge['weakest']} sphere "
+                f"pair carries ({edge['pair_capacity_nN'][edge['weakest']]:.3g} nN at the "
+                f"table's inner end); beds have pushed an edge pair through the table's end "
+                f"from about {EDGE_PAIRS_WARNED:g} pairs' worth ({edge['warned_kPa']:.3g} kPa "
+                f"here): "
+                f"{edge_core_fix(self.laws, edge['pairs_at_max_stress'])}")
+
+    def check(self) -> dict:
+        """The base checks, and the edge contacts' capacity (a line on stderr when the
+        largest stage loads them past EDGE_PAIRS_WARNED)."""
+        checked = super().check()
+        warning = self.edge_warning()
+        if warning:
+            _log.warning("clayflow: %s", warning)
+        return {**checked, "edge_contacts": {**self.edge_capacity(), "warning": warning}}
+
+    def failure_fix(self, cause: str) -> str | None:
+        """Platelets pushed through each other in a stage: past the edge contacts' capacity
+        (EDGE_PAIRS_WARNED) a stiffer edge core, else a lower inertial bound."""
+        if cause != INTERPENETRATION:
+            return super().failure_fix(cause)
+        edge = self.edge_capacity()
+        slower = (f"lower the inertial bound (--inertial-max, now {self.inertial_max:g}) or "
+                  "the stage increments")
+        if edge["pairs_at_max_stress"] > EDGE_PAIRS_WARNED:
+            return (f"the largest stage loads a platelet with {edge['pairs_at_max_stress']:.1f} "
+                    f"times what one {edge['weakest']} sphere pair carries: "
+                    f"{edge_core_fix(self.laws, edge['pairs_at_max_stress'])}; or {slower}")
+        return f"a stage pushed platelets through each other: {slower}"
 
     def check_parameters(self) -> None:
         stresses = self.stresses_kPa
@@ -231,8 +341,13 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
             raise ParameterError(
                 "stresses_kPa", max(stresses),
                 f"at most {capacity['limit_kPa']:.4g} kPa: the lid wall carries about "
-                f"{capacity['wall_kPa']:.4g} kPa (raise wall_epsilon_fJ_per_um2) and the "
-                f"face-face law at most {capacity['contact_kPa']:.4g} kPa face on")
+                f"{capacity['wall_kPa']:.4g} kPa (raise wall_epsilon_fJ_per_um2), the "
+                f"face-face law at most {capacity['contact_kPa']:.4g} kPa face on, and the edge "
+                f"contacts about {capacity['edge_refused_kPa']:.4g} kPa "
+                f"({EDGE_PAIRS_REFUSED:g} {capacity['edge']['weakest']} sphere pairs' worth "
+                f"of {capacity['edge']['pair_capacity_nN'][capacity['edge']['weakest']]:.3g} "
+                f"nN on a platelet of {capacity['edge']['mean_face_area_um2']:.3g} um^2: "
+                f"{edge_core_fix(self.laws, capacity['edge']['pairs_at_max_stress'])})")
         for name in ("stage_max_steps", "check_every", "checks"):
             value = getattr(self, name)
             if not (isinstance(value, int) and value > 0):
@@ -251,7 +366,8 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                                  "0 or None: oedometer stages write no checkpoints")
         if not 0.0 < self.stress_tolerance < 1.0:
             raise ParameterError("stress_tolerance", self.stress_tolerance, "a fraction in (0, 1)")
-        for name in ("kinetic_ratio_max", "gain_per_us", "inertial_max", "rate_scale",
+        for name in ("kinetic_ratio_max", "creep_inertial_max", "gain_per_us", "inertial_max",
+                     "rate_scale",
                      "lid_gap_um", "wall_epsilon_fJ_per_um2"):
             require_positive(name, getattr(self, name))
         if self.max_rate_per_us is not None:
@@ -287,6 +403,12 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
             return [self.max_rate_per_us * self.rate_scale for _ in self.stresses_kPa]
         return [self.rate_scale * self.inertial_max / self.inertial_number(1.0, s)
                 for s in self.stresses_kPa]
+
+    def stage_still_rates(self) -> list[float]:
+        """Each stage's creep bound (1/us): the lid rate at which its inertial number is
+        ``creep_inertial_max``, not scaled by ``rate_scale`` (the rate check's half-rate stages
+        must stop as still as the planned ones)."""
+        return [self.creep_inertial_max / self.inertial_number(1.0, s) for s in self.stresses_kPa]
 
     def rate_cap_reason(self) -> str:
         caps = self.stage_rate_caps()
@@ -340,10 +462,11 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
 
     def stage_blocks(self) -> str:
         """The stages' deck lines, one rendered block per stage."""
-        caps = self.stage_rate_caps()
+        caps, still = self.stage_rate_caps(), self.stage_still_rates()
         if self.periodic:
             return "\n".join(render("assembly/blocks/oedometer_periodic_stage.lmp", {
                 "stage": k, "target_kPa": float(s), "max_rate_per_us": float(caps[k]),
+                "still_rate_per_us": float(still[k]),
                 "box_gain": float(self.gain_per_us * self.rate_scale / s),
                 "lammps_gain": float(DEFORM_EVERY * self.gain_per_us * self.rate_scale / s),
                 "lammps_max_rate": float(DEFORM_EVERY * caps[k]),
@@ -353,6 +476,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
             }).rstrip("\n") for k, s in enumerate(self.stresses_kPa))
         return "\n".join(render("assembly/blocks/oedometer_stage.lmp", {
             "stage": k, "target_kPa": float(s), "max_rate_per_us": float(caps[k]),
+            "still_rate_per_us": float(still[k]),
             "stage_max_steps": self.stage_max_steps,
             "check_every": self.check_every, "checks": self.checks,
             "min_steps": self.checks * self.check_every,
@@ -364,6 +488,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                   "first_max_rate_per_us": float(self.stage_rate_caps()[0]),
                   "stress_tolerance": float(self.stress_tolerance),
                   "kinetic_ratio_max": float(self.kinetic_ratio_max),
+                  "creep_inertial_max": float(self.creep_inertial_max),
                   "first_target_kPa": float(self.stresses_kPa[0]),
                   "stage_blocks": self.stage_blocks(), "run": "stages", "halt": "stages"}
         if self.periodic:
@@ -379,5 +504,6 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                 "first_max_rate_per_us": float(self.stage_rate_caps()[0]),
                 "stress_tolerance": float(self.stress_tolerance),
                 "kinetic_ratio_max": float(self.kinetic_ratio_max),
+                "creep_inertial_max": float(self.creep_inertial_max),
                 "first_target_kPa": float(self.stresses_kPa[0]),
                 "stage_blocks": self.stage_blocks(), "run": "stages", "halt": "stages"}
