@@ -142,6 +142,7 @@ UNFIX_PREVIOUS = ("unfix           halt\nunfix           okwin\nunfix           
 
 _log = logging.getLogger("clayflow")
 
+
 def edge_core_fix(laws: dict, pairs_at_max_stress: float) -> str:
     """How to give the edge contacts the capacity the largest stage needs: each edge law's
     contact stiffness scaled by pairs / EDGE_PAIRS_WARNED (a linear core's capacity grows with
@@ -282,8 +283,11 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         sphere pair), and the lid stresses (kPa) at which a platelet of the mean face area
         bears EDGE_PAIRS_WARNED and EDGE_PAIRS_REFUSED such pairs' worth."""
         summary = self.start.summary
-        area = summary["nominal_solid_volume_um3"] / (summary["n_platelets"]
-                                                       * summary["thickness_um"])
+        if "nominal_solid_volume_um3" in summary:
+            area = summary["nominal_solid_volume_um3"] / (summary["n_platelets"]
+                                                           * summary["thickness_um"])
+        else:  # builds from before it was recorded: the hexagon of the mean diameter
+            area = 3.0 * math.sqrt(3.0) / 8.0 * summary["diameter_um_min_mean_max"][1] ** 2
         pairs = {name: pair_capacity_nN(self.laws[name], self.table_r_min)
                  for name in ("edge-face", "edge-edge")}
         weakest = min(pairs, key=pairs.get)
