@@ -2,20 +2,22 @@
 
 A bed of ``--platelets`` platelets (D uniform in 0.2-0.4 um, the 200-platelet demo's
 distribution), a ``walls`` box (side walls give K0), settled under gravity and seated by a
-fast 1-D compression to ``--seat`` kPa, then oedometer stages 1, 2, 5, 10, 20, 50, 100 kPa
-(loading), 50, 25, 12.5 (unloading to an eighth of the peak), 25, 50, 100 (reloading), each
+fast 1-D compression to ``--seat`` kPa, then oedometer stages (default 1, 2, 5, 10, 20, 50,
+100 kPa loading, 50, 25, 12.5 unloading to an eighth of the peak, 25, 50, 100 reloading), each
 held to the equilibrium criterion, with ``--rate-check`` (each stage again at half its lid
-rate cap and gain from the state the stage before ended in). The stages run on ``--np``
-ranks; the half-rate stages in ``--np`` one-rank workers. Writes
+rate cap and gain from the state the stage before ended in). The edge-face and edge-edge laws
+get a contact core ``--edge-stiffness`` nN/um (default 94, 4x the default law's: its edge pairs
+went through the table's inner end at 37-50 kPa). The stages run on ``--np`` ranks; the
+half-rate stages in max(2, ``--np``) one-rank workers. Writes
 ``benchmarks/results/oedometer_large.md``: per stage e, lid and floor stress, K0 from the
 walls and from the virial, inertial number, steps, rate check, fabric; Cc, Cs, Cc/Cs; K0
-against OCR; the cost; and the published behaviour beside it.
+against OCR; the cost.
 
-    python benchmarks/oedometer_large.py --out /tmp/oedometer-large --stresses 1,2,5,10,20,10,5,2.5,5,10,20
+    python benchmarks/oedometer_large.py --out /tmp/oedo60 --platelets 60 --np 2 --inertial-max 0.00125 --stage-max-steps 300000 --stresses 1,2,5,10,20,30,50,70,100,50,25,12.5,25,50,100
 
-The committed results ran that schedule, to 20 kPa: the default one, to 100 kPa, stopped at
-50 kPa (an edge-edge sphere pair inside its table's inner end as the stage began; see
-docs/assembly.md, "The largest oedometer here").
+The committed results ran that command (docs/assembly.md, "The largest oedometer here", says
+why 60 platelets, I 0.00125 and the smaller increments); results/
+oedometer_large_200_default_laws.md is the 200-platelet run to 20 kPa with the default laws.
 
 Finished runs in ``--out`` with the same inputs are kept (the CLI resumes and keeps them).
 """
@@ -53,6 +55,12 @@ def main() -> None:
     ap.add_argument("--wall-epsilon", default="150",
                     help="the oedometer's walls, fJ/um^2: at the default 50 a sphere went through "
                          "a side wall as the 100 kPa stage began (200 platelets)")
+    ap.add_argument("--edge-stiffness", default="94",
+                    help="contact stiffness of the edge-face and edge-edge laws, nN/um (4x the "
+                         "default law's 23.47: its edge pairs went through the table's end at "
+                         "37-50 kPa); 'default' keeps the default laws")
+    ap.add_argument("--inertial-max", default=None,
+                    help="the stages' inertial-number bound (default: the oedometer's)")
     args = ap.parse_args()
     command = "python benchmarks/oedometer_large.py " + " ".join(sys.argv[1:])
     header = machine_lines(command)
@@ -66,11 +74,15 @@ def main() -> None:
     walls["seat"] = _run(["assembly", "run", "compress-1d", "--from", "bed-settled",
                           "--strain-rate", "-0.1", "--steps", "25000", "--stop-stress",
                           str(args.seat), "--name", "bed-seated", *np_], args.out)
+    edges = [] if args.edge_stiffness == "default" else [
+        f"--{pair}-param=contact_stiffness_nN_per_um={args.edge_stiffness}"
+        for pair in ("edge-face", "edge-edge")]
     walls["oedometer + rate check"] = _run(
         ["assembly", "run", "oedometer", "--from", "bed-seated", "--stresses", args.stresses,
          "--stage-max-steps", str(args.stage_max_steps), "--wall-epsilon", args.wall_epsilon,
-         "--rate-check", "--name", "oedometer-eps" + args.wall_epsilon, *np_], args.out)
-    folder = args.out / ("oedometer-eps" + args.wall_epsilon)
+         *edges, *([] if args.inertial_max is None else ["--inertial-max", args.inertial_max]),
+         "--rate-check", "--name", _oedometer_name(args), *np_], args.out)
+    folder = args.out / _oedometer_name(args)
     summary = json.loads((folder / "rate_check.json").read_text())
     planned = folder / "rate-1"
     analysis = json.loads((planned / "summary.json").read_text())
@@ -87,15 +99,25 @@ def main() -> None:
     print(RESULTS.read_text())
 
 
+def _oedometer_name(args) -> str:
+    edge = "" if args.edge_stiffness == "default" else "-edge" + args.edge_stiffness
+    rate = "" if args.inertial_max is None else "-I" + args.inertial_max
+    return "oedometer-eps" + args.wall_epsilon + edge + rate
+
+
 def _bed_lines(assembly, plan, args) -> list[str]:
     d = assembly["diameter_um_min_mean_max"]
+    laws = ("frictionless default laws" if args.edge_stiffness == "default" else
+            "frictionless default laws but the edge-face and edge-edge contact cores, of "
+            f"stiffness {args.edge_stiffness} nN/um")
     return [f"Bed: {assembly['n_platelets']} platelets, {assembly['n_spheres']} spheres, D "
-            f"{d[0]:.3f}/{d[1]:.3f}/{d[2]:.3f} um (min/mean/max), `walls` box, frictionless "
-            f"default laws; settled {args.settle_steps} steps, seated at -0.1 /us to a lid "
+            f"{d[0]:.3f}/{d[1]:.3f}/{d[2]:.3f} um (min/mean/max), `walls` box, {laws}; settled {args.settle_steps} steps, seated at -0.1 /us to a lid "
             f"stress of {args.seat:g} kPa; stages {args.stresses} kPa, at most "
-            f"{args.stage_max_steps} steps each; walls epsilon {args.wall_epsilon} fJ/um^2; timestep {plan['timestep_us']:.4g} us; "
-            "defaults otherwise (tolerance 0.02, kinetic ratio 1e-4, 5 checks of 100 steps, "
-            "inertial number <= 0.005). Rate check: each stage rerun alone at half its cap and "
+            f"{args.stage_max_steps} steps each; walls epsilon {args.wall_epsilon} fJ/um^2; "
+            f"timestep {plan['timestep_us']:.4g} us; "
+            "defaults otherwise (tolerance 0.02, kinetic ratio 1e-4, the lid's mean rate "
+            "over the checks below I = 1e-4, 5 checks of 100 steps), inertial number <= "
+            f"{args.inertial_max or 0.005}. Rate check: each stage rerun alone at half its cap and "
             "gain from the planned run's state at the end of the stage before; passes when both "
             "are in equilibrium and |e - e_half| / (1 + e) <= 0.005.", ""]
 
@@ -139,8 +161,14 @@ def _case_wall(folder: Path) -> float | None:
     return sum(walls.values()) if walls else None
 
 
+def _per_rank(analysis) -> str:
+    """min-max spheres per rank (one rank: its count)."""
+    counts = analysis["costs"].get("atoms_per_rank")
+    return f"{counts['min']}-{counts['max']}" if counts else "all on one"
+
+
 def _cost_lines(walls, analysis, assembly, args) -> list[str]:
-    out, name = args.out, "oedometer-eps" + args.wall_epsilon
+    out, name = args.out, _oedometer_name(args)
     halves = sorted((out / name / "rate-0.5").glob("stage-*"))
     half = [_case_wall(h) for h in halves]
     steps = sum(s["steps"] for s in analysis["stages"])
@@ -148,7 +176,7 @@ def _cost_lines(walls, analysis, assembly, args) -> list[str]:
              "kept run keeps its first time), and this invocation's wall time (s).", "",
              "| part | run folders (s) | this invocation (s) |", "|---|---|---|"]
     for part, folder in (("build", "bed"), ("settle", "bed-settled"), ("seat", "bed-seated"),
-                         ("oedometer, planned stages (2 ranks)", f"{name}/rate-1")):
+                         (f"oedometer, planned stages ({args.np} ranks)", f"{name}/rate-1")):
         lines.append(f"| {part} | {_fmt(_case_wall(out / folder), '.0f')} | "
                      f"{format(walls[part], '.0f') if part in walls else ''} |")
     done = [h for h in half if h is not None]
@@ -159,8 +187,7 @@ def _cost_lines(walls, analysis, assembly, args) -> list[str]:
               f"({steps * assembly['n_spheres']:.3g} sphere-steps); LAMMPS's loop: "
               f"{analysis['costs']['ms_per_step']:.2f} ms per step, "
               f"{analysis['costs']['ns_per_sphere_step']:.0f} ns per sphere-step on "
-              f"{analysis['costs']['procs']} ranks, spheres per rank "
-              f"{analysis['costs']['atoms_per_rank']['min']}-{analysis['costs']['atoms_per_rank']['max']}, "
+              f"{analysis['costs']['procs']} ranks, spheres per rank {_per_rank(analysis)}, "
               f"breakdown (ms per step, average rank) {json.dumps(analysis['costs']['breakdown']['ms_per_step_avg'])}",
               ""]
     return lines
