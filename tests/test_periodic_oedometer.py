@@ -188,3 +188,30 @@ def test_the_unloading_exponent_of_constructed_stages():
     assert fit["K0_NC_fit"] == pytest.approx(0.6)
     assert fit["stages"] == [2, 3, 4, 5] and fit["source"] == "virial"
     assert unloading_exponent(stages[:3]) is None
+
+
+@pytest.mark.lammps
+def test_the_rate_check_runs_on_a_periodic_oedometer(periodic, tmp_path):
+    # each stage again at half the z edge's cap and gain, from the state the stage before ended
+    # in there (stage<k>.data: the box is in it, no lid file)
+    from clayflow.analysis.oedometer import read_stages
+    from clayflow.campaigns.rate_check import rate_check
+
+    root, protocol, result = periodic
+    summary = rate_check(protocol, tmp_path / "rc", tolerance=0.02, progress=lambda text: None)
+    full = read_stages(tmp_path / "rc" / "rate-1" / "raw" / "stages.dat")
+    half = [read_stages(tmp_path / "rc" / "rate-0.5" / f"stage-{k}" / "raw" / "stages.dat")[0]
+            for k in range(len(STRESSES))]
+    assert [s["max_rate_per_us"] for s in half] == pytest.approx(
+        [0.5 * s["max_rate_per_us"] for s in full], rel=1e-6)
+    # the planned run is the module's run again (same inputs, same deck): the same void ratios
+    assert [r["void_ratio"] for r in summary["rows"]] == pytest.approx(
+        [s["void_ratio"] for s in result.analysis.stages], rel=1e-9)
+    start = read_data_state(tmp_path / "rc" / "rate-1" / "raw" / "stage0.data")
+    again = read_data_state(tmp_path / "rc" / "rate-0.5" / "stage-1" / "raw" / "final.data")
+    for axis in (0, 1):  # the half-rate stage kept the lateral box of the state it started from
+        assert again["box_hi"][axis] - again["box_lo"][axis] == pytest.approx(
+            start["box_hi"][axis] - start["box_lo"][axis], rel=1e-12)
+    for row in summary["rows"]:
+        assert row["passed"] == (row["volumetric_strain_difference"] <= 0.02
+                                 and row["equilibrium"] and row["equilibrium_half_rate"])
