@@ -99,8 +99,9 @@ def oedometer_figure(stages: list[dict], indices: dict, path) -> Path:
             grid = np.geomspace(xs.min(), xs.max(), 20)
             ax.plot(grid, fit["intercept"] - fit["index"] * np.log10(grid), style, lw=1,
                     label=f"{name} = {fit['index']:.3g}")
-    ax.set_xscale("log")
-    ax.xaxis.set_minor_formatter(NullFormatter())
+    if np.any(s > 0):  # a stage that never loaded the bed (sigma_v 0) has no log axis
+        ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(axis_label("sigma_v_kPa"))
     ax.set_ylabel(axis_label("void_ratio"))
     ax.legend(fontsize=7)
@@ -113,7 +114,8 @@ def oedometer_figure(stages: list[dict], indices: dict, path) -> Path:
     bx.axhline(1.0, color="0.7", lw=0.8)
     bx.set_xlabel("stage")
     bx.set_ylabel("K0 = sigma_h / sigma_v")
-    bx.legend(fontsize=7)
+    if bx.get_legend_handles_labels()[0]:  # no K0 of either source: nothing to name
+        bx.legend(fontsize=7)
     return save_figure(fig, path)
 
 
@@ -137,8 +139,9 @@ def rate_check_figure(full: list[dict], half: list[dict], path) -> Path:
             if not np.all(np.isnan(values)):
                 bx.plot(k, values, marker + "-", color=color, mfc="none" if column == "K0_virial"
                         else None, label=f"{label}, {column.split('_')[1]}")
-    ax.set_xscale("log")
-    ax.xaxis.set_minor_formatter(NullFormatter())
+    if np.any(s > 0):  # a stage that never loaded the bed (sigma_v 0) has no log axis
+        ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(axis_label("sigma_v_kPa"))
     ax.set_ylabel(axis_label("void_ratio"))
     ax.legend(fontsize=7)
