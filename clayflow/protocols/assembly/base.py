@@ -353,6 +353,11 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         rho = self.platelet_density_pg_per_um3() * (self.density_scale if scaled else 1.0)
         return rate_per_us * d_mean * math.sqrt(rho / stress_kPa)
 
+    def rate_at_inertial_number(self, inertial: float, stress_kPa: float) -> float:
+        """The strain rate (1/us) whose inertial number at ``stress_kPa`` is ``inertial`` (the
+        true density): the inverse of :meth:`inertial_number`."""
+        return inertial / self.inertial_number(1.0, stress_kPa)
+
     def drive_speeds(self) -> dict:
         """What the stage's drive adds to the list speed (name -> um/us; :mod:`.skin`)."""
         return {}

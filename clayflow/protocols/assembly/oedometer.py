@@ -86,6 +86,8 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from clayflow.deck import render
 from clayflow.engine.failures import INTERPENETRATION
 from clayflow.errors import ParameterError, RunFolderError, require_positive
@@ -167,9 +169,7 @@ def pair_capacity_nN(law, r_min_um: float) -> float:
     >>> round(pair_capacity_nN(BarrierWellLaw(), 0.02), 3)
     0.563
     """
-    n = 2001
-    return max(float(law.force(r_min_um + (law.cutoff_um - r_min_um) * k / (n - 1)))
-               for k in range(n))
+    return float(np.max(law.force(np.linspace(r_min_um, law.cutoff_um, 2001))))
 
 
 def face_contact_pressure_kPa(law, face_density_per_um2: float, r_min_um: float) -> float:
@@ -405,14 +405,15 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
         ``rate_scale``."""
         if self.max_rate_per_us is not None:
             return [self.max_rate_per_us * self.rate_scale for _ in self.stresses_kPa]
-        return [self.rate_scale * self.inertial_max / self.inertial_number(1.0, s)
+        return [self.rate_at_inertial_number(self.rate_scale * self.inertial_max, s)
                 for s in self.stresses_kPa]
 
     def stage_still_rates(self) -> list[float]:
         """Each stage's creep bound (1/us): the lid rate at which its inertial number is
         ``creep_inertial_max``, not scaled by ``rate_scale`` (the rate check's half-rate stages
         must stop as still as the planned ones)."""
-        return [self.creep_inertial_max / self.inertial_number(1.0, s) for s in self.stresses_kPa]
+        return [self.rate_at_inertial_number(self.creep_inertial_max, s)
+                for s in self.stresses_kPa]
 
     def rate_cap_reason(self) -> str:
         caps = self.stage_rate_caps()

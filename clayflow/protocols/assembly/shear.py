@@ -66,7 +66,7 @@ class SampleShear(AssemblyProtocol):
         """The engineering shear rate (1/us): given, or planned from ``inertial_max``."""
         if self.shear_rate_per_us is not None:
             return self.shear_rate_per_us
-        return self.inertial_max / self.inertial_number(1.0, self.normal_stress_kPa)
+        return self.rate_at_inertial_number(self.inertial_max, self.normal_stress_kPa)
 
     @property
     def load(self) -> str:
