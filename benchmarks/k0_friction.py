@@ -37,7 +37,6 @@ import statistics
 import sys
 from pathlib import Path
 
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import machine_lines, run_clayflow as _run  # noqa: E402
 
@@ -115,18 +114,18 @@ def _periodic(args, seed, laws, out) -> dict:
     tag = f"k0-{'nf' if not laws else 'mu'}-{args.platelets}-{seed}"
     n = args.iso_steps
     _run(["assembly", "run", "compress-iso", "--from", build, "--control", "stress",
-                  "--stress-start", "0.5", "--stress-ratio", "1", "--stress-max", "0.5",
-                  "--stage-steps", str(n), "--steps", str(n), "--max-rate", "0.2",
-                  "--dump-every", "0", *laws, "--name", f"{tag}-iso"], out)
-    _run(["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses",
-                   STRESSES, "--inertial-max", "0.01", "--stage-max-steps", str(args.stage_max_steps),
-                   "--dump-every", "0", *laws, "--name", f"{tag}-oedo"], out)
+          "--stress-start", "0.5", "--stress-ratio", "1", "--stress-max", "0.5",
+          "--stage-steps", str(n), "--steps", str(n), "--max-rate", "0.2",
+          "--dump-every", "0", *laws, "--name", f"{tag}-iso"], out)
+    _run(["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses", STRESSES,
+          "--inertial-max", "0.01", "--stage-max-steps", str(args.stage_max_steps),
+          "--dump-every", "0", *laws, "--name", f"{tag}-oedo"], out)
     steps, strain = _shear_steps(out / f"{tag}-oedo")
     _run(["assembly", "run", "shear", "--from", f"{tag}-oedo", "--start-stage",
-                    str(PEAK_STAGE), "--control", "normal-stress", "--normal-stress",
-                    f"{PEAK_KPA:g}", "--inertial-max", f"{SHEAR_INERTIAL:g}",
-                    "--gain", f"{1.0 / PEAK_KPA:g}", "--max-rate", "0.05", "--steps",
-                    str(steps), "--dump-every", "0", *laws, "--name", f"{tag}-shear"], out)
+          str(PEAK_STAGE), "--control", "normal-stress", "--normal-stress", f"{PEAK_KPA:g}",
+          "--inertial-max", f"{SHEAR_INERTIAL:g}", "--gain", f"{1.0 / PEAK_KPA:g}",
+          "--max-rate", "0.05", "--steps", str(steps), "--dump-every", "0", *laws,
+          "--name", f"{tag}-shear"], out)
     return {"tag": tag, "iso": _json(out / f"{tag}-iso" / "summary.json"),
             "oedo": _json(out / f"{tag}-oedo" / "summary.json"),
             "criterion": _json(out / f"{tag}-oedo" / "statepoint.json")["inputs"],
