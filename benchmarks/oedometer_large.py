@@ -5,10 +5,10 @@ distribution), a ``walls`` box (side walls give K0), settled under gravity and s
 fast 1-D compression to ``--seat`` kPa, then oedometer stages (default 1, 2, 5, 10, 20, 50,
 100 kPa loading, 50, 25, 12.5 unloading to an eighth of the peak, 25, 50, 100 reloading), each
 held to the equilibrium criterion, with ``--rate-check`` (each stage again at half its lid
-rate cap and gain from the state the stage before ended in). The edge-face and edge-edge laws
-get a contact core ``--edge-stiffness`` nN/um (default 94, 4x the default law's: its edge pairs
-went through the table's inner end at 37-50 kPa). The stages run on ``--np`` ranks; the
-half-rate stages in max(2, ``--np``) one-rank workers. Writes
+rate cap and gain, and again at the planned rates, from the state the stage before ended in).
+The edge-face and edge-edge laws get a contact core ``--edge-stiffness`` nN/um (default 94, 4x
+the default law's: its edge pairs went through the table's inner end at 37-50 kPa). The stages
+run on ``--np`` ranks; the reruns in max(2, ``--np``) one-rank workers. Writes
 ``benchmarks/results/oedometer_large.md``: per stage e, lid and floor stress, K0 from the
 walls and from the virial, inertial number, steps, rate check, fabric; Cc, Cs, Cc/Cs; K0
 against OCR; the cost.
@@ -118,27 +118,33 @@ def _bed_lines(assembly, plan, args) -> list[str]:
             "defaults otherwise (tolerance 0.02, kinetic ratio 1e-4, the lid's mean rate "
             "over the checks below I = 1e-4, 5 checks of 100 steps), inertial number <= "
             f"{args.inertial_max or 0.005}. Rate check: each stage rerun alone at half its cap and "
-            "gain from the planned run's state at the end of the stage before; passes when both "
-            "are in equilibrium and |e - e_half| / (1 + e) <= 0.005.", ""]
+            "gain, and alone at the planned rates (the repeat), from the planned run's state at "
+            "the end of the stage before; passes when all three are in equilibrium and the rate "
+            "effect |e_half - e_repeat| / (1 + e_repeat) <= 0.005, unresolved when larger but "
+            "no larger than the repeat spread |e - e_repeat| / (1 + e_repeat).", ""]
 
 
 def _stage_lines(stages, checks) -> list[str]:
     lines = ["## Stages (the planned run)", "",
              "| stage | branch | kPa | OCR | e | lid | floor | K0 walls | K0 virial | I | steps "
-             "| eq. | rate check (strain diff) | FF / EF / EE | Z | S_z | stacked |",
-             "|" + "---|" * 17]
+             "| eq. | rate effect | repeat spread | rate check | FF / EF / EE | Z | S_z "
+             "| stacked |", "|" + "---|" * 19]
     for s, c in zip(stages, checks):
         lines.append(
             f"| {s['stage']} | {s['branch']} | {s['target_kPa']:g} | {s['OCR']:.2g} | "
             f"{s['void_ratio']:.4f} | {s['lid_stress_kPa']:.3g} | {s['floor_stress_kPa']:.3g} | "
             f"{_fmt(s['K0_walls'])} | {_fmt(s['K0_virial'])} | {s['inertial_number']:.2g} | "
             f"{s['steps']} | {'yes' if s['equilibrium'] else 'NO'} | "
-            f"{'passed' if c['passed'] else 'FAILED'} ({c['volumetric_strain_difference']:.1e}) | "
+            f"{c['rate_effect']:.1e} | {c['repeat_spread']:.1e} | {c['verdict']} | "
             f"{_fmt(s.get('fraction_FF'), '.2f')} / {_fmt(s.get('fraction_EF'), '.2f')} / "
             f"{_fmt(s.get('fraction_EE'), '.2f')} | {_fmt(s.get('coordination'), '.2f')} | "
             f"{_fmt(s.get('S_z'), '.3f')} | {_fmt(s.get('stacked_fraction'), '.2f')} |")
-    passed = sum(c["passed"] for c in checks)
-    return lines + ["", f"{passed} of {len(checks)} stages pass the rate check.", ""]
+    count = {v: sum(c["verdict"] == v for c in checks) for v in ("passed", "unresolved", "failed")}
+    repeatable = sum(c["repeatable"] for c in checks)
+    return lines + ["", f"Rate check: {count['passed']} of {len(checks)} stages passed, "
+                    f"{count['unresolved']} unresolved (rate effect within the repeat spread), "
+                    f"{count['failed']} failed; {repeatable} of {len(checks)} repeat within "
+                    "0.005.", ""]
 
 
 def _index_lines(analysis) -> list[str]:
@@ -169,8 +175,8 @@ def _per_rank(analysis) -> str:
 
 def _cost_lines(walls, analysis, assembly, args) -> list[str]:
     out, name = args.out, _oedometer_name(args)
-    halves = sorted((out / name / "rate-0.5").glob("stage-*"))
-    half = [_case_wall(h) for h in halves]
+    reruns = {kind: [_case_wall(h) for h in sorted((out / name / kind).glob("stage-*"))]
+              for kind in ("rate-0.5", "repeat")}
     steps = sum(s["steps"] for s in analysis["stages"])
     lines = ["## Cost", "", "LAMMPS wall time of each run as its run folder recorded it (s; a "
              "kept run keeps its first time), and this invocation's wall time (s).", "",
@@ -179,10 +185,12 @@ def _cost_lines(walls, analysis, assembly, args) -> list[str]:
                          (f"oedometer, planned stages ({args.np} ranks)", f"{name}/rate-1")):
         lines.append(f"| {part} | {_fmt(_case_wall(out / folder), '.0f')} | "
                      f"{format(walls[part], '.0f') if part in walls else ''} |")
-    done = [h for h in half if h is not None]
-    lines += [f"| rate check, {len(halves)} half-rate stages (one rank each, 2 at a time) | "
-              f"{sum(done):.0f} in all ({len(done)} recorded; a failed stage records none) | |",
-              f"| oedometer + rate check | | {walls['oedometer + rate check']:.0f} |", "",
+    for kind, label in (("rate-0.5", "half-rate stages"), ("repeat", "repeats")):
+        done = [h for h in reruns[kind] if h is not None]
+        lines.append(f"| rate check, {len(reruns[kind])} {label} (one rank each, 2 at a time) | "
+                     f"{sum(done):.0f} in all ({len(done)} recorded; a failed stage records "
+                     "none) | |")
+    lines += [f"| oedometer + rate check | | {walls['oedometer + rate check']:.0f} |", "",
               f"- the planned stages took {steps} steps in all "
               f"({steps * assembly['n_spheres']:.3g} sphere-steps); LAMMPS's loop: "
               f"{analysis['costs']['ms_per_step']:.2f} ms per step, "

@@ -60,9 +60,11 @@ def main() -> None:
              "pre-compressed at -0.2 /us to a lid stress of 2 kPa. Stages " + STRESSES
              + " kPa, at most the steps given per bound; defaults otherwise "
              "(tolerance 0.02, kinetic ratio 1e-4, 5 checks of 100 steps). Each bound: the "
-             "planned run against each stage rerun alone at half its cap and gain from the "
-             "planned run's state at the end of the stage before. Pass: both in equilibrium "
-             "and |e - e_half| / (1 + e) <= 0.005.", ""]
+             "planned run against each stage rerun alone from the planned run's state at the end "
+             "of the stage before, at half its cap and gain and at the planned rates (the "
+             "repeat). Pass: all three in equilibrium and the rate effect |e_half - e_repeat| "
+             "/ (1 + e_repeat) <= 0.005; unresolved: larger, but no larger than the repeat "
+             "spread |e - e_repeat| / (1 + e_repeat).", ""]
     for item in args.bounds.split(","):
         bound, stage_max_steps = item.split(":")
         name = f"ob-rcl-{bound}"  # rate check, long stages
@@ -74,16 +76,16 @@ def main() -> None:
         lines += [f"## I <= {bound} against {float(bound) / 2:g}, at most {stage_max_steps} "
                   f"steps a stage ({time.perf_counter() - started:.0f} s wall here; 0 s: the "
                   "runs were kept from an earlier run of this script's commands)", "",
-                  "| stage | branch | kPa | e | e half | strain diff | K0 walls | half | steps "
-                  "| half | passed |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "| stage | branch | kPa | e | e repeat | e half | rate effect | repeat spread "
+                  "| K0 walls | half | steps | half | verdict |", "|" + "---|" * 13]
         for r in summary["rows"]:
             k0 = [f"{v:.3f}" if v is not None else "n/a"
                   for v in (r["K0_walls"], r["K0_walls_half_rate"])]
             lines.append(f"| {r['stage']} | {r['branch']} | {r['target_kPa']:g} | "
-                         f"{r['void_ratio']:.4f} | {r['void_ratio_half_rate']:.4f} | "
-                         f"{r['volumetric_strain_difference']:.1e} | {k0[0]} | {k0[1]} | "
-                         f"{r['steps']} | {r['steps_half_rate']} | "
-                         f"{'yes' if r['passed'] else 'NO'} |")
+                         f"{r['void_ratio']:.4f} | {r['void_ratio_repeat']:.4f} | "
+                         f"{r['void_ratio_half_rate']:.4f} | {r['rate_effect']:.1e} | "
+                         f"{r['repeat_spread']:.1e} | {k0[0]} | {k0[1]} | "
+                         f"{r['steps']} | {r['steps_half_rate']} | {r['verdict']} |")
         lines += ["", f"{sum(r['passed'] for r in summary['rows'])} of {len(summary['rows'])} "
                   "stages pass.", ""]
     RESULTS.write_text("\n".join(lines) + "\n")

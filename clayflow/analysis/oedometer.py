@@ -226,30 +226,56 @@ class OedometerAnalysis(AssemblyAnalysis):
 
 
 #: the columns of a rate check's table (rate_check_rows)
-RATE_CHECK_COLUMNS = ["stage", "branch", "target_kPa", "void_ratio", "void_ratio_half_rate",
-                      "volumetric_strain_difference", "K0_walls", "K0_walls_half_rate",
-                      "K0_virial", "K0_virial_half_rate", "steps", "steps_half_rate",
-                      "inertial_number", "inertial_number_half_rate", "equilibrium",
-                      "equilibrium_half_rate", "passed", "failure_half_rate"]
+RATE_CHECK_COLUMNS = ["stage", "branch", "target_kPa", "void_ratio", "void_ratio_repeat",
+                      "void_ratio_half_rate", "rate_effect", "repeat_spread", "verdict",
+                      "passed", "repeatable", "K0_walls", "K0_walls_repeat", "K0_walls_half_rate",
+                      "K0_virial", "K0_virial_repeat", "K0_virial_half_rate", "steps",
+                      "steps_repeat", "steps_half_rate", "inertial_number",
+                      "inertial_number_repeat", "inertial_number_half_rate", "equilibrium",
+                      "equilibrium_repeat", "equilibrium_half_rate", "failure_repeat",
+                      "failure_half_rate"]
 
 
-def rate_check_rows(full: list[dict], half: list[dict], tolerance: float) -> list[dict]:
-    """The same stages at two rates, side by side: a stage passes when both reached
-    equilibrium and their void ratios differ by at most ``tolerance`` as a volumetric strain,
-    |e - e_half| / (1 + e) (stage rows as :class:`OedometerAnalysis` gives them)."""
-    if [s["target_kPa"] for s in full] != [s["target_kPa"] for s in half]:
-        raise AnalysisError("the two runs of a rate check ran other stages: "
-                            f"{[s['target_kPa'] for s in full]} and "
-                            f"{[s['target_kPa'] for s in half]}")
+def _strain(e_a: float, e_b: float) -> float:
+    """The difference of two void ratios as a volumetric strain, |e_a - e_b| / (1 + e_b)."""
+    return abs(e_a - e_b) / (1.0 + e_b)
+
+
+def rate_check_rows(full: list[dict], half: list[dict], repeat: list[dict],
+                    tolerance: float) -> list[dict]:
+    """Each stage as planned, alone at half the rate, and alone again at the planned rate (the
+    repeat), side by side (stage rows as :class:`OedometerAnalysis` gives them).
+
+    ``rate_effect`` = |e_half - e_repeat| / (1 + e_repeat): the two reruns start from one file
+    and differ only in the rate. ``repeat_spread`` = |e - e_repeat| / (1 + e_repeat): the same
+    rate, apart only by round-off (restart, ranks), which a collapsing bed amplifies. Verdict:
+    ``passed`` when all three reached equilibrium and the rate effect is at most
+    ``tolerance``; ``unresolved`` when it is larger but not larger than the repeat spread (the
+    stage does not repeat well enough at its own rate to tell a rate effect); ``failed``
+    otherwise. ``repeatable``: the repeat spread is at most ``tolerance``."""
+    targets = [[s["target_kPa"] for s in run] for run in (full, half, repeat)]
+    if targets[1] != targets[0] or targets[2] != targets[0]:
+        raise AnalysisError("the runs of a rate check ran other stages: planned, half rate and "
+                            f"repeat {targets}")
     rows = []
-    for a, b in zip(full, half):
-        strain = abs(a["void_ratio"] - b["void_ratio"]) / (1.0 + a["void_ratio"])
+    for a, h, r in zip(full, half, repeat):
+        effect = _strain(h["void_ratio"], r["void_ratio"])
+        spread = _strain(a["void_ratio"], r["void_ratio"])
+        still = bool(a["equilibrium"] and h["equilibrium"] and r["equilibrium"])
+        if still and effect <= tolerance:
+            verdict = "passed"
+        elif still and effect <= spread:
+            verdict = "unresolved"
+        else:  # also a rerun that stopped or never settled, and NaN (a failed rerun)
+            verdict = "failed"
         row = {"stage": a["stage"], "branch": a["branch"], "target_kPa": a["target_kPa"],
-               "volumetric_strain_difference": strain,
-               "passed": bool(a["equilibrium"] and b["equilibrium"] and strain <= tolerance),
-               "failure_half_rate": b.get("failure", "")}  # why a half-rate stage stopped
+               "rate_effect": effect, "repeat_spread": spread, "verdict": verdict,
+               "passed": verdict == "passed", "repeatable": bool(spread <= tolerance),
+               "failure_repeat": r.get("failure", ""),  # why a rerun stopped
+               "failure_half_rate": h.get("failure", "")}
         for name in ("void_ratio", "K0_walls", "K0_virial", "steps", "inertial_number",
                      "equilibrium"):
-            row[name], row[f"{name}_half_rate"] = a[name], b[name]
+            row[name], row[f"{name}_repeat"], row[f"{name}_half_rate"] = (
+                a[name], r[name], h[name])
         rows.append(row)
     return rows

@@ -1,17 +1,22 @@
-"""The rate check of an oedometer: each stage again at half the rate, from the same state.
+"""The rate check of an oedometer: each stage again at half the rate, and once more at the
+planned rate, from the same state.
 
 A stage is quasi-static when the state it ends in does not depend on how fast it was loaded.
 ``rate_check`` runs the oedometer's stages at the planned rates (``rate-1/``), then each stage
-k once more on its own from the state stage k - 1 ended in (``raw/stage<k-1>.data`` of
-``rate-1/``, the lid where it was; stage 0 from the oedometer's own start) with its lid rate
-cap and the servo gain halved (``rate-0.5/stage-<k>/``), and compares them stage by stage
-(:func:`clayflow.analysis.oedometer.rate_check_rows`): the difference of the void ratios as a
-volumetric strain, |e - e_half| / (1 + e), against ``tolerance``, and K0 beside it. Starting
-every half-rate stage from the planned run's state keeps the path out of the comparison: a
-small bed that collapses one stage earlier at one rate would carry that into every later
-stage of a second whole schedule. The planned run goes on ``nprocs`` MPI ranks; the half-rate
-stages go to worker processes (``jobs``; each one LAMMPS rank). Writes ``rate_check.csv``, ``rate_check.json``, ``report.md`` and
-``figures/rate_check.png`` in the campaign folder.
+k twice more on its own from the state stage k - 1 ended in (``raw/stage<k-1>.data`` of
+``rate-1/``, the lid where it was; stage 0 from the oedometer's own start), on one rank each:
+with its lid rate cap and the servo gain halved (``rate-0.5/stage-<k>/``) and at the planned
+rates (``repeat/stage-<k>/``). The two reruns start from the same file and differ only in the
+rate, so |e_half - e_repeat| / (1 + e_repeat) is the stage's **rate effect**; the repeat and the
+planned run differ only in round-off (a restart from the file, one rank instead of ``nprocs``),
+which a bed that collapses during the stage amplifies into a different end state, so
+|e - e_repeat| / (1 + e) is the stage's **repeat spread**, the resolution of the check
+(:func:`clayflow.analysis.oedometer.rate_check_rows` gives the verdicts). Starting every rerun
+from the planned run's state keeps the path out of the comparison: a small bed that collapses
+one stage earlier at one rate would carry that into every later stage of a second whole
+schedule. The planned run goes on ``nprocs`` MPI ranks; the reruns go to worker processes
+(``jobs``; each one LAMMPS rank). Writes ``rate_check.csv``, ``rate_check.json``,
+``report.md`` and ``figures/rate_check.png`` in the campaign folder.
 """
 
 from __future__ import annotations
@@ -32,6 +37,8 @@ from clayflow.store import write_csv, write_json, write_text
 
 #: the slower run's rates (caps and gain) relative to the planned ones
 HALF_RATE = 0.5
+#: the reruns of every stage: folder -> rates relative to the planned ones
+RERUNS = {"rate-0.5": HALF_RATE, "repeat": 1.0}
 
 
 def _stages(protocol, out_dir, overwrite, say, nprocs=1) -> list[dict]:
@@ -39,9 +46,9 @@ def _stages(protocol, out_dir, overwrite, say, nprocs=1) -> list[dict]:
                         nprocs=nprocs).analysis.stages
 
 
-def _half_stage(protocol, out_dir, overwrite, say) -> list[dict]:
-    """The half-rate stage's row; a stage that fails (platelets pushed through each other,
-    say) is a stage that failed the check, with its cause, not the end of the campaign."""
+def _stage_alone(protocol, out_dir, overwrite, say) -> list[dict]:
+    """A rerun stage's row; a stage that fails (platelets pushed through each other, say) is a
+    stage that failed the check, with its cause, not the end of the campaign."""
     try:
         return _stages(protocol, out_dir, overwrite, say)
     except SimulationError as exc:
@@ -51,20 +58,21 @@ def _half_stage(protocol, out_dir, overwrite, say) -> list[dict]:
                  "failure": exc.cause}]
 
 
-def half_rate_stage(protocol: OedometerStages, planned_dir, k: int) -> OedometerStages:
-    """Stage ``k`` of ``protocol`` alone at half its rates, from the state stage k - 1 of the
-    planned run in ``planned_dir`` ended in (stage 0: from the protocol's own start)."""
+def stage_alone(protocol: OedometerStages, planned_dir, k: int,
+                rate: float = HALF_RATE) -> OedometerStages:
+    """Stage ``k`` of ``protocol`` alone at ``rate`` x its rates, from the state stage k - 1 of
+    the planned run in ``planned_dir`` ended in (stage 0: from the protocol's own start)."""
     start = (dict(source=str(planned_dir), start_stage=k - 1) if k
              else dict(source=protocol.source, start_stage=protocol.start_stage))
     return replace(protocol, stresses_kPa=(protocol.stresses_kPa[k],), n_steps=0,  # 0: set anew
-                   rate_scale=protocol.rate_scale * HALF_RATE, **start)
+                   rate_scale=protocol.rate_scale * rate, **start)
 
 
 def rate_check(protocol: OedometerStages, out_dir, tolerance: float = RATE_CHECK_TOLERANCE,
                jobs: int = 2, overwrite: bool = False, progress=print, nprocs: int = 1) -> dict:
-    """Run ``protocol`` (on ``nprocs`` ranks) and each of its stages at half the rate (in
-    ``jobs`` one-rank workers) into ``out_dir`` (campaign folder), compare them stage by stage;
-    returns the summary (rows, passed, stages failing)."""
+    """Run ``protocol`` (on ``nprocs`` ranks), each of its stages at half the rate and again at
+    the planned rate (in ``jobs`` one-rank workers) into ``out_dir`` (campaign folder), and
+    compare them stage by stage; returns the summary (rows, passed, stages by verdict)."""
     if not isinstance(protocol, OedometerStages):
         raise ParameterError("protocol", type(protocol).__name__, "an OedometerStages protocol")
     if not 0.0 < tolerance < 1.0:
@@ -76,18 +84,23 @@ def rate_check(protocol: OedometerStages, out_dir, tolerance: float = RATE_CHECK
     inputs = {"protocol": protocol.to_dict(), "half_rate": HALF_RATE, "tolerance": tolerance}
     with campaign_folder(out, "rate-check", inputs, overwrite=overwrite):
         full = _stages(protocol, out / "rate-1", overwrite, progress, nprocs)
-        tasks = {f"stage-{k}": (_half_stage, half_rate_stage(protocol, out / "rate-1", k),
-                                out / "rate-0.5" / f"stage-{k}", overwrite)
-                 for k in range(len(full))}
+        # the slow reruns first, so the workers finish together
+        tasks = {f"{name}/stage-{k}": (_stage_alone, stage_alone(protocol, out / "rate-1", k, rate),
+                                       out / name / f"stage-{k}", overwrite)
+                 for name, rate in RERUNS.items() for k in range(len(full))}
         found = run_in_workers("rate check", tasks, {t: 1 for t in tasks}, jobs)
-        half = [{**found[f"stage-{k}"][0], "stage": k, "branch": full[k]["branch"]}
-                for k in range(len(full))]
-        rows = rate_check_rows(full, half, tolerance)
-        failing = [r["stage"] for r in rows if not r["passed"]]
-        summary = {"tolerance": tolerance, "half_rate": HALF_RATE, "passed": not failing,
-                   "failing_stages": failing, "rows": rows}
+        again = {name: [{**found[f"{name}/stage-{k}"][0], "stage": k, "branch": full[k]["branch"]}
+                        for k in range(len(full))] for name in RERUNS}
+        rows = rate_check_rows(full, again["rate-0.5"], again["repeat"], tolerance)
+        summary = {"tolerance": tolerance, "half_rate": HALF_RATE,
+                   "passed": all(r["passed"] for r in rows),
+                   "failing_stages": [r["stage"] for r in rows if r["verdict"] == "failed"],
+                   "unresolved_stages": [r["stage"] for r in rows if r["verdict"] == "unresolved"],
+                   "unrepeatable_stages": [r["stage"] for r in rows if not r["repeatable"]],
+                   "rows": rows}
         write_csv(out / "rate_check.csv", RATE_CHECK_COLUMNS, rows)
         write_json(out / "rate_check.json", summary)
-        figure = rate_check_figure(full, half, out / "figures" / "rate_check.png")
+        figure = rate_check_figure(full, again["rate-0.5"], again["repeat"],
+                                   out / "figures" / "rate_check.png")
         write_text(out / "report.md", "\n".join(rate_check_report_lines(summary, figure, out)))
     return summary

@@ -201,14 +201,15 @@ def _oedometer_args(p, cls) -> None:
     p.add_argument("--lid-gap", type=float, default=options.default(cls, "lid_gap_um"),
                    help="lid start above the top sphere surface, um")
     p.add_argument("--rate-check", action="store_true",
-                   help="run the stages, then each stage again at half its rate cap and gain "
-                        "from the state the stage before ended in, and compare them stage by "
-                        "stage (the stages on --np ranks, the half-rate stages in max(2, --np) "
+                   help="run the stages, then each stage twice more from the state the stage "
+                        "before ended in, at half its rate cap and gain and at the planned "
+                        "rates, and compare them stage by stage: the rate effect against the "
+                        "repeat spread (the stages on --np ranks, the reruns in max(2, --np) "
                         "one-rank workers)")
     _start_stage_arg(p)
     p.add_argument("--rate-tolerance", type=float, default=RATE_CHECK_TOLERANCE,
-                   help="--rate-check: the volumetric strain |e - e_half| / (1 + e) a stage may "
-                        "differ by")
+                   help="--rate-check: the rate effect |e_half - e_repeat| / (1 + e_repeat), a "
+                        "volumetric strain, a stage may show")
     _wall_args(p, cls)
 
 
@@ -335,9 +336,10 @@ def _rate_check(args, protocol) -> None:
                          overwrite=args.overwrite, nprocs=args.nprocs)
     for r in summary["rows"]:
         print(f"stage {r['stage']} ({r['target_kPa']:g} kPa, {r['branch']}): e "
-              f"{r['void_ratio']:.4f} / {r['void_ratio_half_rate']:.4f} at half the rate, "
-              f"strain difference {r['volumetric_strain_difference']:.1e}: "
-              + ("passed" if r["passed"] else "FAILED"))
+              f"{r['void_ratio']:.4f}, alone {r['void_ratio_repeat']:.4f} at the same rate and "
+              f"{r['void_ratio_half_rate']:.4f} at half of it; rate effect "
+              f"{r['rate_effect']:.1e}, repeat spread {r['repeat_spread']:.1e}: "
+              + (r["verdict"] if r["passed"] else r["verdict"].upper()))
     print(f"rate check {'passed' if summary['passed'] else 'FAILED'} "
           f"(tolerance {summary['tolerance']:g}); report: {run_dir / 'report.md'}")
 

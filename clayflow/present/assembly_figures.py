@@ -119,13 +119,17 @@ def oedometer_figure(stages: list[dict], indices: dict, path) -> Path:
     return save_figure(fig, path)
 
 
-def rate_check_figure(full: list[dict], half: list[dict], path) -> Path:
-    """The rate check: void ratio against log10 lid stress per stage at the planned rate and
-    at half of it (open markers: not in equilibrium), and K0 per stage at both."""
+def rate_check_figure(full: list[dict], half: list[dict], repeat: list[dict], path) -> Path:
+    """The rate check: void ratio against log10 lid stress per stage as planned, each stage
+    rerun alone at the planned rate and at half of it (open markers: not in equilibrium), and
+    K0 per stage for all three."""
     fig = Figure(figsize=(10, 4.2))
     ax, bx = fig.subplots(1, 2)
-    for stages, color, label in ((full, "C0", "planned rate"), (half, "C3", "half the rate")):
+    loaded = False
+    for stages, color, label in ((full, "C0", "planned"), (repeat, "C2", "alone, same rate"),
+                                 (half, "C3", "alone, half the rate")):
         s = np.array([x["sigma_v_kPa"] for x in stages])
+        loaded = loaded or bool(np.any(s > 0))
         e = np.array([x["void_ratio"] for x in stages])
         ax.plot(s, e, "-", color=color, lw=0.8, alpha=0.6)
         for ok in (True, False):
@@ -139,7 +143,7 @@ def rate_check_figure(full: list[dict], half: list[dict], path) -> Path:
             if not np.all(np.isnan(values)):
                 bx.plot(k, values, marker + "-", color=color, mfc="none" if column == "K0_virial"
                         else None, label=f"{label}, {column.split('_')[1]}")
-    if np.any(s > 0):  # a stage that never loaded the bed (sigma_v 0) has no log axis
+    if loaded:  # stages that never loaded the bed (sigma_v 0) have no log axis
         ax.set_xscale("log")
         ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(axis_label("sigma_v_kPa"))
@@ -147,5 +151,6 @@ def rate_check_figure(full: list[dict], half: list[dict], path) -> Path:
     ax.legend(fontsize=7)
     bx.set_xlabel("stage")
     bx.set_ylabel("K0 = sigma_h / sigma_v")
-    bx.legend(fontsize=7)
+    if bx.get_legend_handles_labels()[0]:  # no K0 from either source: nothing to name
+        bx.legend(fontsize=7)
     return save_figure(fig, path)
