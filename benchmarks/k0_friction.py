@@ -142,10 +142,14 @@ def _numbers(r: dict) -> dict:
     sh, fit = r["shear"], r["oedo"]["oedometer"]["unloading_exponent"]
     last = stages[max(stages)]
     sin_cs = _sin(sh["phi_cs_deg"])
+    indices = r["oedo"]["oedometer"]
+    cc, cs = (indices[k]["index"] if indices[k] else float("nan") for k in ("Cc", "Cs"))
     return {"k8": k8, "k16": k16, "K0_NC": knc, "phi_peak": sh["phi_peak_deg"],
             "phi_cs": sh["phi_cs_deg"], "jaky": 1 - sin_cs, "jaky_peak": 1 - _sin(sh["phi_peak_deg"]),
             "m": fit["exponent"] if fit else float("nan"), "sin_cs": sin_cs,
             "e16": stages[PEAK_STAGE]["void_ratio"], "k_last": last["K0_virial"],
+            "Cc": cc, "Cs": cs, "Cc_over_Cs": cc / cs,
+            "swelling_strain": cs / (1.0 + stages[PEAK_STAGE]["void_ratio"]),
             "mayne": knc * last["OCR"] ** sin_cs,
             "not_in_equilibrium": [s["stage"] for s in r["oedo"]["stages"] if not s["equilibrium"]]}
 
@@ -159,7 +163,11 @@ SUMMARY = [("K0_NC (mean of 8 and 16 kPa)", lambda n: n["K0_NC"], ".3f"),
            ("m (unloading)", lambda n: n["m"], ".3f"),
            ("sin(phi'_cs)", lambda n: n["sin_cs"], ".3f"),
            ("m - sin(phi'_cs)", lambda n: n["m"] - n["sin_cs"], "+.3f"),
-           ("e at 16 kPa", lambda n: n["e16"], ".3f")]
+           ("e at 16 kPa", lambda n: n["e16"], ".3f"),
+           ("Cc (4-16 kPa)", lambda n: n["Cc"], ".3f"),
+           ("Cs (16 -> 2 kPa)", lambda n: n["Cs"], ".3f"),
+           ("Cc / Cs", lambda n: n["Cc_over_Cs"], ".2f"),
+           ("Cs / (1 + e at 16 kPa)", lambda n: n["swelling_strain"], ".4f")]
 
 
 def _summary(numbers: dict[int, dict]) -> list[str]:

@@ -5,7 +5,7 @@ distribution), a ``walls`` box (side walls give K0), settled under gravity and s
 fast 1-D compression to ``--seat`` kPa, then oedometer stages (default 1, 2, 5, 10, 20, 50,
 100 kPa loading, 50, 25, 12.5 unloading to an eighth of the peak, 25, 50, 100 reloading), each
 held to the equilibrium criterion, with ``--rate-check`` (each stage again at half its lid
-rate cap and gain, and again at the planned rates, from the state the stage before ended in).
+rate cap and gain, and at 0.98 x them, from the state the stage before ended in).
 The edge-face and edge-edge laws get a contact core ``--edge-stiffness`` nN/um (default 94, 4x
 the default law's: its edge pairs went through the table's inner end at 37-50 kPa). The stages
 run on ``--np`` ranks; the reruns in max(2, ``--np``) one-rank workers. Writes
@@ -118,16 +118,16 @@ def _bed_lines(assembly, plan, args) -> list[str]:
             "defaults otherwise (tolerance 0.02, kinetic ratio 1e-4, the lid's mean rate "
             "over the checks below I = 1e-4, 5 checks of 100 steps), inertial number <= "
             f"{args.inertial_max or 0.005}. Rate check: each stage rerun alone at half its cap and "
-            "gain, and alone at the planned rates (the repeat), from the planned run's state at "
-            "the end of the stage before; passes when all three are in equilibrium and the rate "
-            "effect |e_half - e_repeat| / (1 + e_repeat) <= 0.005, unresolved when larger but "
-            "no larger than the repeat spread |e - e_repeat| / (1 + e_repeat).", ""]
+            "gain, and alone at 0.98 x them (the near rate), from the planned run's state at the "
+            "end of the stage before; passes when all three are in equilibrium and the rate "
+            "effect |e_half - e| / (1 + e) <= 0.005, unresolved when larger but no larger than "
+            "the near-rate difference |e_near - e| / (1 + e).", ""]
 
 
 def _stage_lines(stages, checks) -> list[str]:
     lines = ["## Stages (the planned run)", "",
              "| stage | branch | kPa | OCR | e | lid | floor | K0 walls | K0 virial | I | steps "
-             "| eq. | rate effect | repeat spread | rate check | FF / EF / EE | Z | S_z "
+             "| eq. | rate effect | near-rate difference | rate check | FF / EF / EE | Z | S_z "
              "| stacked |", "|" + "---|" * 19]
     for s, c in zip(stages, checks):
         lines.append(
@@ -135,16 +135,16 @@ def _stage_lines(stages, checks) -> list[str]:
             f"{s['void_ratio']:.4f} | {s['lid_stress_kPa']:.3g} | {s['floor_stress_kPa']:.3g} | "
             f"{_fmt(s['K0_walls'])} | {_fmt(s['K0_virial'])} | {s['inertial_number']:.2g} | "
             f"{s['steps']} | {'yes' if s['equilibrium'] else 'NO'} | "
-            f"{c['rate_effect']:.1e} | {c['repeat_spread']:.1e} | {c['verdict']} | "
+            f"{c['rate_effect']:.1e} | {c['near_rate_difference']:.1e} | {c['verdict']} | "
             f"{_fmt(s.get('fraction_FF'), '.2f')} / {_fmt(s.get('fraction_EF'), '.2f')} / "
             f"{_fmt(s.get('fraction_EE'), '.2f')} | {_fmt(s.get('coordination'), '.2f')} | "
             f"{_fmt(s.get('S_z'), '.3f')} | {_fmt(s.get('stacked_fraction'), '.2f')} |")
     count = {v: sum(c["verdict"] == v for c in checks) for v in ("passed", "unresolved", "failed")}
-    repeatable = sum(c["repeatable"] for c in checks)
+    stable = sum(c["stable"] for c in checks)
     return lines + ["", f"Rate check: {count['passed']} of {len(checks)} stages passed, "
-                    f"{count['unresolved']} unresolved (rate effect within the repeat spread), "
-                    f"{count['failed']} failed; {repeatable} of {len(checks)} repeat within "
-                    "0.005.", ""]
+                    f"{count['unresolved']} unresolved (the rate effect no larger than the near-rate "
+                    f"difference), {count['failed']} failed; {stable} of {len(checks)} hold "
+                    "within 0.005 at the near rate.", ""]
 
 
 def _index_lines(analysis) -> list[str]:
@@ -176,7 +176,7 @@ def _per_rank(analysis) -> str:
 def _cost_lines(walls, analysis, assembly, args) -> list[str]:
     out, name = args.out, _oedometer_name(args)
     reruns = {kind: [_case_wall(h) for h in sorted((out / name / kind).glob("stage-*"))]
-              for kind in ("rate-0.5", "repeat")}
+              for kind in ("rate-0.5", "rate-0.98")}
     steps = sum(s["steps"] for s in analysis["stages"])
     lines = ["## Cost", "", "LAMMPS wall time of each run as its run folder recorded it (s; a "
              "kept run keeps its first time), and this invocation's wall time (s).", "",
@@ -185,7 +185,7 @@ def _cost_lines(walls, analysis, assembly, args) -> list[str]:
                          (f"oedometer, planned stages ({args.np} ranks)", f"{name}/rate-1")):
         lines.append(f"| {part} | {_fmt(_case_wall(out / folder), '.0f')} | "
                      f"{format(walls[part], '.0f') if part in walls else ''} |")
-    for kind, label in (("rate-0.5", "half-rate stages"), ("repeat", "repeats")):
+    for kind, label in (("rate-0.5", "half-rate stages"), ("rate-0.98", "near-rate stages")):
         done = [h for h in reruns[kind] if h is not None]
         lines.append(f"| rate check, {len(reruns[kind])} {label} (one rank each, 2 at a time) | "
                      f"{sum(done):.0f} in all ({len(done)} recorded; a failed stage records "

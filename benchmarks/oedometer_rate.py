@@ -61,10 +61,9 @@ def main() -> None:
              + " kPa, at most the steps given per bound; defaults otherwise "
              "(tolerance 0.02, kinetic ratio 1e-4, 5 checks of 100 steps). Each bound: the "
              "planned run against each stage rerun alone from the planned run's state at the end "
-             "of the stage before, at half its cap and gain and at the planned rates (the "
-             "repeat). Pass: all three in equilibrium and the rate effect |e_half - e_repeat| "
-             "/ (1 + e_repeat) <= 0.005; unresolved: larger, but no larger than the repeat "
-             "spread |e - e_repeat| / (1 + e_repeat).", ""]
+             "of the stage before, at 0.5 and at 0.98 x its cap and gain. Pass: all three in "
+             "equilibrium and the rate effect |e_half - e| / (1 + e) <= 0.005; unresolved: "
+             "larger, but no larger than the near-rate difference |e_near - e| / (1 + e).", ""]
     for item in args.bounds.split(","):
         bound, stage_max_steps = item.split(":")
         name = f"ob-rcl-{bound}"  # rate check, long stages
@@ -76,15 +75,15 @@ def main() -> None:
         lines += [f"## I <= {bound} against {float(bound) / 2:g}, at most {stage_max_steps} "
                   f"steps a stage ({time.perf_counter() - started:.0f} s wall here; 0 s: the "
                   "runs were kept from an earlier run of this script's commands)", "",
-                  "| stage | branch | kPa | e | e repeat | e half | rate effect | repeat spread "
+                  "| stage | branch | kPa | e | e half | e near | rate effect | near-rate diff. "
                   "| K0 walls | half | steps | half | verdict |", "|" + "---|" * 13]
         for r in summary["rows"]:
             k0 = [f"{v:.3f}" if v is not None else "n/a"
                   for v in (r["K0_walls"], r["K0_walls_half_rate"])]
             lines.append(f"| {r['stage']} | {r['branch']} | {r['target_kPa']:g} | "
-                         f"{r['void_ratio']:.4f} | {r['void_ratio_repeat']:.4f} | "
-                         f"{r['void_ratio_half_rate']:.4f} | {r['rate_effect']:.1e} | "
-                         f"{r['repeat_spread']:.1e} | {k0[0]} | {k0[1]} | "
+                         f"{r['void_ratio']:.4f} | {r['void_ratio_half_rate']:.4f} | "
+                         f"{r['void_ratio_near_rate']:.4f} | {r['rate_effect']:.1e} | "
+                         f"{r['near_rate_difference']:.1e} | {k0[0]} | {k0[1]} | "
                          f"{r['steps']} | {r['steps_half_rate']} | {r['verdict']} |")
         lines += ["", f"{sum(r['passed'] for r in summary['rows'])} of {len(summary['rows'])} "
                   "stages pass.", ""]

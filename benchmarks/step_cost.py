@@ -23,6 +23,10 @@ Parts:
 - ``ranks``: settle, compress-1d and compress-iso (the periodic cube), planned decks, 1 and 2
   ranks interleaved: ratio of medians, CPU use, spheres and ghosts per rank, sections per rank
   (the per-rank cost model of benchmarks/rank_model.py is fitted on these).
+- ``cube-large``: the same 1-against-2-ranks comparison on a periodic cube of
+  ``--cube-platelets`` (default 1000) platelets, built and compressed like ``dense``
+  (``cube<N>``, ``dense<N>``): whether the 200-platelet cube's shortfall is its box (the
+  ghost shell against a half-box subdomain) or the method.
 
 Results: ``--json`` (every run) and the markdown rendered from it (``--results``; its
 "Reading" section is kept across renders). Parts run separately keep the others' results.
@@ -75,10 +79,16 @@ def clayflow(args: list[str], out: Path) -> None:
                    stderr=subprocess.DEVNULL)
 
 
-def make_states(out: Path) -> float:
+def large_cube_states(platelets: int) -> dict:
+    """The ``cube`` and ``dense`` states with ``platelets`` platelets (the same recipe)."""
+    return {f"cube{platelets}": [*STATES["cube"][:3], str(platelets), *STATES["cube"][4:]],
+            f"dense{platelets}": [*STATES["dense"][:4], f"cube{platelets}", *STATES["dense"][5:]]}
+
+
+def make_states(out: Path, states: dict = STATES) -> float:
     """Build and run the states that ``--out`` does not hold complete yet; seconds taken."""
     started = time.perf_counter()
-    for name, args in STATES.items():
+    for name, args in states.items():
         status = out / name / "status.json"
         if status.exists() and '"complete"' in status.read_text():
             continue
@@ -87,10 +97,13 @@ def make_states(out: Path) -> float:
     return time.perf_counter() - started
 
 
-def write_stage(out: Path, stage: str, steps: int, skin: float | None) -> Path:
-    """The stage's deck (nothing run); its path."""
-    kind, source, extra = STAGES[stage]
-    name = f"{stage}-{'planned' if skin is None else f'skin{skin:g}'}"
+def write_stage(out: Path, stage: str, steps: int, skin: float | None,
+                source: str | None = None) -> Path:
+    """The stage's deck (nothing run), from its own state or ``source``; its path."""
+    kind, own, extra = STAGES[stage]
+    name = f"{stage}-{'planned' if skin is None else f'skin{skin:g}'}" + (
+        f"-{source}" if source else "")
+    source = source or own
     skin_args = [] if skin is None else ["--skin", str(skin)]
     clayflow(["assembly", "run", kind, "--from", source, "--steps", str(steps), "--dump-every", "0",
               "--checkpoint-every", "0", "--name", name, "--deck-only", *extra, *skin_args], out)
@@ -182,17 +195,31 @@ def part_ranks(out: Path, steps: int, repeats: int) -> dict:
         deck = out / f"{stage}-planned" / "deck" / f"in.assembly-{STAGES[stage][0]}.lmp"
         if not deck.exists():
             deck = write_stage(out, stage, steps, None)
-        rows = {1: [], 2: []}
-        for r in range(repeats):
-            for n in (1, 2):
-                rows[n].append(run_deck(deck, out / "logs" / f"ranks-{stage}-np{n}-{r}.lammps", n))
-                print(f"{stage} np{n} {r}: {rows[n][-1]['ns']:.0f} ns/sphere-step, "
-                      f"{rows[n][-1]['cpu_percent']} % CPU", flush=True)
-        med = {n: median_row(v) for n, v in rows.items()}
-        result[stage] = {"np1": med[1], "np2": med[2], "ratio": med[1]["ns"] / med[2]["ns"],
-                         "ratios": [a["ns"] / b["ns"] for a, b in zip(rows[1], rows[2])],
-                         "skin_um": skin_of(deck)}
+        result[stage] = one_against_two(deck, out, stage, repeats)
     return result
+
+
+def part_cube_large(out: Path, steps: int, repeats: int, platelets: int) -> dict:
+    states = large_cube_states(platelets)
+    made = make_states(out, states)
+    deck = write_stage(out, "compress-iso", steps, None, source=list(states)[-1])
+    label = f"compress-iso, {platelets} platelets"
+    return {label: {**one_against_two(deck, out, f"cube{platelets}", repeats),
+                    "states_made_s": made}}
+
+
+def one_against_two(deck: Path, out: Path, stage: str, repeats: int) -> dict:
+    """``deck`` on 1 and on 2 ranks, interleaved ``repeats`` times: medians and their ratio."""
+    rows = {1: [], 2: []}
+    for r in range(repeats):
+        for n in (1, 2):
+            rows[n].append(run_deck(deck, out / "logs" / f"ranks-{stage}-np{n}-{r}.lammps", n))
+            print(f"{stage} np{n} {r}: {rows[n][-1]['ns']:.0f} ns/sphere-step, "
+                  f"{rows[n][-1]['cpu_percent']} % CPU", flush=True)
+    med = {n: median_row(v) for n, v in rows.items()}
+    return {"np1": med[1], "np2": med[2], "ratio": med[1]["ns"] / med[2]["ns"],
+            "ratios": [a["ns"] / b["ns"] for a, b in zip(rows[1], rows[2])],
+            "skin_um": skin_of(deck)}
 
 
 def cpu_ns(r: dict) -> float:
@@ -233,12 +260,16 @@ def render(data: dict, previous: str) -> str:
                          f"{r['pair_cpu_ns']:.0f} | {r['pairs']} | {r['pairs'] / r['atoms']:.2f} | "
                          f"{r['pair_cpu_ns'] * r['atoms'] / r['pairs']:.1f} |")
         lines.append("")
-    if "ranks" in data:
-        lines += ["## 1 vs 2 ranks, planned decks (`lmp -in` and `mpirun -np 2 lmp -in`, interleaved)",
-                  "", *data["ranks"]["header"], "",
+    for part, title in (("ranks", "1 vs 2 ranks, planned decks (`lmp -in` and `mpirun -np 2 "
+                                  "lmp -in`, interleaved)"),
+                        ("cube-large", "1 vs 2 ranks on a larger periodic cube (the same deck "
+                                       "recipe, interleaved)")):
+        if part not in data:
+            continue
+        lines += [f"## {title}", "", *data[part]["header"], "",
                   "| stage | skin | ranks | ns per sphere-step (runs) | CPU % | Pair | Neigh | Comm | Modify (avg rank) | spheres per rank max / min | ghosts per rank | ratio 1/2 (per pair) |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        for stage, r in data["ranks"]["results"].items():
+        for stage, r in data[part]["results"].items():
             for n in ("np1", "np2"):
                 x = r[n]
                 s = x["sections"]
@@ -264,7 +295,10 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=1500, help="steps per stage run")
     parser.add_argument("--repeats", type=int, default=3, help="interleaved repeats")
     parser.add_argument("--parts", default="stages,pair,ranks",
-                        help="stages, pair, ranks (comma-separated; empty: render the JSON only)")
+                        help="stages, pair, ranks, cube-large (comma-separated; empty: render "
+                             "the JSON only)")
+    parser.add_argument("--cube-platelets", type=int, default=1000,
+                        help="cube-large: platelets in the larger periodic cube")
     parser.add_argument("--results", type=Path, default=RESULTS, help="markdown file to write")
     parser.add_argument("--json", type=Path, default=JSON, help="JSON file of every run")
     args = parser.parse_args()
@@ -272,10 +306,12 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     data = json.loads(args.json.read_text()) if args.json.exists() else {}
     made = make_states(out)
-    parts = {"stages": part_stages, "pair": part_pair, "ranks": part_ranks}
+    parts = {"stages": part_stages, "pair": part_pair, "ranks": part_ranks,
+             "cube-large": lambda *a: part_cube_large(*a, args.cube_platelets)}
     for name in filter(None, args.parts.split(",")):  # none: render the JSON again
+        extra = f" --cube-platelets {args.cube_platelets}" if name == "cube-large" else ""
         header = machine_lines(f"python benchmarks/step_cost.py --parts {name} --steps "
-                               f"{args.steps} --repeats {args.repeats}")
+                               f"{args.steps} --repeats {args.repeats}{extra}")
         results = parts[name](out, args.steps, args.repeats)
         data[name] = {"header": header, "results": results,
                       "note": f"states made in {made:.0f} s (0: kept from an earlier run in --out)"}

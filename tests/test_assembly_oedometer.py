@@ -228,11 +228,11 @@ def test_the_rate_check_reruns_each_stage_at_half_the_rate_from_the_same_state(b
                              stresses_kPa=(1.0,), **SERVO)
     assert second.lid_start_um == pytest.approx(
         float((tmp_path / "rc" / "rate-1" / "raw" / "stage0.lid").read_text()))
-    # the repeat: the same stage alone at the planned rates, from the same state
-    repeat = [read_stages(tmp_path / "rc" / "repeat" / f"stage-{k}" / "raw" / "stages.dat")[0]
-              for k in range(2)]
-    assert [s["max_rate_per_us"] for s in repeat] == pytest.approx(
-        [s["max_rate_per_us"] for s in full], rel=1e-9)
+    # the control: the same stage alone at 0.98 x the rates, from the same state
+    near = [read_stages(tmp_path / "rc" / "rate-0.98" / f"stage-{k}" / "raw" / "stages.dat")[0]
+            for k in range(2)]
+    assert [s["max_rate_per_us"] for s in near] == pytest.approx(
+        [0.98 * s["max_rate_per_us"] for s in full], rel=1e-6)
 
     def table(name):
         with open(tmp_path / "rc" / name / "stages.csv") as f:
@@ -240,21 +240,19 @@ def test_the_rate_check_reruns_each_stage_at_half_the_rate_from_the_same_state(b
 
     full_rows = table("rate-1")
     half_rows = [table(f"rate-0.5/stage-{k}")[0] for k in range(2)]
-    repeat_rows = [table(f"repeat/stage-{k}")[0] for k in range(2)]
-    for row, a, h, r in zip(summary["rows"], full_rows, half_rows, repeat_rows):
-        e, e_half, e_repeat = (float(x["void_ratio"]) for x in (a, h, r))
-        assert row["rate_effect"] == pytest.approx(abs(e_half - e_repeat) / (1 + e_repeat),
-                                                   rel=1e-9)
-        assert row["repeat_spread"] == pytest.approx(abs(e - e_repeat) / (1 + e_repeat),
-                                                     rel=1e-9)
-        settled = a["equilibrium"] == h["equilibrium"] == r["equilibrium"] == "True"
+    near_rows = [table(f"rate-0.98/stage-{k}")[0] for k in range(2)]
+    for row, a, h, n in zip(summary["rows"], full_rows, half_rows, near_rows):
+        e, e_half, e_near = (float(x["void_ratio"]) for x in (a, h, n))
+        assert row["rate_effect"] == pytest.approx(abs(e_half - e) / (1 + e), rel=1e-9)
+        assert row["near_rate_difference"] == pytest.approx(abs(e_near - e) / (1 + e), rel=1e-9)
+        settled = a["equilibrium"] == h["equilibrium"] == n["equilibrium"] == "True"
         assert row["passed"] == (settled and row["rate_effect"] <= 0.02)
     # from the same loose bed both lids start at their caps: the half-rate stage's peak I is half
     assert float(half_rows[0]["inertial_number"]) == pytest.approx(
         0.5 * float(full_rows[0]["inertial_number"]), rel=0.02)
     assert summary["passed"] == all(r["passed"] for r in summary["rows"])
     report = (tmp_path / "rc" / "report.md").read_text()
-    assert "| stage | branch |" in report and "repeat spread" in report
+    assert "| stage | branch |" in report and "near-rate difference" in report
     assert (tmp_path / "rc" / "figures" / "rate_check.png").stat().st_size > 0
 
 
@@ -331,7 +329,7 @@ def test_a_stronger_wall_carries_a_higher_stress(bed):
     strong.check()
 
 
-def test_the_rate_checks_verdict_weighs_the_rate_effect_against_the_repeat_spread():
+def test_the_rate_checks_verdict_weighs_the_rate_effect_against_a_near_rate():
     from clayflow.analysis.oedometer import rate_check_rows
 
     def stage(k, e, **more):
@@ -341,19 +339,18 @@ def test_the_rate_checks_verdict_weighs_the_rate_effect_against_the_repeat_sprea
 
     failed = {**stage(4, math.nan), "equilibrium": False,
               "failure": "two spheres came closer than the start of the pair table"}
-    # planned, half rate, repeat (the same rate alone): e as a volumetric strain from 1 + e = 2
-    full = [stage(0, 1.0), stage(1, 1.0), stage(2, 1.0), stage(3, 1.0), stage(4, 1.0)]
-    half = [stage(0, 1.008), stage(1, 1.03), stage(2, 1.015), stage(3, 1.0), failed]
-    repeat = [stage(0, 1.0), stage(1, 1.0), stage(2, 1.04), stage(3, 1.0, equilibrium=False),
-              stage(4, 1.0)]
-    rows = rate_check_rows(full, half, repeat, 0.005)
+    # planned, half rate, near rate: e as a volumetric strain from the planned 1 + e = 2
+    full = [stage(k, 1.0) for k in range(5)]
+    half = [stage(0, 1.008), stage(1, 1.03), stage(2, 1.03), stage(3, 1.0), failed]
+    near = [stage(0, 1.0), stage(1, 1.002), stage(2, 0.96), stage(3, 1.0, equilibrium=False),
+            stage(4, 1.0)]
+    rows = rate_check_rows(full, half, near, 0.005)
     assert [r["verdict"] for r in rows] == ["passed", "failed", "unresolved", "failed", "failed"]
-    assert [r["rate_effect"] for r in rows[:3]] == pytest.approx(
-        [0.008 / 2, 0.03 / 2, 0.025 / 2.04])
-    assert rows[2]["repeat_spread"] == pytest.approx(0.04 / 2.04)
-    assert [r["repeatable"] for r in rows] == [True, True, False, True, True]
-    # a rate effect within the tolerance passes however far the repeat strays
-    assert rate_check_rows(full[:1], [stage(0, 1.05)], [stage(0, 1.05)], 0.005)[0]["passed"]
+    assert [r["rate_effect"] for r in rows[:3]] == pytest.approx([0.004, 0.015, 0.015])
+    assert [r["near_rate_difference"] for r in rows[:3]] == pytest.approx([0.0, 0.001, 0.02])
+    assert [r["stable"] for r in rows] == [True, True, False, True, True]
+    # a rate effect within the tolerance passes however far the near rate strays
+    assert rate_check_rows(full[:1], [stage(0, 1.002)], [stage(0, 1.05)], 0.005)[0]["passed"]
     assert not rows[4]["passed"] and "pair table" in rows[4]["failure_half_rate"]
     assert math.isnan(rows[4]["rate_effect"]) and rows[0]["failure_half_rate"] == ""
 

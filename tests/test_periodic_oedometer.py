@@ -212,10 +212,10 @@ def test_the_rate_check_runs_on_a_periodic_oedometer(periodic, tmp_path):
     for axis in (0, 1):  # the half-rate stage kept the lateral box of the state it started from
         assert again["box_hi"][axis] - again["box_lo"][axis] == pytest.approx(
             start["box_hi"][axis] - start["box_lo"][axis], rel=1e-12)
-    repeat = [read_stages(tmp_path / "rc" / "repeat" / f"stage-{k}" / "raw" / "stages.dat")[0]
-              for k in range(len(STRESSES))]
-    assert [s["max_rate_per_us"] for s in repeat] == pytest.approx(
-        [s["max_rate_per_us"] for s in full], rel=1e-9)
+    near = [read_stages(tmp_path / "rc" / "rate-0.98" / f"stage-{k}" / "raw" / "stages.dat")[0]
+            for k in range(len(STRESSES))]
+    assert [s["max_rate_per_us"] for s in near] == pytest.approx(
+        [0.98 * s["max_rate_per_us"] for s in full], rel=1e-6)
     for row in summary["rows"]:
         assert row["passed"] == (row["rate_effect"] <= 0.02 and row["equilibrium"]
-                                 and row["equilibrium_half_rate"] and row["equilibrium_repeat"])
+                                 and row["equilibrium_half_rate"] and row["equilibrium_near_rate"])

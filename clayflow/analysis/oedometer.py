@@ -226,56 +226,58 @@ class OedometerAnalysis(AssemblyAnalysis):
 
 
 #: the columns of a rate check's table (rate_check_rows)
-RATE_CHECK_COLUMNS = ["stage", "branch", "target_kPa", "void_ratio", "void_ratio_repeat",
-                      "void_ratio_half_rate", "rate_effect", "repeat_spread", "verdict",
-                      "passed", "repeatable", "K0_walls", "K0_walls_repeat", "K0_walls_half_rate",
-                      "K0_virial", "K0_virial_repeat", "K0_virial_half_rate", "steps",
-                      "steps_repeat", "steps_half_rate", "inertial_number",
-                      "inertial_number_repeat", "inertial_number_half_rate", "equilibrium",
-                      "equilibrium_repeat", "equilibrium_half_rate", "failure_repeat",
-                      "failure_half_rate"]
+RATE_CHECK_COLUMNS = ["stage", "branch", "target_kPa", "void_ratio", "void_ratio_half_rate",
+                      "void_ratio_near_rate", "rate_effect", "near_rate_difference", "verdict",
+                      "passed", "stable", "K0_walls", "K0_walls_half_rate", "K0_walls_near_rate",
+                      "K0_virial", "K0_virial_half_rate", "K0_virial_near_rate", "steps",
+                      "steps_half_rate", "steps_near_rate", "inertial_number",
+                      "inertial_number_half_rate", "inertial_number_near_rate", "equilibrium",
+                      "equilibrium_half_rate", "equilibrium_near_rate", "failure_half_rate",
+                      "failure_near_rate"]
 
 
-def _strain(e_a: float, e_b: float) -> float:
-    """The difference of two void ratios as a volumetric strain, |e_a - e_b| / (1 + e_b)."""
-    return abs(e_a - e_b) / (1.0 + e_b)
+def _strain(e: float, e_planned: float) -> float:
+    """A void ratio's difference from the planned one as a volumetric strain, |e - e_p| /
+    (1 + e_p)."""
+    return abs(e - e_planned) / (1.0 + e_planned)
 
 
-def rate_check_rows(full: list[dict], half: list[dict], repeat: list[dict],
+def rate_check_rows(full: list[dict], half: list[dict], near: list[dict],
                     tolerance: float) -> list[dict]:
-    """Each stage as planned, alone at half the rate, and alone again at the planned rate (the
-    repeat), side by side (stage rows as :class:`OedometerAnalysis` gives them).
+    """Each stage as planned, alone at half the rate and alone at a rate near the planned one
+    (0.98 x), side by side (stage rows as :class:`OedometerAnalysis` gives them).
 
-    ``rate_effect`` = |e_half - e_repeat| / (1 + e_repeat): the two reruns start from one file
-    and differ only in the rate. ``repeat_spread`` = |e - e_repeat| / (1 + e_repeat): the same
-    rate, apart only by round-off (restart, ranks), which a collapsing bed amplifies. Verdict:
+    ``rate_effect``: the half-rate stage's void ratio against the planned one, |e_half - e| /
+    (1 + e); ``near_rate_difference``: the near-rate stage's, |e_near - e| / (1 + e). Verdict:
     ``passed`` when all three reached equilibrium and the rate effect is at most
-    ``tolerance``; ``unresolved`` when it is larger but not larger than the repeat spread (the
-    stage does not repeat well enough at its own rate to tell a rate effect); ``failed``
-    otherwise. ``repeatable``: the repeat spread is at most ``tolerance``."""
-    targets = [[s["target_kPa"] for s in run] for run in (full, half, repeat)]
+    ``tolerance``; ``unresolved`` when it is larger but no larger than the near-rate
+    difference (a change of rate 1/25 as large moves e as far: the stage's end state is
+    sensitive to any change of its path, and the check cannot tell a rate effect);
+    ``failed`` otherwise. ``stable``: the near-rate difference is at most ``tolerance``."""
+    targets = [[s["target_kPa"] for s in run] for run in (full, half, near)]
     if targets[1] != targets[0] or targets[2] != targets[0]:
         raise AnalysisError("the runs of a rate check ran other stages: planned, half rate and "
-                            f"repeat {targets}")
+                            f"near rate {targets}")
     rows = []
-    for a, h, r in zip(full, half, repeat):
-        effect = _strain(h["void_ratio"], r["void_ratio"])
-        spread = _strain(a["void_ratio"], r["void_ratio"])
-        still = bool(a["equilibrium"] and h["equilibrium"] and r["equilibrium"])
+    for a, h, n in zip(full, half, near):
+        effect = _strain(h["void_ratio"], a["void_ratio"])
+        near_difference = _strain(n["void_ratio"], a["void_ratio"])
+        still = bool(a["equilibrium"] and h["equilibrium"] and n["equilibrium"])
         if still and effect <= tolerance:
             verdict = "passed"
-        elif still and effect <= spread:
+        elif still and effect <= near_difference:
             verdict = "unresolved"
         else:  # also a rerun that stopped or never settled, and NaN (a failed rerun)
             verdict = "failed"
         row = {"stage": a["stage"], "branch": a["branch"], "target_kPa": a["target_kPa"],
-               "rate_effect": effect, "repeat_spread": spread, "verdict": verdict,
-               "passed": verdict == "passed", "repeatable": bool(spread <= tolerance),
-               "failure_repeat": r.get("failure", ""),  # why a rerun stopped
-               "failure_half_rate": h.get("failure", "")}
+               "rate_effect": effect, "near_rate_difference": near_difference,
+               "verdict": verdict, "passed": verdict == "passed",
+               "stable": bool(near_difference <= tolerance),
+               "failure_half_rate": h.get("failure", ""),  # why a rerun stopped
+               "failure_near_rate": n.get("failure", "")}
         for name in ("void_ratio", "K0_walls", "K0_virial", "steps", "inertial_number",
                      "equilibrium"):
-            row[name], row[f"{name}_repeat"], row[f"{name}_half_rate"] = (
-                a[name], r[name], h[name])
+            row[name], row[f"{name}_half_rate"], row[f"{name}_near_rate"] = (
+                a[name], h[name], n[name])
         rows.append(row)
     return rows

@@ -1,21 +1,22 @@
-"""The rate check of an oedometer: each stage again at half the rate, and once more at the
-planned rate, from the same state.
+"""The rate check of an oedometer: each stage again at half the rate, and at 0.98 x the rate,
+from the same state.
 
 A stage is quasi-static when the state it ends in does not depend on how fast it was loaded.
 ``rate_check`` runs the oedometer's stages at the planned rates (``rate-1/``), then each stage
 k twice more on its own from the state stage k - 1 ended in (``raw/stage<k-1>.data`` of
-``rate-1/``, the lid where it was; stage 0 from the oedometer's own start), on one rank each:
-with its lid rate cap and the servo gain halved (``rate-0.5/stage-<k>/``) and at the planned
-rates (``repeat/stage-<k>/``). The two reruns start from the same file and differ only in the
-rate, so |e_half - e_repeat| / (1 + e_repeat) is the stage's **rate effect**; the repeat and the
-planned run differ only in round-off (a restart from the file, one rank instead of ``nprocs``),
-which a bed that collapses during the stage amplifies into a different end state, so
-|e - e_repeat| / (1 + e) is the stage's **repeat spread**, the resolution of the check
-(:func:`clayflow.analysis.oedometer.rate_check_rows` gives the verdicts). Starting every rerun
-from the planned run's state keeps the path out of the comparison: a small bed that collapses
-one stage earlier at one rate would carry that into every later stage of a second whole
-schedule. The planned run goes on ``nprocs`` MPI ranks; the reruns go to worker processes
-(``jobs``; each one LAMMPS rank). Writes ``rate_check.csv``, ``rate_check.json``,
+``rate-1/``, the lid where it was; stage 0 from the oedometer's own start), on one rank each,
+with its lid rate cap and the servo gain x 0.5 (``rate-0.5/stage-<k>/``) and x 0.98
+(``rate-0.98/stage-<k>/``). A stage rerun alone at the planned rates ends where the planned run
+did (measured: to 1e-10 in e, 60 platelets, 2 ranks against 1), so each rerun differs from the
+planned stage by its rate only. |e_half - e| / (1 + e) is the stage's **rate effect**;
+|e_0.98 - e| / (1 + e), the **near-rate difference**, is what a change of rate 1/25 of that
+does: a stage whose bed collapses can end elsewhere for any small change of its path, and
+then the near-rate difference is as large as the rate effect, and the check cannot tell a rate
+effect (:func:`clayflow.analysis.oedometer.rate_check_rows` gives the verdicts). Starting every
+rerun from the planned run's state keeps the path out of the comparison: a small bed that
+collapses one stage earlier at one rate would carry that into every later stage of a second
+whole schedule. The planned run goes on ``nprocs`` MPI ranks; the reruns go to worker
+processes (``jobs``; each one LAMMPS rank). Writes ``rate_check.csv``, ``rate_check.json``,
 ``report.md`` and ``figures/rate_check.png`` in the campaign folder.
 """
 
@@ -37,8 +38,11 @@ from clayflow.store import write_csv, write_json, write_text
 
 #: the slower run's rates (caps and gain) relative to the planned ones
 HALF_RATE = 0.5
+#: the control's: a change of rate 1/25 of the half rate's (a rerun at 1.0 reproduces the
+#: planned stage, so a control needs some change)
+NEAR_RATE = 0.98
 #: the reruns of every stage: folder -> rates relative to the planned ones
-RERUNS = {"rate-0.5": HALF_RATE, "repeat": 1.0}
+RERUNS = {"rate-0.5": HALF_RATE, "rate-0.98": NEAR_RATE}
 
 
 def _stages(protocol, out_dir, overwrite, say, nprocs=1) -> list[dict]:
@@ -70,8 +74,8 @@ def stage_alone(protocol: OedometerStages, planned_dir, k: int,
 
 def rate_check(protocol: OedometerStages, out_dir, tolerance: float = RATE_CHECK_TOLERANCE,
                jobs: int = 2, overwrite: bool = False, progress=print, nprocs: int = 1) -> dict:
-    """Run ``protocol`` (on ``nprocs`` ranks), each of its stages at half the rate and again at
-    the planned rate (in ``jobs`` one-rank workers) into ``out_dir`` (campaign folder), and
+    """Run ``protocol`` (on ``nprocs`` ranks), each of its stages at half the rate and at 0.98 x
+    the rate (in ``jobs`` one-rank workers) into ``out_dir`` (campaign folder), and
     compare them stage by stage; returns the summary (rows, passed, stages by verdict)."""
     if not isinstance(protocol, OedometerStages):
         raise ParameterError("protocol", type(protocol).__name__, "an OedometerStages protocol")
@@ -91,16 +95,16 @@ def rate_check(protocol: OedometerStages, out_dir, tolerance: float = RATE_CHECK
         found = run_in_workers("rate check", tasks, {t: 1 for t in tasks}, jobs)
         again = {name: [{**found[f"{name}/stage-{k}"][0], "stage": k, "branch": full[k]["branch"]}
                         for k in range(len(full))] for name in RERUNS}
-        rows = rate_check_rows(full, again["rate-0.5"], again["repeat"], tolerance)
-        summary = {"tolerance": tolerance, "half_rate": HALF_RATE,
+        rows = rate_check_rows(full, again["rate-0.5"], again["rate-0.98"], tolerance)
+        summary = {"tolerance": tolerance, "half_rate": HALF_RATE, "near_rate": NEAR_RATE,
                    "passed": all(r["passed"] for r in rows),
                    "failing_stages": [r["stage"] for r in rows if r["verdict"] == "failed"],
                    "unresolved_stages": [r["stage"] for r in rows if r["verdict"] == "unresolved"],
-                   "unrepeatable_stages": [r["stage"] for r in rows if not r["repeatable"]],
+                   "unstable_stages": [r["stage"] for r in rows if not r["stable"]],
                    "rows": rows}
         write_csv(out / "rate_check.csv", RATE_CHECK_COLUMNS, rows)
         write_json(out / "rate_check.json", summary)
-        figure = rate_check_figure(full, again["rate-0.5"], again["repeat"],
+        figure = rate_check_figure(full, again["rate-0.5"], again["rate-0.98"],
                                    out / "figures" / "rate_check.png")
         write_text(out / "report.md", "\n".join(rate_check_report_lines(summary, figure, out)))
     return summary

@@ -202,14 +202,14 @@ def _oedometer_args(p, cls) -> None:
                    help="lid start above the top sphere surface, um")
     p.add_argument("--rate-check", action="store_true",
                    help="run the stages, then each stage twice more from the state the stage "
-                        "before ended in, at half its rate cap and gain and at the planned "
-                        "rates, and compare them stage by stage: the rate effect against the "
-                        "repeat spread (the stages on --np ranks, the reruns in max(2, --np) "
+                        "before ended in, at 0.5 and at 0.98 x its rate cap and gain, and "
+                        "compare them stage by stage: the rate effect against the near-rate "
+                        "difference (the stages on --np ranks, the reruns in max(2, --np) "
                         "one-rank workers)")
     _start_stage_arg(p)
     p.add_argument("--rate-tolerance", type=float, default=RATE_CHECK_TOLERANCE,
-                   help="--rate-check: the rate effect |e_half - e_repeat| / (1 + e_repeat), a "
-                        "volumetric strain, a stage may show")
+                   help="--rate-check: the rate effect |e_half - e| / (1 + e), a volumetric "
+                        "strain, a stage may show")
     _wall_args(p, cls)
 
 
@@ -336,9 +336,9 @@ def _rate_check(args, protocol) -> None:
                          overwrite=args.overwrite, nprocs=args.nprocs)
     for r in summary["rows"]:
         print(f"stage {r['stage']} ({r['target_kPa']:g} kPa, {r['branch']}): e "
-              f"{r['void_ratio']:.4f}, alone {r['void_ratio_repeat']:.4f} at the same rate and "
-              f"{r['void_ratio_half_rate']:.4f} at half of it; rate effect "
-              f"{r['rate_effect']:.1e}, repeat spread {r['repeat_spread']:.1e}: "
+              f"{r['void_ratio']:.4f}, alone {r['void_ratio_half_rate']:.4f} at half the rate "
+              f"and {r['void_ratio_near_rate']:.4f} at 0.98x; rate effect "
+              f"{r['rate_effect']:.1e}, near-rate difference {r['near_rate_difference']:.1e}: "
               + (r["verdict"] if r["passed"] else r["verdict"].upper()))
     print(f"rate check {'passed' if summary['passed'] else 'FAILED'} "
           f"(tolerance {summary['tolerance']:g}); report: {run_dir / 'report.md'}")

@@ -119,14 +119,14 @@ def oedometer_figure(stages: list[dict], indices: dict, path) -> Path:
     return save_figure(fig, path)
 
 
-def rate_check_figure(full: list[dict], half: list[dict], repeat: list[dict], path) -> Path:
+def rate_check_figure(full: list[dict], half: list[dict], near: list[dict], path) -> Path:
     """The rate check: void ratio against log10 lid stress per stage as planned, each stage
-    rerun alone at the planned rate and at half of it (open markers: not in equilibrium), and
-    K0 per stage for all three."""
+    rerun alone at half the rate and at a rate near the planned one (open markers: not in
+    equilibrium), and K0 per stage for all three."""
     fig = Figure(figsize=(10, 4.2))
     ax, bx = fig.subplots(1, 2)
     loaded = False
-    for stages, color, label in ((full, "C0", "planned"), (repeat, "C2", "alone, same rate"),
+    for stages, color, label in ((full, "C0", "planned"), (near, "C2", "alone, 0.98x the rate"),
                                  (half, "C3", "alone, half the rate")):
         s = np.array([x["sigma_v_kPa"] for x in stages])
         loaded = loaded or bool(np.any(s > 0))

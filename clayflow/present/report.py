@@ -473,47 +473,45 @@ def side_by_side_lines(cases: dict, calibrations: dict, backends, equal_rows, sp
 
 
 def rate_check_report_lines(summary: dict, figure, out_dir) -> list[str]:
-    """report.md of an oedometer rate check: per stage the void ratio as planned, rerun alone
-    at the planned rate and at half of it, the rate effect and the repeat spread, K0 of all
-    three, and the verdict."""
-    tol = summary["tolerance"]
+    """report.md of an oedometer rate check: per stage the void ratio as planned and rerun
+    alone at half the rate and near it, the rate effect and the near-rate difference, K0 of
+    all three, and the verdict."""
+    tol, half, near = summary["tolerance"], summary["half_rate"], summary["near_rate"]
     verdict = ("every stage passed" if summary["passed"] else "; ".join(
         f"stages {', '.join(map(str, summary[key]))} {word}"
         for key, word in (("failing_stages", "FAILED"), ("unresolved_stages", "unresolved"))
         if summary[key]))
-    unrepeatable = summary["unrepeatable_stages"]
+    unstable = summary["unstable_stages"]
     lines = ["# clayflow oedometer rate check", "",
              "The stages at the planned rates (`rate-1/`), then each stage twice more, alone, "
-             "from the state the stage before ended in there, on one rank: at "
-             f"{summary['half_rate']:g} x its lid rate cap and the servo gain "
-             "(`rate-0.5/stage-<k>/`) and at the planned rates (`repeat/stage-<k>/`). The two "
-             "reruns start from one file and differ only in the rate: the **rate effect** is "
-             "|e_half - e_repeat| / (1 + e_repeat). The repeat and the planned stage differ "
-             "only in round-off (a restart, one rank), which a bed collapsing in the stage "
-             "amplifies: the **repeat spread** |e - e_repeat| / (1 + e_repeat) is what the "
-             "check can resolve. A stage passes when all three reached equilibrium and the rate "
-             f"effect is at most {tol:g}; it is unresolved when the rate effect is larger but "
-             f"no larger than the repeat spread: {verdict}.",
-             "", ("Every stage repeats within the tolerance." if not unrepeatable else
-                  f"Stages {', '.join(map(str, unrepeatable))} do not repeat within {tol:g} at "
-                  "their own rate: their void ratio is uncertain by the repeat spread."), "",
-             "| stage | branch | target kPa | e | e repeat | e half rate | rate effect | "
-             "repeat spread | K0 walls | repeat | half rate | K0 virial | repeat | half rate | "
-             "steps | repeat | half rate | I | half rate | verdict |",
+             "from the state the stage before ended in there, on one rank, at "
+             f"{half:g} x its lid rate cap and the servo gain (`rate-0.5/stage-<k>/`) and at "
+             f"{near:g} x (`rate-0.98/stage-<k>/`). The **rate effect** is |e_half - e| / "
+             f"(1 + e); the **near-rate difference** |e_near - e| / (1 + e) is what a change "
+             "of rate 1/25 as large does. A stage passes when all three reached equilibrium "
+             f"and the rate effect is at most {tol:g}; it is unresolved when the rate effect is "
+             "larger but no larger than the near-rate difference (the stage's end state moves "
+             "as far for any small change of its path): " + verdict + ".", "",
+             ("Every stage's e holds within the tolerance at the near rate." if not unstable
+              else f"Stages {', '.join(map(str, unstable))} move by more than {tol:g} at the "
+                   "near rate: their e is uncertain by that much whatever the rate."), "",
+             "| stage | branch | target kPa | e | e half rate | e near rate | rate effect | "
+             "near-rate difference | K0 walls | half rate | near rate | K0 virial | half rate "
+             "| near rate | steps | half rate | near rate | I | half rate | verdict |",
              "|" + "---|" * 20]
     for r in summary["rows"]:
         lines.append(
             f"| {r['stage']} | {r['branch']} | {r['target_kPa']:g} | {r['void_ratio']:.4f} | "
-            f"{r['void_ratio_repeat']:.4f} | {r['void_ratio_half_rate']:.4f} | "
-            f"{r['rate_effect']:.2e} | {r['repeat_spread']:.2e} | "
+            f"{r['void_ratio_half_rate']:.4f} | {r['void_ratio_near_rate']:.4f} | "
+            f"{r['rate_effect']:.2e} | {r['near_rate_difference']:.2e} | "
             + " | ".join(_fmt(r[f"K0_{source}{run}"]) for source in ("walls", "virial")
-                         for run in ("", "_repeat", "_half_rate"))
-            + f" | {r['steps']} | {r['steps_repeat']} | {r['steps_half_rate']} | "
+                         for run in ("", "_half_rate", "_near_rate"))
+            + f" | {r['steps']} | {r['steps_half_rate']} | {r['steps_near_rate']} | "
             f"{_fmt(r['inertial_number'])} | {_fmt(r['inertial_number_half_rate'])} | "
             f"{r['verdict'] if r['passed'] else r['verdict'].upper()} |")
-    for run in ("repeat", "half_rate"):
-        lines += [f"- stage {r['stage']} {run.replace('_', ' ')} stopped: {r[f'failure_{run}']}"
-                  for r in summary["rows"] if r.get(f"failure_{run}")]
+    for run in ("half_rate", "near_rate"):
+        lines += [f"- stage {r['stage']} at the {run.replace('_', ' ')} stopped: "
+                  f"{r[f'failure_{run}']}" for r in summary["rows"] if r.get(f"failure_{run}")]
     lines += ["", f"![rate check]({Path(figure).relative_to(out_dir)})", ""]
     return lines
 
