@@ -258,7 +258,9 @@ def test_the_rate_check_reruns_each_stage_at_half_the_rate_from_the_same_state(b
 
 def test_a_stage_started_from_the_stage_before_ends_where_the_whole_run_did(stages, tmp_path):
     # the state a stage ends in (data file and lid) is enough to go on from: stage 1 rerun at
-    # the same rates from stage 0's end state ends in the same state as the whole run's
+    # the same rates from stage 0's end state ends in the same state as the whole run's, to
+    # round-off (the rate check's reruns rest on it: they differ from the planned stage by
+    # their rate only)
     protocol, result = stages
     again = OedometerStages(source=str(result.analysis.run_dir), start_stage=0,
                             stresses_kPa=(protocol.stresses_kPa[1],), stage_max_steps=8000,
@@ -266,7 +268,9 @@ def test_a_stage_started_from_the_stage_before_ends_where_the_whole_run_did(stag
     replay = run_protocol(again, tmp_path / "replay", **QUIET).analysis.stages[0]
     whole = result.analysis.stages[1]
     assert replay["equilibrium"] and whole["equilibrium"]
-    assert abs(replay["void_ratio"] - whole["void_ratio"]) / (1 + whole["void_ratio"]) < 2e-3
+    assert replay["steps"] == whole["steps"]
+    for name in ("void_ratio", "K0_virial", "lid_stress_kPa", "floor_stress_kPa"):
+        assert replay[name] == pytest.approx(whole[name], rel=1e-9)
     with pytest.raises(RunFolderError, match="stage7.data"):
         OedometerStages(source=str(result.analysis.run_dir), start_stage=7).check()
 
