@@ -21,7 +21,7 @@ mass over their solid volume, sigma the stage's target):
 so a stage at 16 kPa may move 5.7x faster than one at 0.5 kPa, and no stage's loading exceeds
 the bound (``max_rate_per_us`` given instead: one cap for every stage, the user's choice, each
 stage's I at that cap reported). ``rate_scale`` multiplies every cap and the gain: the rate
-check (:mod:`clayflow.campaigns.rate_check`) reruns each stage at 0.5, starting it
+check (:mod:`clayflow.campaigns.rate_check`) reruns each stage at 0.5 and 0.98, starting it
 (``start_stage``) from the state the stage before ended in: every stage writes its end state
 (``raw/stage<k>.data``) and its lid position (``raw/stage<k>.lid``). The targets
 ``stresses_kPa`` are loading, unloading and reloading stages in any order. Each stage is one
@@ -130,6 +130,7 @@ INERTIAL_NUMBER_MAX = 0.005
 CREEP_INERTIAL_MAX = 1e-4
 #: the rate check (clayflow.campaigns.rate_check): a stage passes when its void ratios at the
 #: planned rates and at half of them differ by at most this volumetric strain, |de| / (1 + e)
+#: (and the stage at 0.98 x the rates says whether a larger difference is the rate's)
 RATE_CHECK_TOLERANCE = 0.005
 #: the share of the lid stress error one lid step may close against the lid's wall springs (a
 #: step that closes more overshoots; at 2 and above the servo flips sign every step)
