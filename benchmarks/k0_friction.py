@@ -19,10 +19,13 @@ and the published numbers (Bandera et al. 2024; Mesri and Hayat 1993; Mayne and 
 with several seeds, each of them over the seeds per law: mean, standard deviation (n - 1) and
 the per-seed values. The walled oedometer of the same platelets (a `walls` box) runs beside
 them for the first seed only; ``--no-walled`` leaves it out and keeps the walled section of
-the previous results file, marked as such.
+the previous results file, marked as such. ``--rate-check`` runs the first seed's periodic
+oedometer again with its rate check (each stage alone at 0.5 and 0.98 x its rates), per law;
+without it the previous file's rate-check section is kept the same way.
 
     python benchmarks/k0_friction.py --out /tmp/k0-friction
     python benchmarks/k0_friction.py --out /tmp/k0-seeds --seeds 5,6,7 --no-walled
+    python benchmarks/k0_friction.py --out /tmp/k0-seeds --seeds 5,6,7 --no-walled --rate-check
 
 Finished runs in ``--out`` with the same inputs are kept (the CLI resumes and keeps them).
 The "Reading" section of the results file is written by hand and kept across renders.
@@ -51,9 +54,10 @@ CASES = {"frictionless": [],
                       "--tangential-backend", "plugin"]}
 SHEAR_STRAIN = 0.4
 SHEAR_INERTIAL = 0.01
+RATE = "## The rate check of the periodic oedometer"
 WALLED = "## The walled oedometer beside it"
 PUBLISHED = "Published, beside (not tuned to):"
-KEPT = "Not rerun by this command (--no-walled): kept from the results file of"
+KEPT = "Not rerun by this command: kept from the results file of"
 READING = "## Reading (written by hand after the run; not produced by the script)\n"
 
 
@@ -79,6 +83,44 @@ def _shear_steps(oedo: Path) -> tuple[int, float]:
     lx, lz = box[0][1] - box[0][0], box[1][1] - box[1][0]
     strain = min(SHEAR_STRAIN, 0.9 * 0.5 * lx / lz)
     return 2 * math.ceil(strain / (rate * dt) / 2), strain
+
+
+def _rate_check(args, laws, tag, out) -> dict:
+    """The periodic oedometer of ``tag`` again with its rate check (clayflow.campaigns.
+    rate_check: each stage alone at 0.5 and 0.98 x its rates from the planned run's state)."""
+    _run(["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses", STRESSES,
+          "--inertial-max", "0.01", "--stage-max-steps", str(args.stage_max_steps),
+          "--dump-every", "0", *laws, "--rate-check", "--name", f"{tag}-rc"], out)
+    return _json(out / f"{tag}-rc" / "rate_check.json")
+
+
+def _rate_lines(checks: dict, seed: int) -> list[str]:
+    lines = ["", RATE, "",
+             f"Seed {seed}'s periodic oedometer again (the same inputs), each stage then rerun "
+             "alone from the planned run's state at the end of the stage before, at 0.5 and at "
+             "0.98 x its z-edge rate cap and servo gain, one rank each. Rate effect |e_half - "
+             "e| / (1 + e); near-rate difference |e_near - e| / (1 + e); passed: all three in "
+             "equilibrium and the rate effect <= 0.005; unresolved: the near-rate difference "
+             "above 0.005 too. The reruns start from data files, which hold no "
+             "tangential springs: with friction they start with every spring at zero, the "
+             "planned stage with its springs, so their differences hold that too.", "",
+             "| | stage | target kPa | e | e half rate | e near rate | rate effect | near-rate "
+             "difference | K0 | half rate | near rate | verdict |", "|" + "---|" * 12]
+    for case, summary in checks.items():
+        for r in summary["rows"]:
+            k0 = [f"{v:.3f}" if v is not None else "n/a" for v in
+                  (r["K0_virial"], r["K0_virial_half_rate"], r["K0_virial_near_rate"])]
+            lines.append(f"| {case} | {r['stage']} | {r['target_kPa']:g} | {r['void_ratio']:.4f} "
+                         f"| {r['void_ratio_half_rate']:.4f} | {r['void_ratio_near_rate']:.4f} | "
+                         f"{r['rate_effect']:.1e} | {r['near_rate_difference']:.1e} | "
+                         f"{' | '.join(k0)} | {r['verdict']} |")
+    lines.append("")
+    for case, summary in checks.items():
+        count = {v: sum(r["verdict"] == v for r in summary["rows"])
+                 for v in ("passed", "unresolved", "failed")}
+        lines.append(f"- {case}: {count['passed']} of {len(summary['rows'])} passed, "
+                     f"{count['unresolved']} unresolved, {count['failed']} failed.")
+    return lines
 
 
 def _walled(args, seed, laws, tag, out) -> dict:
@@ -187,13 +229,17 @@ def _summary(numbers: dict[int, dict]) -> list[str]:
                     + ("; ".join(off) if off else "none") + "."]
 
 
-def _kept_walled(previous: str) -> list[str]:
-    """The walled section of the previous results file (not rerun: --no-walled), with a line
-    naming the run it came from; [] when that file has none."""
-    if WALLED not in previous:
+def _kept(previous: str, title: str, ends: tuple[str, ...]) -> list[str]:
+    """The section ``title`` of the previous results file (not rerun by this command), up to
+    the first of ``ends`` after it, with a line naming the run it came from; [] when that file
+    has none."""
+    if title not in previous:
         return []
-    lines = (WALLED + previous.split(WALLED, 1)[1].split(PUBLISHED, 1)[0]).rstrip("\n").splitlines()
-    if not any(line.startswith(KEPT) for line in lines):
+    rest = previous.split(title, 1)[1]
+    for end in ends:
+        rest = rest.split(end, 1)[0]
+    lines = (title + rest).rstrip("\n").splitlines()
+    if not any(line.startswith(KEPT.split(":")[0]) for line in lines):  # older wording too
         head = {line.split(":", 1)[0]: line.split(":", 1)[1].strip() for line in previous.splitlines()
                 if line.startswith(("- date:", "- command:"))}
         lines[2:2] = [f"{KEPT} {head.get('- date', '?')} ({head.get('- command', '?')}).", ""]
@@ -210,6 +256,9 @@ def main() -> None:
                          "the walled oedometer uses the first")
     ap.add_argument("--stage-max-steps", type=int, default=60000)
     ap.add_argument("--iso-steps", type=int, default=30000)
+    ap.add_argument("--rate-check", action="store_true",
+                    help="the first seed's periodic oedometer again with its rate check, per "
+                         "law (without it the previous results file's section is kept, marked)")
     ap.add_argument("--no-walled", action="store_true",
                     help="without the walled oedometer of the same platelets beside it (the "
                          "previous results file's walled section is kept, marked)")
@@ -219,13 +268,15 @@ def main() -> None:
     header = machine_lines(command)
     print(command)
     out = args.out
-    rows, walls = {case: {} for case in CASES}, {}
+    rows, walls, checks = {case: {} for case in CASES}, {}, {}
     for seed in seeds:
         _run(["assembly", "build", "--platelets", str(args.platelets), "--distribution", "fixed",
               "--diameter", "0.2", "--box", "periodic", "--solids-fraction", "0.04", "--seed",
               str(seed), "--name", f"k0-build-{args.platelets}-{seed}"], out)
         for case, laws in CASES.items():
             rows[case][seed] = _periodic(args, seed, laws, out)
+            if args.rate_check and seed == seeds[0]:
+                checks[case] = _rate_check(args, laws, rows[case][seed]["tag"], out)
             if not args.no_walled and seed == seeds[0]:
                 walls[case] = _walled(args, seed, laws, rows[case][seed]["tag"], out)
     crit = rows["frictionless"][seeds[0]]["criterion"]
@@ -298,6 +349,8 @@ def main() -> None:
         for case, by_seed in numbers.items():
             lines += ["", f"### {case} (N = {len(seeds)})", "", *_summary(by_seed)]
     previous = RESULTS.read_text() if RESULTS.exists() else ""
+    lines += (_rate_lines(checks, seeds[0]) if checks
+              else _kept(previous, RATE, (WALLED, PUBLISHED)))
     if walls:
         lines += ["", WALLED, "",
                   f"The same platelets (seed {seeds[0]}, the first periodic sample's) in a `walls` "
@@ -316,7 +369,7 @@ def main() -> None:
         lines += ["", "Walled oedometer LAMMPS wall time (s, the run folders' own): " + ", ".join(
             f"{case} {w['wall_s']:.0f}" for case, w in walls.items()) + "."]
     else:
-        lines += _kept_walled(previous)
+        lines += _kept(previous, WALLED, (PUBLISHED,))
     lines += ["", PUBLISHED + " frictionless platelets give K0 close to 1 "
               "in 1-D compression (Bandera et al. 2024, 10 000 kaolinite ellipsoids without "
               "friction); with friction K0_NC close to Jaky's 1 - sin(phi') (Mesri and Hayat "

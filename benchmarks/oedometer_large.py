@@ -120,8 +120,8 @@ def _bed_lines(assembly, plan, args) -> list[str]:
             f"{args.inertial_max or 0.005}. Rate check: each stage rerun alone at half its cap and "
             "gain, and alone at 0.98 x them (the near rate), from the planned run's state at the "
             "end of the stage before; passes when all three are in equilibrium and the rate "
-            "effect |e_half - e| / (1 + e) <= 0.005, unresolved when larger but no larger than "
-            "the near-rate difference |e_near - e| / (1 + e).", ""]
+            "effect |e_half - e| / (1 + e) <= 0.005, unresolved when the near-rate difference "
+            "|e_near - e| / (1 + e) is above 0.005 too.", ""]
 
 
 def _stage_lines(stages, checks) -> list[str]:
@@ -142,8 +142,8 @@ def _stage_lines(stages, checks) -> list[str]:
     count = {v: sum(c["verdict"] == v for c in checks) for v in ("passed", "unresolved", "failed")}
     stable = sum(c["stable"] for c in checks)
     return lines + ["", f"Rate check: {count['passed']} of {len(checks)} stages passed, "
-                    f"{count['unresolved']} unresolved (the rate effect no larger than the near-rate "
-                    f"difference), {count['failed']} failed; {stable} of {len(checks)} hold "
+                    f"{count['unresolved']} unresolved (the near-rate difference above 0.005 too), "
+                    f"{count['failed']} failed; {stable} of {len(checks)} hold "
                     "within 0.005 at the near rate.", ""]
 
 

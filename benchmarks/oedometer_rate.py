@@ -63,7 +63,7 @@ def main() -> None:
              "planned run against each stage rerun alone from the planned run's state at the end "
              "of the stage before, at 0.5 and at 0.98 x its cap and gain. Pass: all three in "
              "equilibrium and the rate effect |e_half - e| / (1 + e) <= 0.005; unresolved: "
-             "larger, but no larger than the near-rate difference |e_near - e| / (1 + e).", ""]
+             "larger, and so is the near-rate difference |e_near - e| / (1 + e).", ""]
     for item in args.bounds.split(","):
         bound, stage_max_steps = item.split(":")
         name = f"ob-rcl-{bound}"  # rate check, long stages

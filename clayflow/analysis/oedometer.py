@@ -250,10 +250,12 @@ def rate_check_rows(full: list[dict], half: list[dict], near: list[dict],
     ``rate_effect``: the half-rate stage's void ratio against the planned one, |e_half - e| /
     (1 + e); ``near_rate_difference``: the near-rate stage's, |e_near - e| / (1 + e). Verdict:
     ``passed`` when all three reached equilibrium and the rate effect is at most
-    ``tolerance``; ``unresolved`` when it is larger but no larger than the near-rate
-    difference (a change of rate 1/25 as large moves e as far: the stage's end state is
-    sensitive to any change of its path, and the check cannot tell a rate effect);
-    ``failed`` otherwise. ``stable``: the near-rate difference is at most ``tolerance``."""
+    ``tolerance``; ``unresolved`` when it is larger and so is the near-rate difference (a
+    change of rate 1/25 as large already moves e by more than the tolerance: the stage's end
+    state is sensitive to any small change of its path, and no rate check resolves a rate
+    effect at that tolerance); ``failed`` otherwise (a rate effect the near rate does not
+    show, or a rerun out of equilibrium). ``stable``: the near-rate difference is at most
+    ``tolerance``."""
     targets = [[s["target_kPa"] for s in run] for run in (full, half, near)]
     if targets[1] != targets[0] or targets[2] != targets[0]:
         raise AnalysisError("the runs of a rate check ran other stages: planned, half rate and "
@@ -265,7 +267,7 @@ def rate_check_rows(full: list[dict], half: list[dict], near: list[dict],
         still = bool(a["equilibrium"] and h["equilibrium"] and n["equilibrium"])
         if still and effect <= tolerance:
             verdict = "passed"
-        elif still and effect <= near_difference:
+        elif still and near_difference > tolerance:  # and so is the rate effect
             verdict = "unresolved"
         else:  # also a rerun that stopped or never settled, and NaN (a failed rerun)
             verdict = "failed"

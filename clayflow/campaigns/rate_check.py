@@ -11,8 +11,9 @@ did (measured: to 1e-10 in e, 60 platelets, 2 ranks against 1), so each rerun di
 planned stage by its rate only. |e_half - e| / (1 + e) is the stage's **rate effect**;
 |e_0.98 - e| / (1 + e), the **near-rate difference**, is what a change of rate 1/25 of that
 does: a stage whose bed collapses can end elsewhere for any small change of its path, and
-then the near-rate difference is as large as the rate effect, and the check cannot tell a rate
-effect (:func:`clayflow.analysis.oedometer.rate_check_rows` gives the verdicts). Starting every
+when the near rate already moves e by more than the tolerance no rate check resolves a rate
+effect at that tolerance (:func:`clayflow.analysis.oedometer.rate_check_rows` gives the
+verdicts). Starting every
 rerun from the planned run's state keeps the path out of the comparison: a small bed that
 collapses one stage earlier at one rate would carry that into every later stage of a second
 whole schedule. The planned run goes on ``nprocs`` MPI ranks; the reruns go to worker

@@ -489,9 +489,10 @@ def rate_check_report_lines(summary: dict, figure, out_dir) -> list[str]:
              f"{near:g} x (`rate-0.98/stage-<k>/`). The **rate effect** is |e_half - e| / "
              f"(1 + e); the **near-rate difference** |e_near - e| / (1 + e) is what a change "
              "of rate 1/25 as large does. A stage passes when all three reached equilibrium "
-             f"and the rate effect is at most {tol:g}; it is unresolved when the rate effect is "
-             "larger but no larger than the near-rate difference (the stage's end state moves "
-             "as far for any small change of its path): " + verdict + ".", "",
+             f"and the rate effect is at most {tol:g}; it is unresolved when the near-rate "
+             f"difference is larger than {tol:g} too (the stage's end state moves by more than "
+             "the tolerance for any small change of its path, so no rate check resolves a rate "
+             "effect at that tolerance): " + verdict + ".", "",
              ("Every stage's e holds within the tolerance at the near rate." if not unstable
               else f"Stages {', '.join(map(str, unstable))} move by more than {tol:g} at the "
                    "near rate: their e is uncertain by that much whatever the rate."), "",
