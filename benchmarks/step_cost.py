@@ -32,6 +32,7 @@ Results: ``--json`` (every run) and the markdown rendered from it (``--results``
 "Reading" section is kept across renders). Parts run separately keep the others' results.
 
     python benchmarks/step_cost.py --out /tmp/step-cost --parts stages,pair,ranks
+    python benchmarks/step_cost.py --out /tmp/step-cost --parts cube-large --cube-platelets 1000
 """
 
 from __future__ import annotations
