@@ -99,11 +99,11 @@ def _rate_lines(checks: dict, seed: int) -> list[str]:
              f"Seed {seed}'s periodic oedometer again (the same inputs), each stage then rerun "
              "alone from the planned run's state at the end of the stage before, at 0.5 and at "
              "0.98 x its z-edge rate cap and servo gain, one rank each. Rate effect |e_half - "
-             "e| / (1 + e); near-rate difference |e_near - e| / (1 + e); passed: all three in "
-             "equilibrium and the rate effect <= 0.005; unresolved: the near-rate difference "
-             "above 0.005 too. The reruns start from data files, which hold no "
-             "tangential springs: with friction they start with every spring at zero, the "
-             "planned stage with its springs, so their differences hold that too.", "",
+             "e_near| / (1 + e_near) (the reruns differ only in the rate); near-rate difference "
+             "|e_near - e| / (1 + e) (the restart and 2 % of the rate: the reruns start from "
+             "data files, which hold no tangential springs, so with friction they start with "
+             "every spring at zero); passed: all three in equilibrium and the rate effect <= "
+             "0.005; unresolved: the near-rate difference above 0.005 too.", "",
              "| | stage | target kPa | e | e half rate | e near rate | rate effect | near-rate "
              "difference | K0 | half rate | near rate | verdict |", "|" + "---|" * 12]
     for case, summary in checks.items():

@@ -18,6 +18,10 @@ against OCR; the cost.
 The committed results ran that command (docs/assembly.md, "The largest oedometer here", says
 why 60 platelets, I 0.00125 and the smaller increments); results/
 oedometer_large_200_default_laws.md is the 200-platelet run to 20 kPa with the default laws.
+``--friction`` runs the same bed with Coulomb friction (mu_s 0.27, mu_p 0.2) from settling on,
+into results/oedometer_large_friction.md:
+
+    python benchmarks/oedometer_large.py --out /tmp/oedo60 --platelets 60 --np 2 --friction --stage-max-steps 300000 --stresses 1,2,5,10,20,30,50,70,100,50,25,12.5,25,50,100
 
 Finished runs in ``--out`` with the same inputs are kept (the CLI resumes and keeps them).
 """
@@ -36,6 +40,10 @@ from machine import machine_lines, run_clayflow as _run  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results" / "oedometer_large.md"
 STRESSES = "1,2,5,10,20,50,100,50,25,12.5,25,50,100"
+#: --friction: the sphere friction calibrated for mu_p = 0.2 (default law, plugin,
+#: benchmarks/results/friction_realisations.md), in settling, seating and the oedometer
+MU_S = 0.27
+FRICTION = ["--tangential", "coulomb", "--mu-s", f"{MU_S:g}", "--tangential-backend", "plugin"]
 
 
 def _fmt(value, spec=".3f") -> str:
@@ -61,7 +69,13 @@ def main() -> None:
                          "37-50 kPa); 'default' keeps the default laws")
     ap.add_argument("--inertial-max", default=None,
                     help="the stages' inertial-number bound (default: the oedometer's)")
+    ap.add_argument("--friction", action="store_true",
+                    help=f"Coulomb friction mu_s {MU_S:g} (mu_p 0.2) on every pair, plugin "
+                         "backend, from settling on (run folders and results file of their own)")
     args = ap.parse_args()
+    friction = FRICTION if args.friction else []
+    bed = "fbed" if args.friction else "bed"
+    results = RESULTS.with_name("oedometer_large_friction.md") if args.friction else RESULTS
     command = "python benchmarks/oedometer_large.py " + " ".join(sys.argv[1:])
     header = machine_lines(command)
     np_ = ["--np", str(args.np)]
@@ -70,17 +84,19 @@ def main() -> None:
                            "--box", "walls", "--aspect", "1,1,2", "--solids-fraction", "0.05",
                            "--seed", "7", "--name", "bed"], args.out)
     walls["settle"] = _run(["assembly", "run", "settle", "--from", "bed", "--steps",
-                            str(args.settle_steps), "--name", "bed-settled", *np_], args.out)
-    walls["seat"] = _run(["assembly", "run", "compress-1d", "--from", "bed-settled",
+                            str(args.settle_steps), *friction, "--name", f"{bed}-settled", *np_],
+                           args.out)
+    walls["seat"] = _run(["assembly", "run", "compress-1d", "--from", f"{bed}-settled",
                           "--strain-rate", "-0.1", "--steps", "25000", "--stop-stress",
-                          str(args.seat), "--name", "bed-seated", *np_], args.out)
+                          str(args.seat), *friction, "--name", f"{bed}-seated", *np_], args.out)
     edges = [] if args.edge_stiffness == "default" else [
         f"--{pair}-param=contact_stiffness_nN_per_um={args.edge_stiffness}"
         for pair in ("edge-face", "edge-edge")]
     walls["oedometer + rate check"] = _run(
-        ["assembly", "run", "oedometer", "--from", "bed-seated", "--stresses", args.stresses,
+        ["assembly", "run", "oedometer", "--from", f"{bed}-seated", "--stresses", args.stresses,
          "--stage-max-steps", str(args.stage_max_steps), "--wall-epsilon", args.wall_epsilon,
-         *edges, *([] if args.inertial_max is None else ["--inertial-max", args.inertial_max]),
+         *edges, *friction,
+         *([] if args.inertial_max is None else ["--inertial-max", args.inertial_max]),
          "--rate-check", "--name", _oedometer_name(args), *np_], args.out)
     folder = args.out / _oedometer_name(args)
     summary = json.loads((folder / "rate_check.json").read_text())
@@ -95,21 +111,24 @@ def main() -> None:
     lines += _stage_lines(analysis["stages"], summary["rows"])
     lines += _index_lines(analysis["oedometer"])
     lines += _cost_lines(walls, analysis, assembly, args)
-    RESULTS.write_text("\n".join(lines) + "\n")
-    print(RESULTS.read_text())
+    results.write_text("\n".join(lines) + "\n")
+    print(results.read_text())
 
 
 def _oedometer_name(args) -> str:
     edge = "" if args.edge_stiffness == "default" else "-edge" + args.edge_stiffness
     rate = "" if args.inertial_max is None else "-I" + args.inertial_max
-    return "oedometer-eps" + args.wall_epsilon + edge + rate
+    mu = f"-mu{MU_S:g}" if args.friction else ""
+    return "oedometer-eps" + args.wall_epsilon + edge + rate + mu
 
 
 def _bed_lines(assembly, plan, args) -> list[str]:
     d = assembly["diameter_um_min_mean_max"]
-    laws = ("frictionless default laws" if args.edge_stiffness == "default" else
-            "frictionless default laws but the edge-face and edge-edge contact cores, of "
-            f"stiffness {args.edge_stiffness} nN/um")
+    kind = (f"default laws with Coulomb friction mu_s {MU_S:g} (plugin) from settling on"
+            if args.friction else "frictionless default laws")
+    laws = (kind if args.edge_stiffness == "default" else
+            f"{kind}, but the edge-face and edge-edge contact cores, of stiffness "
+            f"{args.edge_stiffness} nN/um")
     return [f"Bed: {assembly['n_platelets']} platelets, {assembly['n_spheres']} spheres, D "
             f"{d[0]:.3f}/{d[1]:.3f}/{d[2]:.3f} um (min/mean/max), `walls` box, {laws}; settled {args.settle_steps} steps, seated at -0.1 /us to a lid "
             f"stress of {args.seat:g} kPa; stages {args.stresses} kPa, at most "
@@ -120,7 +139,7 @@ def _bed_lines(assembly, plan, args) -> list[str]:
             f"{args.inertial_max or 0.005}. Rate check: each stage rerun alone at half its cap and "
             "gain, and alone at 0.98 x them (the near rate), from the planned run's state at the "
             "end of the stage before; passes when all three are in equilibrium and the rate "
-            "effect |e_half - e| / (1 + e) <= 0.005, unresolved when the near-rate difference "
+            "effect |e_half - e_near| / (1 + e_near) <= 0.005, unresolved when the near-rate difference "
             "|e_near - e| / (1 + e) is above 0.005 too.", ""]
 
 
@@ -181,7 +200,8 @@ def _cost_lines(walls, analysis, assembly, args) -> list[str]:
     lines = ["## Cost", "", "LAMMPS wall time of each run as its run folder recorded it (s; a "
              "kept run keeps its first time), and this invocation's wall time (s).", "",
              "| part | run folders (s) | this invocation (s) |", "|---|---|---|"]
-    for part, folder in (("build", "bed"), ("settle", "bed-settled"), ("seat", "bed-seated"),
+    bed = "fbed" if args.friction else "bed"
+    for part, folder in (("build", "bed"), ("settle", f"{bed}-settled"), ("seat", f"{bed}-seated"),
                          (f"oedometer, planned stages ({args.np} ranks)", f"{name}/rate-1")):
         lines.append(f"| {part} | {_fmt(_case_wall(out / folder), '.0f')} | "
                      f"{format(walls[part], '.0f') if part in walls else ''} |")

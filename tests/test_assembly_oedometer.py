@@ -243,7 +243,7 @@ def test_the_rate_check_reruns_each_stage_at_half_the_rate_from_the_same_state(b
     near_rows = [table(f"rate-0.98/stage-{k}")[0] for k in range(2)]
     for row, a, h, n in zip(summary["rows"], full_rows, half_rows, near_rows):
         e, e_half, e_near = (float(x["void_ratio"]) for x in (a, h, n))
-        assert row["rate_effect"] == pytest.approx(abs(e_half - e) / (1 + e), rel=1e-9)
+        assert row["rate_effect"] == pytest.approx(abs(e_half - e_near) / (1 + e_near), rel=1e-9)
         assert row["near_rate_difference"] == pytest.approx(abs(e_near - e) / (1 + e), rel=1e-9)
         settled = a["equilibrium"] == h["equilibrium"] == n["equilibrium"] == "True"
         assert row["passed"] == (settled and row["rate_effect"] <= 0.02)
@@ -343,18 +343,22 @@ def test_the_rate_checks_verdict_weighs_the_rate_effect_against_a_near_rate():
 
     failed = {**stage(4, math.nan), "equilibrium": False,
               "failure": "two spheres came closer than the start of the pair table"}
-    # planned, half rate, near rate: e as a volumetric strain from the planned 1 + e = 2
+    # planned, half rate, near rate: the rate effect half against near, the near-rate
+    # difference near against planned (1 + e = 2)
     full = [stage(k, 1.0) for k in range(5)]
     half = [stage(0, 1.008), stage(1, 1.03), stage(2, 1.03), stage(3, 1.0), failed]
     near = [stage(0, 1.0), stage(1, 1.002), stage(2, 0.96), stage(3, 1.0, equilibrium=False),
             stage(4, 1.0)]
     rows = rate_check_rows(full, half, near, 0.005)
     assert [r["verdict"] for r in rows] == ["passed", "failed", "unresolved", "failed", "failed"]
-    assert [r["rate_effect"] for r in rows[:3]] == pytest.approx([0.004, 0.015, 0.015])
+    assert [r["rate_effect"] for r in rows[:3]] == pytest.approx(
+        [0.008 / 2, 0.028 / 2.002, 0.07 / 1.96])
     assert [r["near_rate_difference"] for r in rows[:3]] == pytest.approx([0.0, 0.001, 0.02])
     assert [r["stable"] for r in rows] == [True, True, False, True, True]
-    # a rate effect within the tolerance passes however far the near rate strays
-    assert rate_check_rows(full[:1], [stage(0, 1.002)], [stage(0, 1.05)], 0.005)[0]["passed"]
+    # reruns that agree pass however far both are from the planned stage (a frictional
+    # restart without its springs), and say the stage is not stable
+    apart = rate_check_rows(full[:1], [stage(0, 1.052)], [stage(0, 1.05)], 0.005)[0]
+    assert apart["passed"] and not apart["stable"]
     assert not rows[4]["passed"] and "pair table" in rows[4]["failure_half_rate"]
     assert math.isnan(rows[4]["rate_effect"]) and rows[0]["failure_half_rate"] == ""
 

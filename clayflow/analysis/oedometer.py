@@ -236,10 +236,9 @@ RATE_CHECK_COLUMNS = ["stage", "branch", "target_kPa", "void_ratio", "void_ratio
                       "failure_near_rate"]
 
 
-def _strain(e: float, e_planned: float) -> float:
-    """A void ratio's difference from the planned one as a volumetric strain, |e - e_p| /
-    (1 + e_p)."""
-    return abs(e - e_planned) / (1.0 + e_planned)
+def _strain(e: float, e_reference: float) -> float:
+    """A void ratio's difference from another as a volumetric strain, |e - e_r| / (1 + e_r)."""
+    return abs(e - e_reference) / (1.0 + e_reference)
 
 
 def rate_check_rows(full: list[dict], half: list[dict], near: list[dict],
@@ -247,14 +246,17 @@ def rate_check_rows(full: list[dict], half: list[dict], near: list[dict],
     """Each stage as planned, alone at half the rate and alone at a rate near the planned one
     (0.98 x), side by side (stage rows as :class:`OedometerAnalysis` gives them).
 
-    ``rate_effect``: the half-rate stage's void ratio against the planned one, |e_half - e| /
-    (1 + e); ``near_rate_difference``: the near-rate stage's, |e_near - e| / (1 + e). Verdict:
+    ``rate_effect``: the two reruns against each other, |e_half - e_near| / (1 + e_near): they
+    start from one file and differ only in the rate (0.5 against 0.98), where the planned stage
+    also differs from them by the restart (a tangential law's springs are not in the data
+    file); ``near_rate_difference``: the near-rate stage against the planned one, |e_near - e|
+    / (1 + e): the restart and a 2 % change of rate. Verdict:
     ``passed`` when all three reached equilibrium and the rate effect is at most
     ``tolerance``; ``unresolved`` when it is larger and so is the near-rate difference (a
-    change of rate 1/25 as large already moves e by more than the tolerance: the stage's end
-    state is sensitive to any small change of its path, and no rate check resolves a rate
-    effect at that tolerance); ``failed`` otherwise (a rate effect the near rate does not
-    show, or a rerun out of equilibrium). ``stable``: the near-rate difference is at most
+    rerun that is almost the planned stage already ends more than the tolerance away from it:
+    the stage's end state is sensitive to any small change of its path, and no rate check
+    resolves a rate effect at that tolerance); ``failed`` otherwise (a rate effect the near
+    rate does not show, or a rerun out of equilibrium). ``stable``: the near-rate difference is at most
     ``tolerance``."""
     targets = [[s["target_kPa"] for s in run] for run in (full, half, near)]
     if targets[1] != targets[0] or targets[2] != targets[0]:
@@ -262,7 +264,7 @@ def rate_check_rows(full: list[dict], half: list[dict], near: list[dict],
                             f"near rate {targets}")
     rows = []
     for a, h, n in zip(full, half, near):
-        effect = _strain(h["void_ratio"], a["void_ratio"])
+        effect = _strain(h["void_ratio"], n["void_ratio"])
         near_difference = _strain(n["void_ratio"], a["void_ratio"])
         still = bool(a["equilibrium"] and h["equilibrium"] and n["equilibrium"])
         if still and effect <= tolerance:

@@ -208,8 +208,8 @@ def _oedometer_args(p, cls) -> None:
                         "one-rank workers)")
     _start_stage_arg(p)
     p.add_argument("--rate-tolerance", type=float, default=RATE_CHECK_TOLERANCE,
-                   help="--rate-check: the rate effect |e_half - e| / (1 + e), a volumetric "
-                        "strain, a stage may show")
+                   help="--rate-check: the rate effect |e_half - e_near| / (1 + e_near), a "
+                        "volumetric strain, a stage may show")
     _wall_args(p, cls)
 
 
