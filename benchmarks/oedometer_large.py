@@ -139,8 +139,8 @@ def _bed_lines(assembly, plan, args) -> list[str]:
             f"{args.inertial_max or 0.005}. Rate check: each stage rerun alone at half its cap and "
             "gain, and alone at 0.98 x them (the near rate), from the planned run's state at the "
             "end of the stage before; passes when all three are in equilibrium and the rate "
-            "effect |e_half - e_near| / (1 + e_near) <= 0.005, unresolved when the near-rate difference "
-            "|e_near - e| / (1 + e) is above 0.005 too.", ""]
+            "effect |e_half - e_near| / (1 + e_near) <= 0.005, unresolved when the near-rate "
+            "difference |e_near - e| / (1 + e) is above 0.005 too.", ""]
 
 
 def _stage_lines(stages, checks) -> list[str]:

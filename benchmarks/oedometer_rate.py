@@ -62,8 +62,8 @@ def main() -> None:
              "(tolerance 0.02, kinetic ratio 1e-4, 5 checks of 100 steps). Each bound: the "
              "planned run against each stage rerun alone from the planned run's state at the end "
              "of the stage before, at 0.5 and at 0.98 x its cap and gain. Pass: all three in "
-             "equilibrium and the rate effect |e_half - e_near| / (1 + e_near) <= 0.005; unresolved: "
-             "larger, and so is the near-rate difference |e_near - e| / (1 + e).", ""]
+             "equilibrium and the rate effect |e_half - e_near| / (1 + e_near) <= 0.005; "
+             "unresolved: larger, and so is the near-rate difference |e_near - e| / (1 + e).", ""]
     for item in args.bounds.split(","):
         bound, stage_max_steps = item.split(":")
         name = f"ob-rcl-{bound}"  # rate check, long stages

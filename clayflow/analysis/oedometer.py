@@ -250,14 +250,13 @@ def rate_check_rows(full: list[dict], half: list[dict], near: list[dict],
     start from one file and differ only in the rate (0.5 against 0.98), where the planned stage
     also differs from them by the restart (a tangential law's springs are not in the data
     file); ``near_rate_difference``: the near-rate stage against the planned one, |e_near - e|
-    / (1 + e): the restart and a 2 % change of rate. Verdict:
-    ``passed`` when all three reached equilibrium and the rate effect is at most
-    ``tolerance``; ``unresolved`` when it is larger and so is the near-rate difference (a
-    rerun that is almost the planned stage already ends more than the tolerance away from it:
-    the stage's end state is sensitive to any small change of its path, and no rate check
-    resolves a rate effect at that tolerance); ``failed`` otherwise (a rate effect the near
-    rate does not show, or a rerun out of equilibrium). ``stable``: the near-rate difference is at most
-    ``tolerance``."""
+    / (1 + e): the restart and a 2 % change of rate. Verdict: ``passed`` when all three
+    reached equilibrium and the rate effect is at most ``tolerance``; ``unresolved`` when it is
+    larger and so is the near-rate difference (a rerun that is almost the planned stage
+    already ends more than the tolerance away from it: the stage's end state is sensitive to
+    any small change of its path, and no rate check resolves a rate effect at that
+    tolerance); ``failed`` otherwise (a rate effect the near rate does not show, or a rerun
+    out of equilibrium). ``stable``: the near-rate difference is at most ``tolerance``."""
     targets = [[s["target_kPa"] for s in run] for run in (full, half, near)]
     if targets[1] != targets[0] or targets[2] != targets[0]:
         raise AnalysisError("the runs of a rate check ran other stages: planned, half rate and "
