@@ -337,7 +337,7 @@ def _rate_check(args, protocol) -> None:
     for r in summary["rows"]:
         print(f"stage {r['stage']} ({r['target_kPa']:g} kPa, {r['branch']}): e "
               f"{r['void_ratio']:.4f}, alone {r['void_ratio_half_rate']:.4f} at half the rate "
-              f"and {r['void_ratio_near_rate']:.4f} at 0.98x; rate effect "
+              f"and {r['void_ratio_near_rate']:.4f} at {summary['near_rate']:g}x; rate effect "
               f"{r['rate_effect']:.1e}, near-rate difference {r['near_rate_difference']:.1e}: "
               + (r["verdict"] if r["passed"] else r["verdict"].upper()))
     print(f"rate check {'passed' if summary['passed'] else 'FAILED'} "
