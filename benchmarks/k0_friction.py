@@ -85,12 +85,17 @@ def _shear_steps(oedo: Path) -> tuple[int, float]:
     return 2 * math.ceil(strain / (rate * dt) / 2), strain
 
 
+def _oedometer(args, laws, tag, name, *extra) -> list[str]:
+    """The periodic oedometer of ``tag``'s pre-compressed sample, as a CLI call."""
+    return ["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses", STRESSES,
+            "--inertial-max", "0.01", "--stage-max-steps", str(args.stage_max_steps),
+            "--dump-every", "0", *laws, *extra, "--name", name]
+
+
 def _rate_check(args, laws, tag, out) -> dict:
     """The periodic oedometer of ``tag`` again with its rate check (clayflow.campaigns.
     rate_check: each stage alone at 0.5 and 0.98 x its rates from the planned run's state)."""
-    _run(["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses", STRESSES,
-          "--inertial-max", "0.01", "--stage-max-steps", str(args.stage_max_steps),
-          "--dump-every", "0", *laws, "--rate-check", "--name", f"{tag}-rc"], out)
+    _run(_oedometer(args, laws, tag, f"{tag}-rc", "--rate-check"), out)
     return _json(out / f"{tag}-rc" / "rate_check.json")
 
 
@@ -116,10 +121,10 @@ def _rate_lines(checks: dict, seed: int) -> list[str]:
                          f"{' | '.join(k0)} | {r['verdict']} |")
     lines.append("")
     for case, summary in checks.items():
-        count = {v: sum(r["verdict"] == v for r in summary["rows"])
-                 for v in ("passed", "unresolved", "failed")}
-        lines.append(f"- {case}: {count['passed']} of {len(summary['rows'])} passed, "
-                     f"{count['unresolved']} unresolved, {count['failed']} failed.")
+        n, failed, unresolved = (len(summary["rows"]), len(summary["failing_stages"]),
+                                 len(summary["unresolved_stages"]))
+        lines.append(f"- {case}: {n - failed - unresolved} of {n} passed, {unresolved} "
+                     f"unresolved, {failed} failed.")
     return lines
 
 
@@ -159,9 +164,7 @@ def _periodic(args, seed, laws, out) -> dict:
           "--stress-start", "0.5", "--stress-ratio", "1", "--stress-max", "0.5",
           "--stage-steps", str(n), "--steps", str(n), "--max-rate", "0.2",
           "--dump-every", "0", *laws, "--name", f"{tag}-iso"], out)
-    _run(["assembly", "run", "oedometer", "--from", f"{tag}-iso", "--stresses", STRESSES,
-          "--inertial-max", "0.01", "--stage-max-steps", str(args.stage_max_steps),
-          "--dump-every", "0", *laws, "--name", f"{tag}-oedo"], out)
+    _run(_oedometer(args, laws, tag, f"{tag}-oedo"), out)
     steps, strain = _shear_steps(out / f"{tag}-oedo")
     _run(["assembly", "run", "shear", "--from", f"{tag}-oedo", "--start-stage",
           str(PEAK_STAGE), "--control", "normal-stress", "--normal-stress", f"{PEAK_KPA:g}",

@@ -35,6 +35,8 @@ import sys
 from pathlib import Path
 
 
+from clayflow.campaigns.rate_check import RERUNS
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import machine_lines, run_clayflow as _run  # noqa: E402
 
@@ -74,7 +76,7 @@ def main() -> None:
                          "backend, from settling on (run folders and results file of their own)")
     args = ap.parse_args()
     friction = FRICTION if args.friction else []
-    bed = "fbed" if args.friction else "bed"
+    bed = _bed_name(args)
     results = RESULTS.with_name("oedometer_large_friction.md") if args.friction else RESULTS
     command = "python benchmarks/oedometer_large.py " + " ".join(sys.argv[1:])
     header = machine_lines(command)
@@ -108,11 +110,16 @@ def main() -> None:
     lines = ["# The largest oedometer here in about an hour: "
              f"{assembly['n_platelets']} platelets, {args.np} ranks", "", *header, ""]
     lines += _bed_lines(assembly, plan, args)
-    lines += _stage_lines(analysis["stages"], summary["rows"])
+    lines += _stage_lines(analysis["stages"], summary)
     lines += _index_lines(analysis["oedometer"])
     lines += _cost_lines(walls, analysis, assembly, args)
     results.write_text("\n".join(lines) + "\n")
     print(results.read_text())
+
+
+def _bed_name(args) -> str:
+    """The settled and seated beds' name stem (the build is shared)."""
+    return "fbed" if args.friction else "bed"
 
 
 def _oedometer_name(args) -> str:
@@ -143,7 +150,8 @@ def _bed_lines(assembly, plan, args) -> list[str]:
             "difference |e_near - e| / (1 + e) is above 0.005 too.", ""]
 
 
-def _stage_lines(stages, checks) -> list[str]:
+def _stage_lines(stages, summary) -> list[str]:
+    checks = summary["rows"]
     lines = ["## Stages (the planned run)", "",
              "| stage | branch | kPa | OCR | e | lid | floor | K0 walls | K0 virial | I | steps "
              "| eq. | rate effect | near-rate difference | rate check | FF / EF / EE | Z | S_z "
@@ -158,11 +166,11 @@ def _stage_lines(stages, checks) -> list[str]:
             f"{_fmt(s.get('fraction_FF'), '.2f')} / {_fmt(s.get('fraction_EF'), '.2f')} / "
             f"{_fmt(s.get('fraction_EE'), '.2f')} | {_fmt(s.get('coordination'), '.2f')} | "
             f"{_fmt(s.get('S_z'), '.3f')} | {_fmt(s.get('stacked_fraction'), '.2f')} |")
-    count = {v: sum(c["verdict"] == v for c in checks) for v in ("passed", "unresolved", "failed")}
-    stable = sum(c["stable"] for c in checks)
-    return lines + ["", f"Rate check: {count['passed']} of {len(checks)} stages passed, "
-                    f"{count['unresolved']} unresolved (the near-rate difference above 0.005 too), "
-                    f"{count['failed']} failed; {stable} of {len(checks)} hold "
+    n, failed, unresolved = (len(checks), len(summary["failing_stages"]),
+                             len(summary["unresolved_stages"]))
+    return lines + ["", f"Rate check: {n - failed - unresolved} of {n} stages passed, "
+                    f"{unresolved} unresolved (the near-rate difference above 0.005 too), "
+                    f"{failed} failed; {n - len(summary['unstable_stages'])} of {n} hold "
                     "within 0.005 at the near rate.", ""]
 
 
@@ -195,19 +203,20 @@ def _per_rank(analysis) -> str:
 def _cost_lines(walls, analysis, assembly, args) -> list[str]:
     out, name = args.out, _oedometer_name(args)
     reruns = {kind: [_case_wall(h) for h in sorted((out / name / kind).glob("stage-*"))]
-              for kind in ("rate-0.5", "rate-0.98")}
+              for kind in RERUNS}
     steps = sum(s["steps"] for s in analysis["stages"])
     lines = ["## Cost", "", "LAMMPS wall time of each run as its run folder recorded it (s; a "
              "kept run keeps its first time), and this invocation's wall time (s).", "",
              "| part | run folders (s) | this invocation (s) |", "|---|---|---|"]
-    bed = "fbed" if args.friction else "bed"
+    bed = _bed_name(args)
     for part, folder in (("build", "bed"), ("settle", f"{bed}-settled"), ("seat", f"{bed}-seated"),
                          (f"oedometer, planned stages ({args.np} ranks)", f"{name}/rate-1")):
         lines.append(f"| {part} | {_fmt(_case_wall(out / folder), '.0f')} | "
                      f"{format(walls[part], '.0f') if part in walls else ''} |")
-    for kind, label in (("rate-0.5", "half-rate stages"), ("rate-0.98", "near-rate stages")):
+    for kind, rate in RERUNS.items():
         done = [h for h in reruns[kind] if h is not None]
-        lines.append(f"| rate check, {len(reruns[kind])} {label} (one rank each, 2 at a time) | "
+        lines.append(f"| rate check, {len(reruns[kind])} stages at {rate:g} x the rates (one "
+                     "rank each, 2 at a time) | "
                      f"{sum(done):.0f} in all ({len(done)} recorded; a failed stage records "
                      "none) | |")
     lines += [f"| oedometer + rate check | | {walls['oedometer + rate check']:.0f} |", "",

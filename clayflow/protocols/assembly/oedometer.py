@@ -128,9 +128,9 @@ INERTIAL_NUMBER_MAX = 0.005
 #: the lid's mean rate over the equilibrium checks' window, as an inertial number, below which
 #: a stage may end (module docstring: the bed no longer creeps); measured in docs/assembly.md
 CREEP_INERTIAL_MAX = 1e-4
-#: the rate check (clayflow.campaigns.rate_check): a stage passes when its void ratios at the
-#: planned rates and at half of them differ by at most this volumetric strain, |de| / (1 + e)
-#: (and the stage at 0.98 x the rates says whether a larger difference is the rate's)
+#: the rate check (clayflow.campaigns.rate_check): a stage passes when its reruns at 0.5 and
+#: at 0.98 x the planned rates end at void ratios at most this volumetric strain apart,
+#: |e_half - e_near| / (1 + e_near)
 RATE_CHECK_TOLERANCE = 0.005
 #: the share of the lid stress error one lid step may close against the lid's wall springs (a
 #: step that closes more overshoots; at 2 and above the servo flips sign every step)
