@@ -275,6 +275,53 @@ def test_a_stage_started_from_the_stage_before_ends_where_the_whole_run_did(stag
         OedometerStages(source=str(result.analysis.run_dir), start_stage=7).check()
 
 
+@pytest.mark.parametrize("backend", ["granular", "plugin"])
+def test_a_frictional_stage_started_from_the_stage_before_keeps_its_springs(bed, tmp_path,
+                                                                            backend):
+    """With a tangential law each stage also writes ``stage<k>.restart`` (the springs, which a
+    data file cannot hold), and a stage started from stage k - 1 reads it: the replay ends
+    where the whole run did. Measured (Coulomb k_t 20 nN/um, mu_s 0.3, 3000-step stages):
+    equal to the last digit written, both backends. The same replay from the data file alone
+    (the springs dropped; granular) ends 3.4e-4 apart in e, 9e-3 in the lid stress, 0.16 in the
+    floor stress and 0.44 in K0 (relative), so the check can fail."""
+    if backend == "plugin":
+        from clayflow.engine import plugin
+        from clayflow.errors import PluginBuildError
+        try:
+            plugin.build_plugin()
+        except PluginBuildError as exc:
+            pytest.skip(f"the clayflow/table plugin cannot be built here: {exc}")
+    from clayflow.laws import TangentialLaw
+    import shutil
+
+    kw = dict(stage_max_steps=3000, dump_every=0, tangential=TangentialLaw("coulomb", 20.0, 0.3),
+              tangential_backend=backend, **SERVO)
+    whole = run_protocol(OedometerStages(source=str(bed), stresses_kPa=(0.5, 1.0), **kw),
+                         tmp_path / "whole", **QUIET).analysis.stages
+    raw = tmp_path / "whole" / "raw"
+    assert sorted(p.name for p in raw.glob("*.restart")) == ["final.restart", "stage0.restart",
+                                                             "stage1.restart"]
+    again = OedometerStages(source=str(tmp_path / "whole"), start_stage=0, stresses_kPa=(1.0,), **kw)
+    assert again.start.restart_file == raw / "stage0.restart"
+    assert "restart_sha256" in again.start.reference
+    replay = run_protocol(again, tmp_path / "replay", **QUIET).analysis.stages[0]
+    names = ("void_ratio", "K0_virial", "lid_stress_kPa", "floor_stress_kPa")
+    assert replay["steps"] == whole[1]["steps"]
+    for name in names:
+        assert replay[name] == pytest.approx(whole[1][name], rel=1e-9)
+    if backend == "plugin":
+        return
+    # the same replay without the restart file: the springs start from zero
+    shutil.copytree(tmp_path / "whole", tmp_path / "data-only")
+    for path in (tmp_path / "data-only" / "raw").glob("*.restart"):
+        path.unlink()
+    dropped = OedometerStages(source=str(tmp_path / "data-only"), start_stage=0,
+                              stresses_kPa=(1.0,), **kw)
+    assert dropped.start.restart_file is None
+    lost = run_protocol(dropped, tmp_path / "dropped", **QUIET).analysis.stages[0]
+    assert max(abs(lost[n] - whole[1][n]) / abs(whole[1][n]) for n in names) > 1e-4
+
+
 def test_platelets_pushed_through_each_other_get_the_assembly_hint(bed, tmp_path):
     # a table that starts just inside contact: the compressed bed's first deep overlap fails
     protocol = OedometricCompression(source=str(bed), n_steps=4000, strain_rate_per_us=-0.5,

@@ -4,14 +4,15 @@ from the same state.
 A stage is quasi-static when the state it ends in does not depend on how fast it was loaded.
 ``rate_check`` runs the oedometer's stages at the planned rates (``rate-1/``), then each stage
 k twice more on its own from the state stage k - 1 ended in (``raw/stage<k-1>.data`` of
-``rate-1/``, the lid where it was; stage 0 from the oedometer's own start), on one rank each,
+``rate-1/``, or ``stage<k-1>.restart`` with a tangential law's springs; the lid where it was;
+stage 0 from the oedometer's own start), on one rank each,
 with its lid rate cap and the servo gain x 0.5 (``rate-0.5/stage-<k>/``) and x 0.98
 (``rate-0.98/stage-<k>/``). The two reruns start from one file and differ only in the rate:
 |e_half - e_0.98| / (1 + e_0.98) is the stage's **rate effect**. |e_0.98 - e| / (1 + e), the
-**near-rate difference**, is what the restart and a 2 % change of rate do: a frictionless
-stage rerun alone at the planned rates ends where the planned run did (measured: to 1e-10 in
-e, 60 platelets, 2 ranks against 1), a frictional one starts without its tangential springs
-(the data file holds none), and a stage whose bed collapses can end elsewhere for any small
+**near-rate difference**, is what a 2 % change of rate does: a stage rerun alone at the
+planned rates ends where the planned run did (measured: to 1e-10 in e, frictionless, 60
+platelets, 2 ranks against 1; with friction, from the restart file that keeps the springs, to
+the last digit written), and a stage whose bed collapses can end elsewhere for any small
 change of its path; when that already moves e by more than the tolerance, no rate check
 resolves a rate effect at that tolerance (:func:`clayflow.analysis.oedometer.rate_check_rows`
 gives the verdicts). Starting every

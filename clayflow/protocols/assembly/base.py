@@ -3,7 +3,8 @@
 An assembly protocol is one long LAMMPS run on many rigid platelets (``fix rigid/small
 molecule``). It starts from ``source``: an :class:`~clayflow.scenes.assembly.AssemblySpec`
 (built into ``deck/data/start.data``) or the run folder of an earlier assembly protocol (its
-``raw/final.data``). It meets the protocol contract of :mod:`clayflow.protocols.base` with one
+``raw/final.data``, or ``raw/final.restart`` where that run had tangential springs: a data file
+cannot hold them, a restart file can, and the deck then starts with ``read_restart``). It meets the protocol contract of :mod:`clayflow.protocols.base` with one
 case, named after its kind: ``write_deck`` writes the standalone ``deck/in.<kind>.lmp`` (from
 the data file, outputs in ``${out}``) and, when checkpoints are on, ``deck/in.<kind>.resume.lmp``
 (the same deck from a checkpoint, ``run N upto``), both rendered from the one skeleton
@@ -104,6 +105,9 @@ class StartState:
     reference: dict  # JSON-ready: the spec, or the source run folder with ids and hashes
     assembly: object = None  # a built Assembly (spec source)
     data_file: Path | None = None  # the source folder's final.data
+    #: the restart file beside ``data_file`` (the same state with the tangential springs), where
+    #: the source run wrote one (runs with a tangential law do); None: start from the data file
+    restart_file: Path | None = None
     motion: dict = field(default_factory=lambda: dict(AT_REST))  # speeds um/us, energies fJ
     #: the density scale of the data file's masses: the source run's density_scale (its data
     #: files hold S x the true masses); 1 for a built assembly
@@ -446,6 +450,7 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             "checkpoint_every": plan.checkpoint_every, "checkpoint_first": plan.checkpoint_first,
             "deform_every": DEFORM_EVERY, "timestep_us": plan.timestep_us, "load": self.load,
             "halt": "none", "run": "plain", "lid_position": "zhi", "n_steps": self.n_steps, "finish": self.finish, "seed": self.seed,
+            "final_springs": self.springs_restart("final"),
         }
         values.update(self.deck_values())
         return values
@@ -455,9 +460,10 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
         masses of the start state's data file (``mode`` data: density_scale / the source's S,
         see :attr:`StartState.density_scale`); nothing when that factor is 1 (so a deck at
         S = 1 from an unscaled source does not change) or from a checkpoint (``mode`` restart:
-        it holds this run's masses already)."""
+        it holds this run's masses already). ``mode`` state (the source's restart file) is as
+        data: that file holds the source run's masses too."""
         factor = self.density_scale / self.start.density_scale
-        if mode != "data" or factor == 1.0:
+        if mode == "restart" or factor == 1.0:
             return ""
         source = ("" if self.start.density_scale == 1.0 else
                   f" (the start state's data file holds its run's masses, "
@@ -472,10 +478,26 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             f"variable        mass_scaled atom mass*{factor:.12g}",
             "set             group all mass v_mass_scaled"]) + "\n"
 
+    @property
+    def has_springs(self) -> bool:
+        """Does the pair style keep tangential springs (a history a data file cannot hold)?"""
+        return self.backend.backend != "table"
+
+    def springs_restart(self, state: str) -> str:
+        """The deck line that writes ``${out}/<state>.restart`` beside ``<state>.data`` when
+        the pair style has springs (a later protocol starts from it, springs and all); nothing
+        without them."""
+        if not self.has_springs:
+            return ""
+        return ("# the same state with the tangential springs, which the data file cannot hold: "
+                "the start of a later protocol\n"
+                f"write_restart   ${{out}}/{state}.restart\n")
+
     def write_deck(self, deck_dir: Path) -> list[Path]:
-        """Write the standalone deck: start data, tables, ``assembly.json``, the deck (and its
-        resume deck when checkpoints are on), and ``batch.sh``, which runs it unchanged under a
-        batch scheduler (``sbatch batch.sh``) or ``NP=N bash batch.sh`` (docs/assembly.md)."""
+        """Write the standalone deck: start data (and the source's restart file, where it has
+        one: the deck then starts from it), tables, ``assembly.json``, the deck (and its resume
+        deck when checkpoints are on), and ``batch.sh``, which runs it unchanged under a batch
+        scheduler (``sbatch batch.sh``) or ``NP=N bash batch.sh`` (docs/assembly.md)."""
         deck_dir = Path(deck_dir)
         (deck_dir / "data").mkdir(parents=True, exist_ok=True)
         start = self.start
@@ -483,20 +505,25 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             start.assembly.write(deck_dir / "data" / "start.data")
         else:
             shutil.copyfile(start.data_file, deck_dir / "data" / "start.data")
+        if start.restart_file is not None:
+            shutil.copyfile(start.restart_file, deck_dir / "data" / "start.restart")
         write_text(deck_dir / "assembly.json", json.dumps(start.summary, indent=1) + "\n")
         values = self.common_values(deck_dir)
         paths = []
         for resume in ((False, True) if self.plan.checkpoint_every else (False,)):
             name = f"in.{self.kind}{'.resume' if resume else ''}.lmp"
             path = deck_dir / name
-            mode = "restart" if resume else "data"
+            mode = "restart" if resume else ("state" if start.restart_file else "data")
             note = (f"\n# Resumes from the newest checkpoint in ${{out}} (or -var ckpt FILE) and "
                     f"stops at step {self.n_steps}, as the deck in.{self.kind}.lmp does."
                     if resume else "")
             write_text(path, render("assembly/run.lmp", {
                 **values, "deck_name": name, "start": mode, "resume_note": note,
+                "record": "restart" if resume else "data",
                 "density_scale_lines": self.density_scale_lines(mode),
-                "dump": "none" if not self.plan.dump_every else mode,
+                "springs_handover": (render("assembly/blocks/springs_handover.lmp", values)
+                                     if mode == "state" else ""),
+                "dump": "none" if not self.plan.dump_every else ("restart" if resume else "data"),
                 "run_options": self.resume_run_options if resume else ""}))
             paths.append(path)
         batch = deck_dir / "batch.sh"
@@ -575,7 +602,8 @@ def _even(x: float) -> int:
 
 def run_source(path: Path, state_file: str = "final.data") -> StartState:
     """The final state of a completed assembly run folder (or another state it wrote:
-    ``state_file`` in its raw/, e.g. an oedometer stage's ``stage<k>.data``)."""
+    ``state_file`` in its raw/, e.g. an oedometer stage's ``stage<k>.data``), with the restart
+    file beside it (``final.restart``, ``stage<k>.restart``: the springs) where there is one."""
     folder = RunFolder(path)
     statepoint = folder.statepoint  # RunFolderError when it is not a run folder
     kind = statepoint.get("inputs", {}).get("protocol", "?")
@@ -600,9 +628,13 @@ def run_source(path: Path, state_file: str = "final.data") -> StartState:
                  "kind": kind, "final_data_sha256": file_sha256(final)}
     if state_file != "final.data":
         reference["state_file"] = state_file
+    restart = final.with_suffix(".restart")
+    if restart.is_file():
+        reference["restart_sha256"] = file_sha256(restart)
     scale = float(statepoint["inputs"].get("density_scale", 1.0))  # runs before it: 1
     return StartState(summary=summary, box_lo=lo, box_hi=hi, top_z_um=top, reference=reference,
                       data_file=final, density_scale=scale,
+                      restart_file=restart if restart.is_file() else None,
                       motion=_start_motion(final, folder.raw / "record.dat", scale))
 
 

@@ -23,7 +23,9 @@ the bound (``max_rate_per_us`` given instead: one cap for every stage, the user'
 stage's I at that cap reported). ``rate_scale`` multiplies every cap and the gain: the rate
 check (:mod:`clayflow.campaigns.rate_check`) reruns each stage at 0.5 and 0.98, starting it
 (``start_stage``) from the state the stage before ended in: every stage writes its end state
-(``raw/stage<k>.data``) and its lid position (``raw/stage<k>.lid``). The targets
+(``raw/stage<k>.data``; with a tangential law also ``raw/stage<k>.restart``, the same state
+with its springs, which a later start reads instead) and its lid position
+(``raw/stage<k>.lid``). The targets
 ``stresses_kPa`` are loading, unloading and reloading stages in any order. Each stage is one
 ``run`` of at most ``stage_max_steps`` steps, ended early by ``fix halt`` once the
 **equilibrium criterion** has held at ``checks`` consecutive checks, one every
@@ -381,7 +383,8 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
     @functools.cached_property
     def start(self) -> StartState:
         """The source's final state, or with ``start_stage`` k the end state of stage k of the
-        source oedometer run (``raw/stage<k>.data``, its lid where that stage left it)."""
+        source oedometer run (``raw/stage<k>.data``, or ``stage<k>.restart`` with the springs
+        where the run wrote one; its lid where that stage left it)."""
         if self.start_stage is None:
             return AssemblyProtocol.start.func(self)
         return stage_source(self.source, self.start_stage)
@@ -479,6 +482,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
                 "stage_max_steps": self.stage_max_steps, "deform_every": DEFORM_EVERY,
                 "check_every": self.check_every, "checks": self.checks,
                 "min_steps": self.checks * self.check_every,
+                "stage_springs": self.springs_restart(f"stage{k}"),
             }).rstrip("\n") for k, s in enumerate(self.stresses_kPa))
         return "\n".join(render("assembly/blocks/oedometer_stage.lmp", {
             "stage": k, "target_kPa": float(s), "max_rate_per_us": float(caps[k]),
@@ -487,6 +491,7 @@ class OedometerStages(LidOnBed, AssemblyProtocol):
             "check_every": self.check_every, "checks": self.checks,
             "min_steps": self.checks * self.check_every,
             "unfix_previous": "" if k == 0 else UNFIX_PREVIOUS,
+            "stage_springs": self.springs_restart(f"stage{k}"),
         }).rstrip("\n") for k, s in enumerate(self.stresses_kPa))
 
     def deck_values(self) -> dict:
