@@ -6,6 +6,7 @@ refusals before LAMMPS starts."""
 import csv
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -402,8 +403,8 @@ def test_the_rate_checks_verdict_weighs_the_rate_effect_against_a_near_rate():
         [0.008 / 2, 0.028 / 2.002, 0.07 / 1.96])
     assert [r["near_rate_difference"] for r in rows[:3]] == pytest.approx([0.0, 0.001, 0.02])
     assert [r["stable"] for r in rows] == [True, True, False, True, True]
-    # reruns that agree pass however far both are from the planned stage (a frictional
-    # restart without its springs), and say the stage is not stable
+    # reruns that agree pass however far both are from the planned stage (a path that a 2 %
+    # change of rate already moves), and say the stage is not stable
     apart = rate_check_rows(full[:1], [stage(0, 1.052)], [stage(0, 1.05)], 0.005)[0]
     assert apart["passed"] and not apart["stable"]
     assert not rows[4]["passed"] and "pair table" in rows[4]["failure_half_rate"]
@@ -423,3 +424,43 @@ def test_stage_lists_without_caps_are_read_and_broken_ones_refused(tmp_path):
     listed.write_text("0 1 2\n")
     with pytest.raises(AnalysisError, match="stage line"):
         read_stages(listed)
+
+
+def test_the_normal_laws_and_walls_carry_the_lid_stress_of_a_frictionless_stage(stages,
+                                                                                tmp_path):
+    """Love-Weber on a stage's end state (clayflow.analysis.contact_stress): the walls' mean
+    traction from the wall law is the lid stress LAMMPS measured, and without friction the
+    normal laws and the walls (branch vectors from the platelets' centres) carry all of it,
+    vertically and horizontally."""
+    from clayflow.analysis.contact_stress import deck_tables, law_stress, oedometer_walls
+    from clayflow.scenes.datafile import read_data_state
+
+    protocol, result = stages
+    run = result.analysis.run_dir
+    start = json.loads((run / "summary.json").read_text())["start"]
+    tables = deck_tables(run / "deck" / "in.assembly-oedometer.lmp")
+    for row in result.analysis.stages:
+        k = row["stage"]
+        state = read_data_state(run / "raw" / f"stage{k}.data")
+        lo, hi = np.array(state["box_lo"]), np.array(state["box_hi"])
+        lid = float((run / "raw" / f"stage{k}.lid").read_text())
+        walls = oedometer_walls(lo, hi, start["floor_z_um"], lid, False,
+                                protocol.wall_epsilon_fJ_per_um2, 0.5 * start["thickness_um"])
+        volume = start["solid_volume_um3"] / row["solids_fraction"]
+        found = law_stress(state["xyz"], [*(hi - lo), 90, 90, 90], state["mol"], state["types"],
+                           start["periodic"], tables, volume, walls)
+        boundary, carried = np.array(found["boundary_kPa"]), np.array(found["bodies_kPa"])
+        # measured: 3.6e-4, 2.4e-4 and 1e-5 relative; carried 4e-3, 8e-5 and 2e-4 short
+        assert boundary[2, 2] == pytest.approx(row["lid_stress_kPa"], rel=2e-3)
+        assert carried[2, 2] == pytest.approx(boundary[2, 2], rel=1e-2)
+        shares = [np.array(found[law]["stress_kPa"])[2, 2] for law in ("FF", "EF", "EE")]
+        walls_share = np.array(found["walls_kPa"])[2, 2]
+        assert sum(shares) + walls_share == pytest.approx(carried[2, 2], rel=1e-12)
+        assert walls_share > 0.0 and found["EF"]["repulsive_pairs"] > 0
+    # the granular backend splits the normal law between two pair styles: refused
+    deck = (run / "deck" / "in.assembly-oedometer.lmp").read_text()
+    granular = tmp_path / "granular.lmp"
+    granular.write_text(re.sub(r"pair_style\s+table linear (\d+)",
+                               r"pair_style      hybrid/overlay table linear \1 granular", deck))
+    with pytest.raises(AnalysisError, match="granular backend"):
+        deck_tables(granular)

@@ -73,6 +73,26 @@ def test_each_stage_reaches_its_p_zz_with_the_lateral_edges_fixed(periodic):
 
 
 @pytest.mark.lammps
+def test_the_normal_laws_carry_the_virial_of_a_frictionless_periodic_stage(periodic):
+    """Love-Weber with branch vectors between platelet centres (clayflow.analysis.
+    contact_stress) against LAMMPS's virial with fix rigid/small: without friction or walls the
+    normal laws carry all of P_zz and of (P_xx + P_yy) / 2. Measured here: to 2.4e-4 at every
+    stage (the 40-platelet samples of benchmarks/results/stress_partition.md: 2e-3)."""
+    from clayflow.analysis.contact_stress import oedometer_law_stresses
+
+    root, _, result = periodic
+    rows = oedometer_law_stresses(root / "oedo")
+    assert [r["stage"] for r in rows] == [s["stage"] for s in result.analysis.stages]
+    for row, stage in zip(rows, result.analysis.stages):
+        assert row["sigma_v_kPa"] == pytest.approx(stage["virial_pzz_kPa"], rel=1e-12)
+        assert row["normal_v"] == pytest.approx(1.0, abs=2e-3)
+        assert row["normal_h"] == pytest.approx(1.0, abs=2e-3)
+        assert row["K0_normal"] == pytest.approx(stage["K0_virial"], rel=2e-3)
+        shares = sum(row[f"{law}_v"] for law in ("FF", "EF", "EE"))
+        assert shares == pytest.approx(row["normal_v"], rel=1e-9)
+
+
+@pytest.mark.lammps
 def test_the_z_edge_moves_at_the_planned_rate_cap_per_unit_time(periodic):
     """fix deform/pressure changes the box once every DEFORM_EVERY steps by dt x its rate: the
     deck gives it DEFORM_EVERY x the cap, so the box reaches the cap, and no more."""
