@@ -74,10 +74,14 @@ def main() -> None:
     ap.add_argument("--friction", action="store_true",
                     help=f"Coulomb friction mu_s {MU_S:g} (mu_p 0.2) on every pair, plugin "
                          "backend, from settling on (run folders and results file of their own)")
+    ap.add_argument("--results", type=Path, default=None,
+                    help="results file (default results/oedometer_large.md, with --friction "
+                         "results/oedometer_large_friction.md)")
     args = ap.parse_args()
     friction = FRICTION if args.friction else []
     bed = _bed_name(args)
-    results = RESULTS.with_name("oedometer_large_friction.md") if args.friction else RESULTS
+    results = args.results or (RESULTS.with_name("oedometer_large_friction.md") if args.friction
+                               else RESULTS)
     command = "python benchmarks/oedometer_large.py " + " ".join(sys.argv[1:])
     header = machine_lines(command)
     np_ = ["--np", str(args.np)]
