@@ -4,8 +4,9 @@ An assembly protocol is one long LAMMPS run on many rigid platelets (``fix rigid
 molecule``). It starts from ``source``: an :class:`~clayflow.scenes.assembly.AssemblySpec`
 (built into ``deck/data/start.data``) or the run folder of an earlier assembly protocol (its
 ``raw/final.data``, or ``raw/final.restart`` where that run had tangential springs: a data file
-cannot hold them, a restart file can, and the deck then starts with ``read_restart``). It meets the protocol contract of :mod:`clayflow.protocols.base` with one
-case, named after its kind: ``write_deck`` writes the standalone ``deck/in.<kind>.lmp`` (from
+cannot hold them, a restart file can, and the deck then starts with ``read_restart``). It
+meets the protocol contract of :mod:`clayflow.protocols.base` with one case, named after its
+kind: ``write_deck`` writes the standalone ``deck/in.<kind>.lmp`` (from
 the data file, outputs in ``${out}``) and, when checkpoints are on, ``deck/in.<kind>.resume.lmp``
 (the same deck from a checkpoint, ``run N upto``), both rendered from the one skeleton
 ``templates/assembly/run.lmp``; :mod:`.assembly_runner` runs them and resumes.
