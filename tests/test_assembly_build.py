@@ -175,3 +175,26 @@ def test_stacks_are_face_face_platelets_with_aligned_normals():
     assert fab["stack_max_size"] == 3
     assert fab["stack_mean_size"] == pytest.approx(11 / 5)
     assert fab["stacked_fraction"] == pytest.approx(3 / 5)
+
+
+def test_a_platelet_longer_than_half_the_box_keeps_its_normal_and_centre():
+    """In a compressed periodic sample a platelet standing on its edge can span more than half
+    the box's z edge: its spheres, wrapped into the box, must still come back whole (the
+    minimum image about its first sphere alone broke 6-8 of 40 platelets there)."""
+    from clayflow.geometry import PlateletSpec, build_platelet
+
+    p = build_platelet(PlateletSpec(diameter_um=0.25, jitter=0.0))
+    standing = np.column_stack([np.zeros(p.n_spheres), p.uv[:, 0], p.uv[:, 1]])  # normal x
+    tilted = standing @ np.array([[1, 0, 0], [0, np.cos(0.3), -np.sin(0.3)],
+                                  [0, np.sin(0.3), np.cos(0.3)]]).T
+    box = np.array([0.6, 0.6, 0.3])  # z edge 0.3: the platelets span 0.26 and 0.29 in z
+    centres = np.array([[0.1, 0.3, 0.15], [0.4, 0.2, 0.02]])
+    xyz = np.vstack([standing + centres[0], tilted + centres[1]])
+    assert np.ptp(xyz[:p.n_spheres, 2]) > 0.5 * box[2] and np.ptp(xyz[p.n_spheres:, 2]) > 0.5 * box[2]
+    mol = np.repeat([1, 2], p.n_spheres)
+    wrapped = np.mod(xyz, box)
+    ids, found, normals = platelet_normals(wrapped, mol, np.diag(box))
+    np.testing.assert_allclose(np.mod(found - centres + 0.5 * box, box) - 0.5 * box, 0.0,
+                               atol=1e-12)
+    np.testing.assert_allclose(np.abs(normals[0]), [1, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(np.abs(normals[1]), [1, 0, 0], atol=1e-12)

@@ -77,7 +77,7 @@ def test_the_normal_laws_carry_the_virial_of_a_frictionless_periodic_stage(perio
     """Love-Weber with branch vectors between platelet centres (clayflow.analysis.
     contact_stress) against LAMMPS's virial with fix rigid/small: without friction or walls the
     normal laws carry all of P_zz and of (P_xx + P_yy) / 2. Measured here: to 2.4e-4 at every
-    stage (the 40-platelet samples of benchmarks/results/stress_partition.md: 2e-3)."""
+    stage (the 40-platelet samples of benchmarks/results/stress_partition.md: 5e-4)."""
     from clayflow.analysis.contact_stress import oedometer_law_stresses
 
     root, _, result = periodic

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from clayflow.analysis.fabric import TYPE_PAIR_CLASSES, box_matrix, minimum_image, platelet_normals
+from clayflow.analysis.fabric import TYPE_PAIR_CLASSES, box_matrix, minimum_image
 from clayflow.errors import AnalysisError
 from clayflow.laws.tables import Table, read_table
 from clayflow.scenes.datafile import read_data_state
@@ -86,8 +86,9 @@ def law_stress(positions, dimensions, mol, types, periodic, tables: dict[str, Ta
     """The normal laws' stress of one configuration, by law (module docstring), and what
     ``walls`` carry.
 
-    ``positions`` (n, 3) um, unwrapped or not, ``dimensions`` MDAnalysis box (orthogonal where
-    an axis is not periodic), ``periodic`` per axis. Returns per law (FF, EF, EE):
+    ``positions`` (n, 3) um, unwrapped (each platelet's spheres together, as
+    :func:`~clayflow.scenes.datafile.read_data_state` gives them), ``dimensions`` MDAnalysis
+    box (orthogonal where an axis is not periodic), ``periodic`` per axis. Returns per law (FF, EF, EE):
     ``stress_kPa`` (3 x 3), ``pairs`` (sphere pairs within its cutoff) and ``repulsive_pairs``;
     ``laws_kPa``, their sum; with walls (positions then in the deck's own frame, not shifted):
     ``walls_kPa``, the walls' forces on the spheres with the branch from each platelet's
@@ -114,11 +115,14 @@ def law_stress(positions, dimensions, mol, types, periodic, tables: dict[str, Ta
     i, j, r = i[keep], j[keep], r[keep]
     h = box_matrix(dims)
     d = minimum_image(positions[j] - positions[i], h, periodic)
-    ids, centres, _ = platelet_normals(positions, mol, h, periodic)
-    body = np.searchsorted(ids, mol)
-    # each sphere's offset from its platelet's centre (a platelet spans less than half the
-    # box), so the branch between centres goes through the image of this very pair
-    offset = minimum_image(positions - centres[body], h, periodic)
+    # each sphere's offset from its platelet's centre, from the unwrapped positions (no
+    # minimum image: a platelet may span more than half a compressed box's edge), so the
+    # branch between centres goes through the image of this very pair
+    ids, body, counts = np.unique(mol, return_inverse=True, return_counts=True)
+    centres = np.zeros((ids.size, 3))
+    np.add.at(centres, body, positions)
+    centres /= counts[:, None]
+    offset = positions - centres[body]
     branch = d - offset[j] + offset[i]
     lo, hi = np.minimum(types[i], types[j]), np.maximum(types[i], types[j])
     out, total = {}, np.zeros((3, 3))

@@ -1,9 +1,12 @@
 """Fabric of a platelet assembly (numpy only): platelet normals, orientation tensor, contacts.
 
 - ``platelet_normals``: each platelet's centre and unit normal from its sphere centres: the
-  spheres are first made contiguous by the minimum image about the platelet's first sphere
-  (valid while a platelet spans less than half the box), then the normal is the direction of
-  least variance (smallest eigenvector of the covariance), pointing to +z.
+  spheres are first made contiguous by the minimum image about the platelet's centre, found
+  by a few passes of the minimum image about a running centre that starts at its first
+  sphere (valid while a platelet spans less than a box edge; about the first sphere alone it
+  broke 6-8 of 40 platelets in compressed periodic samples, where a platelet spans more than
+  half the box's z edge), then the normal is the direction of least variance (smallest
+  eigenvector of the covariance), pointing to +z.
 - ``orientation_tensor``: Q = <n n> over platelets (trace 1); its eigenvalues (ascending),
   principal direction, and the order parameter S_z = <P2(n_z)> = <(3 n_z^2 - 1)/2>
   (1: all normals along z, a bedded fabric; 0: isotropic; -1/2: all normals in the xy plane).
@@ -29,6 +32,8 @@ import numpy as np
 TYPE_PAIR_CLASSES = ("FF", "EF", "EE")
 #: the most two face-face platelets' normals may differ by for them to be one stack (deg)
 STACK_ANGLE_DEG = 20.0
+#: at most this many passes of the minimum image about a platelet's running centre
+_CENTRE_PASSES = 8
 
 
 def box_matrix(dimensions) -> np.ndarray:
@@ -63,17 +68,26 @@ def platelet_normals(xyz: np.ndarray, mol: np.ndarray, h: np.ndarray,
     mol = np.asarray(mol).astype(np.int64)
     ids, first, inverse, counts = np.unique(mol, return_index=True, return_inverse=True,
                                             return_counts=True)
-    rel = minimum_image(xyz - xyz[first][inverse], h, periodic)
-    mean = np.zeros((ids.size, 3))
-    np.add.at(mean, inverse, rel)
-    mean /= counts[:, None]
-    centred = rel - mean[inverse]
+    # the minimum image about a reference point holds the spheres within half a box edge of
+    # it: about the first sphere, a platelet longer than half an edge (a compressed periodic
+    # sample) comes back broken; the mean of that image moves the reference toward the
+    # platelet's centre, and a few passes put every sphere within half an edge of it
+    reference = xyz[first]
+    for _ in range(_CENTRE_PASSES):
+        rel = minimum_image(xyz - reference[inverse], h, periodic)
+        mean = np.zeros((ids.size, 3))
+        np.add.at(mean, inverse, rel)
+        mean /= counts[:, None]
+        reference = reference + mean
+        if np.abs(mean).max() < 1e-12 * np.abs(h).max():
+            break
+    centred = minimum_image(xyz - reference[inverse], h, periodic)
     cov = np.zeros((ids.size, 3, 3))
     np.add.at(cov, inverse, centred[:, :, None] * centred[:, None, :])
     _, vectors = np.linalg.eigh(cov)
     normals = vectors[:, :, 0]
     normals *= np.where(normals[:, 2:3] < 0, -1.0, 1.0)
-    return ids, xyz[first] + mean, normals
+    return ids, reference, normals
 
 
 def orientation_tensor(normals: np.ndarray) -> dict:
