@@ -90,6 +90,16 @@ def test_the_normal_laws_carry_the_virial_of_a_frictionless_periodic_stage(perio
         assert row["K0_normal"] == pytest.approx(stage["K0_virial"], rel=2e-3)
         shares = sum(row[f"{law}_v"] for law in ("FF", "EF", "EE"))
         assert shares == pytest.approx(row["normal_v"], rel=1e-9)
+    # the same state wrapped into the box (as dumps hold it) gives the same stress
+    from clayflow.analysis.contact_stress import deck_tables, law_stress
+
+    state = read_data_state(root / "oedo" / "raw" / "stage1.data")
+    lo, hi = np.array(state["box_lo"]), np.array(state["box_hi"])
+    tables = deck_tables(root / "oedo" / "deck" / "in.assembly-oedometer.lmp")
+    args = ([*(hi - lo), 90, 90, 90], state["mol"], state["types"], (True,) * 3, tables, 1.0)
+    unwrapped = law_stress(state["xyz"], *args)["laws_kPa"]
+    wrapped = law_stress(lo + np.mod(state["xyz"] - lo, hi - lo), *args)["laws_kPa"]
+    np.testing.assert_allclose(wrapped, unwrapped, rtol=1e-9, atol=1e-12)
 
 
 @pytest.mark.lammps

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from clayflow.analysis.fabric import TYPE_PAIR_CLASSES, box_matrix, minimum_image
+from clayflow.analysis.fabric import TYPE_PAIR_CLASSES, box_matrix, minimum_image, platelet_normals
 from clayflow.errors import AnalysisError
 from clayflow.laws.tables import Table, read_table
 from clayflow.scenes.datafile import read_data_state
@@ -86,9 +86,8 @@ def law_stress(positions, dimensions, mol, types, periodic, tables: dict[str, Ta
     """The normal laws' stress of one configuration, by law (module docstring), and what
     ``walls`` carry.
 
-    ``positions`` (n, 3) um, unwrapped (each platelet's spheres together, as
-    :func:`~clayflow.scenes.datafile.read_data_state` gives them), ``dimensions`` MDAnalysis
-    box (orthogonal where an axis is not periodic), ``periodic`` per axis. Returns per law (FF, EF, EE):
+    ``positions`` (n, 3) um, wrapped into the box or not, ``dimensions`` MDAnalysis box
+    (orthogonal where an axis is not periodic), ``periodic`` per axis. Returns per law (FF, EF, EE):
     ``stress_kPa`` (3 x 3), ``pairs`` (sphere pairs within its cutoff) and ``repulsive_pairs``;
     ``laws_kPa``, their sum; with walls (positions then in the deck's own frame, not shifted):
     ``walls_kPa``, the walls' forces on the spheres with the branch from each platelet's
@@ -109,20 +108,21 @@ def law_stress(positions, dimensions, mol, types, periodic, tables: dict[str, Ta
     dims = np.asarray(dimensions, np.float64).copy()
     if not periodic.all():  # walled boxes are orthogonal; no pair across a wall
         dims[:3][~periodic] += 2.0 * cutoff + 1.0
-    pairs, r = self_capped_distance(positions, max_cutoff=cutoff, box=dims, method="pkdtree")
+    # the search finds the candidates (its distances are single precision); the separations
+    # are recomputed in double precision
+    pairs, _ = self_capped_distance(positions, max_cutoff=cutoff * (1 + 1e-6), box=dims,
+                                    method="pkdtree")
     i, j = pairs[:, 0], pairs[:, 1]
     keep = mol[i] != mol[j]
-    i, j, r = i[keep], j[keep], r[keep]
+    i, j = i[keep], j[keep]
     h = box_matrix(dims)
     d = minimum_image(positions[j] - positions[i], h, periodic)
-    # each sphere's offset from its platelet's centre, from the unwrapped positions (no
-    # minimum image: a platelet may span more than half a compressed box's edge), so the
-    # branch between centres goes through the image of this very pair
-    ids, body, counts = np.unique(mol, return_inverse=True, return_counts=True)
-    centres = np.zeros((ids.size, 3))
-    np.add.at(centres, body, positions)
-    centres /= counts[:, None]
-    offset = positions - centres[body]
+    r = np.linalg.norm(d, axis=1)
+    # each sphere's offset from its platelet's centre, so that the branch between the centres
+    # goes through the image of this very pair
+    ids, centres, _ = platelet_normals(positions, mol, h, periodic)
+    body = np.searchsorted(ids, mol)
+    offset = minimum_image(positions - centres[body], h, periodic)
     branch = d - offset[j] + offset[i]
     lo, hi = np.minimum(types[i], types[j]), np.maximum(types[i], types[j])
     out, total = {}, np.zeros((3, 3))
