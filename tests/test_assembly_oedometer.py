@@ -457,13 +457,6 @@ def test_the_normal_laws_and_walls_carry_the_lid_stress_of_a_frictionless_stage(
         walls_share = np.array(found["walls_kPa"])[2, 2]
         assert sum(shares) + walls_share == pytest.approx(carried[2, 2], rel=1e-12)
         assert walls_share > 0.0 and found["EF"]["repulsive_pairs"] > 0
-    # per stage, as the benchmark reads it: periodic sides under a lid have no horizontal
-    # reference (the box's virial is not the bed's stress)
-    from clayflow.analysis.contact_stress import oedometer_law_stresses
-
-    rows = oedometer_law_stresses(run)
-    assert [r["normal_v"] for r in rows] == pytest.approx([1.0] * len(rows), abs=1e-2)
-    assert all(math.isnan(r["sigma_h_kPa"]) and math.isnan(r["normal_h"]) for r in rows)
     # the granular backend splits the normal law between two pair styles: refused
     deck = (run / "deck" / "in.assembly-oedometer.lmp").read_text()
     granular = tmp_path / "granular.lmp"

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -163,11 +162,8 @@ def oedometer_law_stresses(run_dir) -> list[dict]:
     stage's measured stresses, from its end state (``raw/stage<k>.data``, ``stage<k>.lid``).
 
     The reference stress is the walls' mean traction where walls give it (floor and lid: the
-    vertical; side walls: the horizontal, ``walls`` boxes) and a periodic oedometer's virial
-    (P_zz, (P_xx + P_yy) / 2). A ``z-walls`` box (periodic sides under a lid) has no
-    horizontal reference: its virial, over the box and without the walls, is not the bed's
-    stress (16 % off the normal laws' sigma_h in a frictionless 12-platelet stage), so its
-    sigma_h and horizontal shares are NaN. Per row:
+    vertical; side walls: the horizontal, ``walls`` boxes) and the virial of the stage row
+    otherwise (a periodic oedometer's P_zz; periodic sides' (P_xx + P_yy) / 2). Per row:
     ``sigma_v_kPa``, ``sigma_h_kPa`` (the references), ``K0`` (theirs), ``K0_normal`` (the
     normal laws and the walls alone), ``normal_v`` and ``normal_h`` (the share of sigma_v and
     sigma_h they carry; 1 - that is the tangential springs' share, and inertia's), and per law
@@ -199,12 +195,8 @@ def oedometer_law_stresses(run_dir) -> list[dict]:
             sigma_v = boundary[2, 2]
         else:
             sigma_v = float(stage["virial_pzz_kPa"])
-        if not periodic[0]:
-            sigma_h = 0.5 * (boundary[0, 0] + boundary[1, 1])
-        elif walls:  # periodic sides under a lid: the virial is not the bed's stress there
-            sigma_h = math.nan
-        else:
-            sigma_h = float(stage["side_virial_kPa"])
+        sigma_h = (0.5 * (boundary[0, 0] + boundary[1, 1]) if not periodic[0]
+                   else float(stage["side_virial_kPa"]))
         row = {"stage": k, "branch": stage["branch"], "target_kPa": float(stage["target_kPa"]),
                "sigma_v_kPa": sigma_v, "sigma_h_kPa": sigma_h, "K0": sigma_h / sigma_v,
                "K0_normal": 0.5 * (carried[0, 0] + carried[1, 1]) / carried[2, 2],
