@@ -457,6 +457,14 @@ def test_the_normal_laws_and_walls_carry_the_lid_stress_of_a_frictionless_stage(
         walls_share = np.array(found["walls_kPa"])[2, 2]
         assert sum(shares) + walls_share == pytest.approx(carried[2, 2], rel=1e-12)
         assert walls_share > 0.0 and found["EF"]["repulsive_pairs"] > 0
+    # per stage, as the benchmark reads it: with periodic sides the horizontal reference is
+    # the virial (over the bed's volume; the z walls push no x or y), which the normal laws
+    # carry too (measured 4e-4, 1.5e-2 and 1.2e-2)
+    from clayflow.analysis.contact_stress import oedometer_law_stresses
+
+    rows = oedometer_law_stresses(run)
+    assert [r["normal_v"] for r in rows] == pytest.approx([1.0] * len(rows), abs=1e-2)
+    assert [r["normal_h"] for r in rows] == pytest.approx([1.0] * len(rows), abs=3e-2)
     # the granular backend splits the normal law between two pair styles: refused
     deck = (run / "deck" / "in.assembly-oedometer.lmp").read_text()
     granular = tmp_path / "granular.lmp"

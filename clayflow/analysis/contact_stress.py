@@ -163,7 +163,8 @@ def oedometer_law_stresses(run_dir) -> list[dict]:
 
     The reference stress is the walls' mean traction where walls give it (floor and lid: the
     vertical; side walls: the horizontal, ``walls`` boxes) and the virial of the stage row
-    otherwise (a periodic oedometer's P_zz; periodic sides' (P_xx + P_yy) / 2). Per row:
+    otherwise (a periodic oedometer's P_zz; periodic sides' (P_xx + P_yy) / 2, over the bed's
+    volume, which the floor and lid do not push). Per row:
     ``sigma_v_kPa``, ``sigma_h_kPa`` (the references), ``K0`` (theirs), ``K0_normal`` (the
     normal laws and the walls alone), ``normal_v`` and ``normal_h`` (the share of sigma_v and
     sigma_h they carry; 1 - that is the tangential springs' share, and inertia's), and per law
