@@ -152,8 +152,9 @@ def edge_core_fix(laws: dict, pairs_at_max_stress: float) -> str:
     """How to give the edge contacts the capacity the largest stage needs: each edge law's
     contact stiffness scaled by pairs / EDGE_PAIRS_WARNED (a linear core's capacity grows with
     it), or a stiffer core for laws without one. Not a guarantee: a 100-platelet bed with the
-    cores this asked for (2.0 pairs' worth at 100 kPa) still failed there, a collapse during
-    the 70 -> 100 kPa increment pushing one edge-edge pair through (docs/assembly.md)."""
+    cores this asked for (2.0 pairs' worth at 100 kPa) still failed near 90 kPa, a collapse
+    pushing one edge-edge pair through, and so did it with a 85 kPa stage before the 100
+    (docs/assembly.md)."""
     scale = max(pairs_at_max_stress / EDGE_PAIRS_WARNED, 1.0)
     options = []
     for name in ("edge-face", "edge-edge"):
@@ -164,8 +165,7 @@ def edge_core_fix(laws: dict, pairs_at_max_stress: float) -> str:
         options.append(f"--{name}-param contact_stiffness_nN_per_um={math.ceil(k * scale)}")
     return (f"stiffen the edge laws' contact core ({' '.join(options)}, {scale:.2g}x theirs; "
             f"the plan's timestep falls as 1/sqrt of it; at that load a collapse can still "
-            f"push one edge pair through: smaller stage increments near the peak), or stop at "
-            f"a lower stress")
+            f"push one edge pair through, docs/assembly.md), or stop at a lower stress")
 
 
 def pair_capacity_nN(law, r_min_um: float) -> float:
