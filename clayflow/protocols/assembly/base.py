@@ -515,16 +515,17 @@ class AssemblyProtocol(TangentialPairs, PairLaws, ProtocolBase):
             name = f"in.{self.kind}{'.resume' if resume else ''}.lmp"
             path = deck_dir / name
             mode = "restart" if resume else ("state" if start.restart_file else "data")
+            outputs = "restart" if resume else "data"  # record and snapshots: appended or new
             note = (f"\n# Resumes from the newest checkpoint in ${{out}} (or -var ckpt FILE) and "
                     f"stops at step {self.n_steps}, as the deck in.{self.kind}.lmp does."
                     if resume else "")
             write_text(path, render("assembly/run.lmp", {
                 **values, "deck_name": name, "start": mode, "resume_note": note,
-                "record": "restart" if resume else "data",
+                "record": outputs,
                 "density_scale_lines": self.density_scale_lines(mode),
                 "springs_handover": (render("assembly/blocks/springs_handover.lmp", values)
                                      if mode == "state" else ""),
-                "dump": "none" if not self.plan.dump_every else ("restart" if resume else "data"),
+                "dump": outputs if self.plan.dump_every else "none",
                 "run_options": self.resume_run_options if resume else ""}))
             paths.append(path)
         batch = deck_dir / "batch.sh"
